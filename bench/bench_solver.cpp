@@ -63,9 +63,18 @@ void BM_SolverStep(benchmark::State& state) {
   state.counters["share_pair_loop"] = ph.pair_loop / tot;
   state.counters["share_neighbours"] = ph.neighbours / tot;
   state.counters["share_prepare"] = ph.prepare / tot;
-  state.counters["share_update"] = (ph.predictor + ph.stress_rate + ph.corrector) / tot;
+  state.counters["share_update"] = (ph.predictor + ph.corrector) / tot;
   state.counters["share_tools"] = ph.tools / tot;
   state.counters["share_budgets_health"] = ph.budgets_health / tot;
+  // absolute cost of each update loop [ns per particle-step] (shares hide whether a loop scales with threads)
+  const double per = 1e9 / (static_cast<double>(p.size()) * static_cast<double>(state.iterations()));
+  state.counters["ns_predictor"] = ph.predictor * per;
+  state.counters["ns_corrector"] = ph.corrector * per;
+  state.counters["ns_pair_loop"] = ph.pair_loop * per;
+  state.counters["ns_prepare"] = ph.prepare * per;
+  state.counters["ns_neighbours"] = ph.neighbours * per;
+  state.counters["ns_tools"] = ph.tools * per;
+  state.counters["ns_budgets_health"] = ph.budgets_health * per;
   state.counters["list_builds_per_step"] =
       static_cast<double>(s.neighbour_builds() - builds0) / static_cast<double>(state.iterations());
   long plastic = 0;

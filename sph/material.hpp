@@ -44,16 +44,17 @@ inline double von_mises(double sxx, double syy, double sxy, double szz) {
 
 // Radial return for perfect plasticity, numerics §2.6. Scales S onto the yield surface and returns
 // the plastic strain increment (sigma_eq - sigma_y)/(3G), or 0 when the trial state is elastic.
+// Branch-free (selects, multiplication by exactly 1 when elastic) so that the corrector vectorises.
 inline double radial_return_perfect(double G, double sigma_y, double& sxx, double& syy, double& sxy,
                                     double& szz) {
   const double seq = von_mises(sxx, syy, sxy, szz);
-  if (seq <= sigma_y) return 0.0;
-  const double f = sigma_y / seq;
+  const bool plastic = !(seq <= sigma_y);
+  const double f = plastic ? sigma_y / seq : 1.0;
   sxx *= f;
   syy *= f;
   sxy *= f;
   szz *= f;
-  return (seq - sigma_y) / (3.0 * G);
+  return plastic ? (seq - sigma_y) / (3.0 * G) : 0.0;
 }
 
 }  // namespace cc::sph

@@ -118,15 +118,42 @@ void Solver::initialize() {
   phase_ = PhaseTimes{};
 }
 
+// Kinetic and internal energy and momentum of the workpiece. Summed in fixed blocks of
+// kBudgetBlock particles, in parallel, and the block sums added in block order: the result depends
+// on the particle order only, not on the thread count.
 void Solver::update_budgets() {
+  constexpr long kBudgetBlock = 2048;
+  const long n = static_cast<long>(p_.size());
+  const long nb = (n + kBudgetBlock - 1) / kBudgetBlock;
+  budget_blocks_.resize(static_cast<std::size_t>(4 * nb));
+  const std::uint8_t* __restrict B = p_.body.data();
+  const double* __restrict M = p_.m.data();
+  const double* __restrict VX = p_.vx.data();
+  const double* __restrict VY = p_.vy.data();
+  const double* __restrict E = p_.e.data();
+  double* __restrict S = budget_blocks_.data();
+#pragma omp parallel for schedule(static)
+  for (long k = 0; k < nb; ++k) {
+    double ke = 0, ie = 0, px = 0, py = 0;
+    const long end = std::min(n, (k + 1) * kBudgetBlock);
+    for (long i = k * kBudgetBlock; i < end; ++i) {
+      const double w = B[i] == kWp ? M[i] : 0.0;
+      ke += 0.5 * w * (VX[i] * VX[i] + VY[i] * VY[i]);
+      ie += w * E[i];
+      px += w * VX[i];
+      py += w * VY[i];
+    }
+    S[4 * k] = ke;
+    S[4 * k + 1] = ie;
+    S[4 * k + 2] = px;
+    S[4 * k + 3] = py;
+  }
   double ke = 0, ie = 0, px = 0, py = 0;
-  for (std::size_t i = 0; i < p_.size(); ++i) {
-    if (p_.body[i] != kWp) continue;
-    const double m = p_.m[i];
-    ke += 0.5 * m * (p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i]);
-    ie += m * p_.e[i];
-    px += m * p_.vx[i];
-    py += m * p_.vy[i];
+  for (long k = 0; k < nb; ++k) {
+    ke += S[4 * k];
+    ie += S[4 * k + 1];
+    px += S[4 * k + 2];
+    py += S[4 * k + 3];
   }
   budgets_.kinetic = ke;
   budgets_.internal = ie;
@@ -226,6 +253,13 @@ void Solver::pair_loop(const K& kern) {
   double* __restrict DE = p_.de.data();
   double* __restrict XSX = dxdt_.data();
   double* __restrict XSY = dydt_.data();
+  const double* __restrict SXX = p_.sxx.data();
+  const double* __restrict SYY = p_.syy.data();
+  double* __restrict DSXX = dsxx_.data();
+  double* __restrict DSYY = dsyy_.data();
+  double* __restrict DSXY = dsxy_.data();
+  double* __restrict DSZZ = dszz_.data();
+  const double G = mat_.G();
   int* __restrict NNB = nnb_.data();
   const NeighbourList& nl = nlist_;
 
@@ -310,6 +344,14 @@ void Solver::pair_loop(const K& kern) {
     LXY[i] = lxy;
     LYX[i] = lyx;
     LYY[i] = lyy;
+    // Jaumann stress rate of this particle, numerics §2.5 (fused here: L is still in registers);
+    // tool particles carry no deviatoric stress.
+    const bool tool_i = B[i] == kTool;
+    const StressRate sr = jaumann_rate(G, lxx, lxy, lyx, lyy, SXX[i], SYY[i], sxyi);
+    DSXX[i] = tool_i ? 0.0 : sr.xx;
+    DSYY[i] = tool_i ? 0.0 : sr.yy;
+    DSXY[i] = tool_i ? 0.0 : sr.xy;
+    DSZZ[i] = tool_i ? 0.0 : sr.zz;
     NNB[i] = static_cast<int>(cnt);
     // continuity: volume form -rho_i tr(L_i) (numerics §2.2, default) or mass form (paper Eq. (10))
     DRHO[i] = mass_form ? drho_mass : -rhoi * (lxx + lyy);
@@ -374,23 +416,6 @@ void Solver::build_neighbour_list_at_saved_positions() {
                [B](std::size_t i, std::size_t j) { return B[i] == kTool && B[j] == kTool; });
 }
 
-void Solver::stress_rates() {
-  const std::size_t n = p_.size();
-  const double G = mat_.G();
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    if (p_.body[i] == kTool) {
-      dsxx_[i] = dsyy_[i] = dsxy_[i] = dszz_[i] = 0.0;
-      continue;
-    }
-    const StressRate r = jaumann_rate(G, lxx_[i], lxy_[i], lyx_[i], lyy_[i], p_.sxx[i], p_.syy[i], p_.sxy[i]);
-    dsxx_[i] = r.xx;
-    dsyy_[i] = r.yy;
-    dsxy_[i] = r.xy;
-    dszz_[i] = r.zz;
-  }
-}
-
 void Solver::apply_tools_and_supports(double t_half) {
   for (auto* tool : tools_) tool->add_contribution(p_, t_half, dt_);
   // Fixed particles: record the unconstrained acceleration (support reaction), then hold them.
@@ -411,8 +436,11 @@ void Solver::corrector() {
   if (cfg_.material == MaterialModel::ElasticPerfectlyPlastic) {
     // von Mises radial return, elastic - perfectly plastic (numerics §2.6)
     const double sy = mat_.sigma_y;
-    corrector_impl([&](std::size_t i) {
-      p_.eps_p[i] += radial_return_perfect(G, sy, p_.sxx[i], p_.syy[i], p_.sxy[i], p_.szz[i]);
+    double* __restrict EPS = p_.eps_p.data();
+    corrector_impl([=](std::size_t i, bool active, double& sxx, double& syy, double& sxy, double& szz) {
+      // a tool particle carries no deviator (S = 0 is elastic): the return leaves it unchanged
+      (void)active;
+      EPS[i] += radial_return_perfect(G, sy, sxx, syy, sxy, szz);
     });
     return;
   }
@@ -423,14 +451,15 @@ void Solver::corrector() {
   const JcDamageParams& jd = cfg_.jc_damage;
   const bool dmg = p_.has_damage();
   const double dt = dt_, inv_dt = 1.0 / dt_, K = mat_.K(), rho0 = mat_.rho0;
-  corrector_impl([&](std::size_t i) {
+  corrector_impl([&](std::size_t i, bool active, double& sxx, double& syy, double& sxy, double& szz) {
+    if (!active) return;  // tool particle: no constitutive update
     if (dmg && p_.damage[i] >= 1.0) {  // failed: no deviatoric stress, no further plastic flow
-      p_.sxx[i] = p_.syy[i] = p_.sxy[i] = p_.szz[i] = 0.0;
+      sxx = syy = sxy = szz = 0.0;
       p_.epsdot_p[i] = 0.0;
       return;
     }
     const double T = p_.T[i];
-    const JcReturn r = radial_return_jc(jc, G, dt, p_.eps_p[i], T, p_.sxx[i], p_.syy[i], p_.sxy[i], p_.szz[i]);
+    const JcReturn r = radial_return_jc(jc, G, dt, p_.eps_p[i], T, sxx, syy, sxy, szz);
     p_.epsdot_p[i] = r.d_eps * inv_dt;
     if (r.d_eps <= 0.0) return;
     p_.eps_p[i] += r.d_eps;
@@ -438,42 +467,143 @@ void Solver::corrector() {
     if (dmg) {
       const double pr = pressure_linear(K, rho0, p_.rho[i]);
       p_.damage[i] += jc_damage_increment(jd, jc, r.d_eps, p_.epsdot_p[i], pr, r.sigma_y, T);
-      if (p_.damage[i] >= 1.0) p_.sxx[i] = p_.syy[i] = p_.sxy[i] = p_.szz[i] = 0.0;
+      if (p_.damage[i] >= 1.0) sxx = syy = sxy = szz = 0.0;
     }
   });
 }
 
+// y^{n+1} = y^n + dt f^{n+1/2}, then the material's return on the trial deviator. One fused pass over
+// __restrict arrays with selects instead of branches, so that it vectorises (the EPP return is
+// branch-free too; the JC return is called per particle).
 template <class Return>
 void Solver::corrector_impl(const Return& plastic_return) {
-  const std::size_t n = p_.size();
+  const long n = static_cast<long>(p_.size());
   const double dt = dt_, half = 0.5 * dt_;
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint8_t b = p_.body[i];
-    p_.rho[i] = rho0_[i] + dt * p_.drho[i];
-    if (b == kTool) continue;  // moved by the tool; no constitutive update
-    p_.sxx[i] = sxx0_[i] + dt * dsxx_[i];
-    p_.syy[i] = syy0_[i] + dt * dsyy_[i];
-    p_.sxy[i] = sxy0_[i] + dt * dsxy_[i];
-    p_.szz[i] = szz0_[i] + dt * dszz_[i];
-    if (b == kWp) {
-      // kick with the mid-step acceleration, then the second half drift with the new velocity
-      p_.vx[i] = vx0_[i] + dt * p_.ax[i];
-      p_.vy[i] = vy0_[i] + dt * p_.ay[i];
-      p_.x[i] += half * (p_.vx[i] + dxdt_[i]);
-      p_.y[i] += half * (p_.vy[i] + dydt_[i]);
-      p_.e[i] = e0_[i] + dt * p_.de[i];
-    } else {
-      p_.x[i] = x0_[i];
-      p_.y[i] = y0_[i];
-      p_.vx[i] = p_.vy[i] = 0.0;
-    }
-    plastic_return(i);  // radial return of the configured material (corrector())
+  const std::uint8_t* __restrict B = p_.body.data();
+  double* __restrict X = p_.x.data();
+  double* __restrict Y = p_.y.data();
+  double* __restrict VX = p_.vx.data();
+  double* __restrict VY = p_.vy.data();
+  double* __restrict RHO = p_.rho.data();
+  double* __restrict SXX = p_.sxx.data();
+  double* __restrict SYY = p_.syy.data();
+  double* __restrict SXY = p_.sxy.data();
+  double* __restrict SZZ = p_.szz.data();
+  double* __restrict E = p_.e.data();
+  const double* __restrict X0 = x0_.data();
+  const double* __restrict Y0 = y0_.data();
+  const double* __restrict VX0 = vx0_.data();
+  const double* __restrict VY0 = vy0_.data();
+  const double* __restrict RHO0 = rho0_.data();
+  const double* __restrict SXX0 = sxx0_.data();
+  const double* __restrict SYY0 = syy0_.data();
+  const double* __restrict SXY0 = sxy0_.data();
+  const double* __restrict SZZ0 = szz0_.data();
+  const double* __restrict E0 = e0_.data();
+  const double* __restrict DRHO = p_.drho.data();
+  const double* __restrict DSXX = dsxx_.data();
+  const double* __restrict DSYY = dsyy_.data();
+  const double* __restrict DSXY = dsxy_.data();
+  const double* __restrict DSZZ = dszz_.data();
+  const double* __restrict AX = p_.ax.data();
+  const double* __restrict AY = p_.ay.data();
+  const double* __restrict DE = p_.de.data();
+  const double* __restrict XSX = dxdt_.data();
+  const double* __restrict XSY = dydt_.data();
+#pragma omp parallel for simd schedule(static)
+  for (long ii = 0; ii < n; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    const std::uint8_t b = B[i];
+    const bool tool = b == kTool, wp = b == kWp;  // tool: moved by the tool, no constitutive update
+    RHO[i] = RHO0[i] + dt * DRHO[i];
+    double sxx = tool ? SXX[i] : SXX0[i] + dt * DSXX[i];
+    double syy = tool ? SYY[i] : SYY0[i] + dt * DSYY[i];
+    double sxy = tool ? SXY[i] : SXY0[i] + dt * DSXY[i];
+    double szz = tool ? SZZ[i] : SZZ0[i] + dt * DSZZ[i];
+    // workpiece: kick with the mid-step acceleration, then the second half drift with the new
+    // velocity; fixed: back to y^n at rest; tool: left as the tool placed it
+    const double vx = wp ? VX0[i] + dt * AX[i] : (tool ? VX[i] : 0.0);
+    const double vy = wp ? VY0[i] + dt * AY[i] : (tool ? VY[i] : 0.0);
+    X[i] = wp ? X[i] + half * (vx + XSX[i]) : (tool ? X[i] : X0[i]);
+    Y[i] = wp ? Y[i] + half * (vy + XSY[i]) : (tool ? Y[i] : Y0[i]);
+    VX[i] = vx;
+    VY[i] = vy;
+    E[i] = wp ? E0[i] + dt * DE[i] : E[i];
+    plastic_return(i, !tool, sxx, syy, sxy, szz);  // radial return of the configured material (corrector())
+    SXX[i] = sxx;
+    SYY[i] = syy;
+    SXY[i] = sxy;
+    SZZ[i] = szz;
+  }
+}
+
+// Saves y^n and predicts y^{n+1/2} = y^n + dt/2 f^{n-1/2}: one vectorised pass, selects by body.
+void Solver::predictor() {
+  const long n = static_cast<long>(p_.size());
+  const double half = 0.5 * dt_;
+  const std::uint8_t* __restrict B = p_.body.data();
+  double* __restrict X = p_.x.data();
+  double* __restrict Y = p_.y.data();
+  double* __restrict VX = p_.vx.data();
+  double* __restrict VY = p_.vy.data();
+  double* __restrict RHO = p_.rho.data();
+  double* __restrict SXX = p_.sxx.data();
+  double* __restrict SYY = p_.syy.data();
+  double* __restrict SXY = p_.sxy.data();
+  double* __restrict SZZ = p_.szz.data();
+  double* __restrict E = p_.e.data();
+  double* __restrict X0 = x0_.data();
+  double* __restrict Y0 = y0_.data();
+  double* __restrict VX0 = vx0_.data();
+  double* __restrict VY0 = vy0_.data();
+  double* __restrict RHO0 = rho0_.data();
+  double* __restrict SXX0 = sxx0_.data();
+  double* __restrict SYY0 = syy0_.data();
+  double* __restrict SXY0 = sxy0_.data();
+  double* __restrict SZZ0 = szz0_.data();
+  double* __restrict E0 = e0_.data();
+  const double* __restrict DRHO = p_.drho.data();
+  const double* __restrict DSXX = dsxx_.data();
+  const double* __restrict DSYY = dsyy_.data();
+  const double* __restrict DSXY = dsxy_.data();
+  const double* __restrict DSZZ = dszz_.data();
+  const double* __restrict AX = p_.ax.data();
+  const double* __restrict AY = p_.ay.data();
+  const double* __restrict DE = p_.de.data();
+  const double* __restrict XSX = dxdt_.data();
+  const double* __restrict XSY = dydt_.data();
+#pragma omp parallel for simd schedule(static)
+  for (long ii = 0; ii < n; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    const std::uint8_t b = B[i];
+    const bool tool = b == kTool, wp = b == kWp;
+    const double x = X[i], y = Y[i], vx = VX[i], vy = VY[i], rho = RHO[i], e = E[i];
+    const double sxx = SXX[i], syy = SYY[i], sxy = SXY[i], szz = SZZ[i];
+    X0[i] = x;
+    Y0[i] = y;
+    VX0[i] = vx;
+    VY0[i] = vy;
+    RHO0[i] = rho;
+    SXX0[i] = sxx;
+    SYY0[i] = syy;
+    SXY0[i] = sxy;
+    SZZ0[i] = szz;
+    E0[i] = e;
+    RHO[i] = rho + half * DRHO[i];
+    SXX[i] = tool ? sxx : sxx + half * DSXX[i];
+    SYY[i] = tool ? syy : syy + half * DSYY[i];
+    SXY[i] = tool ? sxy : sxy + half * DSXY[i];
+    SZZ[i] = tool ? szz : szz + half * DSZZ[i];
+    // workpiece: first half drift with the current velocity, then half kick (drift-kick-drift)
+    X[i] = wp ? x + half * (vx + XSX[i]) : x;
+    Y[i] = wp ? y + half * (vy + XSY[i]) : y;
+    VX[i] = wp ? vx + half * AX[i] : vx;
+    VY[i] = wp ? vy + half * AY[i] : vy;
+    E[i] = wp ? e + half * DE[i] : e;
   }
 }
 
 void Solver::step() {
-  const std::size_t n = p_.size();
   const double dt = dt_, half = 0.5 * dt_;
   using clock = std::chrono::steady_clock;
   auto mark = clock::now();
@@ -483,47 +613,18 @@ void Solver::step() {
     mark = now;
   };
   // 1. save y^n and predict y^{n+1/2} = y^n + dt/2 f^{n-1/2}
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    x0_[i] = p_.x[i];
-    y0_[i] = p_.y[i];
-    vx0_[i] = p_.vx[i];
-    vy0_[i] = p_.vy[i];
-    rho0_[i] = p_.rho[i];
-    sxx0_[i] = p_.sxx[i];
-    syy0_[i] = p_.syy[i];
-    sxy0_[i] = p_.sxy[i];
-    szz0_[i] = p_.szz[i];
-    e0_[i] = p_.e[i];
-    const std::uint8_t b = p_.body[i];
-    p_.rho[i] += half * p_.drho[i];
-    if (b == kTool) continue;
-    p_.sxx[i] += half * dsxx_[i];
-    p_.syy[i] += half * dsyy_[i];
-    p_.sxy[i] += half * dsxy_[i];
-    p_.szz[i] += half * dszz_[i];
-    if (b == kWp) {
-      // first half drift with the current velocity (drift-kick-drift: symplectic in x, v)
-      p_.x[i] += half * (p_.vx[i] + dxdt_[i]);
-      p_.y[i] += half * (p_.vy[i] + dydt_[i]);
-      p_.vx[i] += half * p_.ax[i];
-      p_.vy[i] += half * p_.ay[i];
-      p_.e[i] += half * p_.de[i];
-    }
-  }
+  predictor();
   // 2. tools to t + dt/2; 3. Verlet list (rebuilt only when a particle moved more than skin/2)
   const double t_half = t_ + half;
   for (auto* tool : tools_) tool->move_to(t_half, p_);
   lap(phase_.predictor);
   update_neighbour_list(false);
   lap(phase_.neighbours);
-  // 4. EOS + artificial stress; 5. fused pair loop; 6. Jaumann rate
+  // 4. EOS + artificial stress; 5. fused pair loop with the Jaumann rate
   per_particle_prepare();
   lap(phase_.prepare);
   dispatch_pair_loop();
   lap(phase_.pair_loop);
-  stress_rates();
-  lap(phase_.stress_rate);
   // 7. tool contributions and support reactions at t + dt/2
   apply_tools_and_supports(t_half);
   double fx_tool = 0, fy_tool = 0, p_tool = 0, p_int = 0;

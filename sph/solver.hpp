@@ -98,10 +98,10 @@ struct Budgets {
 // Wall time spent in each phase of step() since initialize() [s] (steady_clock; a few hundred ns
 // per step in total). For benchmarks and the driver's profile line, never for physics.
 struct PhaseTimes {
-  double predictor = 0, neighbours = 0, prepare = 0, pair_loop = 0, stress_rate = 0, tools = 0,
-         corrector = 0, budgets_health = 0;
+  double predictor = 0, neighbours = 0, prepare = 0, pair_loop = 0, tools = 0, corrector = 0,
+         budgets_health = 0;
   double total() const {
-    return predictor + neighbours + prepare + pair_loop + stress_rate + tools + corrector + budgets_health;
+    return predictor + neighbours + prepare + pair_loop + tools + corrector + budgets_health;
   }
 };
 
@@ -174,8 +174,8 @@ class Solver {
   void update_neighbour_list(bool force);
   void build_neighbour_list_at_saved_positions();
   void per_particle_prepare();
-  void stress_rates();
   void apply_tools_and_supports(double t_half);
+  void predictor();
   void corrector();
   template <class Return> void corrector_impl(const Return& plastic_return);
 
@@ -198,6 +198,7 @@ class Solver {
   std::vector<double> lxx_, lxy_, lyx_, lyy_;          // velocity gradient
   std::vector<int> nnb_;
   double supp_x_ = 0, supp_y_ = 0;
+  std::vector<double> budget_blocks_;  // per-block partial sums of update_budgets()
   Budgets budgets_;
   PhaseTimes phase_;
   double w_dx_ = 1;  // W(dx) for the artificial stress
