@@ -386,8 +386,10 @@ const std::vector<Spec>& specs() {
          "0.3", closed(0, 1), G_SOLVER);
     real("penalty-alpha", &Options::penalty_alpha, "-", "contact penalty stiffness scale of the FE tool", "0.1",
          open_both(0, 4), G_SOLVER);
-    real("ramp-us", &Options::ramp_us, "us", "tool start ramp: velocity rises from 0 to full over this time", "2",
-         closed(0, 1000), G_SOLVER);
+    real("ramp-us", &Options::ramp_us, "us",
+         "tool start ramp of the orthogonal scene: velocity rises from 0 to full over this time (the rotational "
+         "tool is already spinning at full speed when it starts, 3 dx of arc before the workpiece)", "2",
+         closed(0, 1000), G_SOLVER, Use::Orthogonal);
     choice("continuity", {"volume", "mass"},
            "density-rate form: volume (rho_i sum V_j ...) or mass (sum m_j ..., paper Eq. 10)", "volume", G_SOLVER,
            [](Options& o, const std::string& v) { o.continuity = v == "volume" ? Continuity::Volume : Continuity::Mass; },

@@ -159,6 +159,8 @@ const std::vector<Row> kTable = {
     // ---- invalid: option of the other scene -----------------------------------------------------------------
     {{"--scene", "rotational", "--feed-mm", "0.3"}, Action::Exit, 2, {"--feed-mm", "--scene orthogonal"},
      "feed is not the radial depth"},
+    {{"--scene", "rotational", "--ramp-us", "5"}, Action::Exit, 2, {"--ramp-us", "--scene orthogonal"},
+     "the rotational tool starts at full speed: a ramp would be silently ignored"},
     {{"--speed-m-min", "800", "--scene", "rotational"}, Action::Exit, 2, {"--speed-m-min", "--scene orthogonal"},
      "cutting speed of the other scene"},
     {{"--tip-speed-m-s", "20"}, Action::Exit, 2, {"--tip-speed-m-s", "--scene rotational"},
