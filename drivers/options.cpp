@@ -407,6 +407,13 @@ const std::vector<Spec>& specs() {
          G_SOLVER);
     integer("health-every", &Options::health_every, "time steps between health checks (NaN, density bounds)", "10",
             closed(1, 1000000), G_SOLVER);
+    real("rho-ratio-min", &Options::rho_ratio_min, "-",
+         "health check: a workpiece particle with rho/rho0 below this stops the run as unstable (exit 3); the "
+         "output records the smallest ratio seen either way (rho_ratio_min_seen)",
+         "0.9", open_both(0, 1), G_SOLVER);
+    real("rho-ratio-max", &Options::rho_ratio_max, "-",
+         "health check: a workpiece particle with rho/rho0 above this stops the run as unstable (exit 3)", "1.1",
+         open_lo(1, 10), G_SOLVER);
 
     choice("material", {"epp", "jc"},
            "workpiece plasticity: epp = elastic-perfectly plastic, sigma_y 440 MPa (paper Table 2); jc = Johnson-Cook "

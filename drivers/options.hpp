@@ -109,6 +109,8 @@ struct Options {
   bool contact_fcl = true;                // --contact-query fcl|exact (FE tool proximity)
   double sample_us = 0.5;                 // --sample-us force sample interval [us], (0, 1000]       // --gradient-correction Randles-Libersky correction of grad v
   int health_every = 10;                  // --health-every steps between health checks [count], 1..1000000
+  double rho_ratio_min = 0.9;             // --rho-ratio-min lower density-ratio bound of the health check [-], (0, 1)
+  double rho_ratio_max = 1.1;             // --rho-ratio-max upper density-ratio bound of the health check [-], (1, 10]
 
   // --- workpiece material (sph/material_jc.hpp) ------------------------------------------------------------
   // The jc-* / cp / taylor-quinney options apply only to --material jc, jc-d* only to --damage jc (an error on

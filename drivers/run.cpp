@@ -45,6 +45,8 @@ cc::sph::SolverConfig solver_config(const Options& o, const SceneSetup& s) {
   c.xsph_eps = o.xsph;
   c.gradient_correction = o.gradient_correction;
   c.health_every = o.health_every;
+  c.rho_ratio_min = o.rho_ratio_min;
+  c.rho_ratio_max = o.rho_ratio_max;
   c.v_ref = s.v_ref_m_s;
   // Workpiece material (sph/material_jc.hpp); constants in SI / kelvin.
   if (o.material == MaterialChoice::Jc) {
@@ -321,6 +323,13 @@ RunResult run_simulation(const Options& opt, const PlannedRun& plan) {
     out.set_attribute("time_tool_s", ph.tools);
     out.set_attribute("time_step_total_s", ph.total());
     out.set_attribute("neighbour_list_builds", solver.neighbour_builds());
+  }
+  // Density-ratio extremes seen by the health checks (this process; every --health-every steps).
+  {
+    const cc::sph::DensityExtremes& de = solver.density_extremes();
+    set_if_finite(out, "rho_ratio_min_seen", de.min_ratio);
+    set_if_finite(out, "rho_ratio_min_seen_t_s", de.t_min_s);
+    set_if_finite(out, "rho_ratio_max_seen", de.max_ratio);
   }
 
   ComparisonRow& row = r.row;

@@ -129,7 +129,9 @@ void FeTool::add_contribution(sph::Particles& p, double t, double dt) {
   long queries = 0;
 
   // gather: each i writes only its own entries
-#pragma omp parallel for schedule(static) if (n >= kParallelMin) reduction(+ : queries)
+  // dynamic chunks: the particles near the tool (the only ones queried) sit in one index range, which a
+  // static split hands to one thread. Any schedule gives the same result (each i writes only itself).
+#pragma omp parallel for schedule(dynamic, 64) if (n >= kParallelMin) reduction(+ : queries)
   for (long ii = 0; ii < static_cast<long>(n); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     pfx_[i] = pfy_[i] = pftx_[i] = pfty_[i] = ppow_[i] = pint_[i] = ptq_[i] = pgap_[i] = 0.0;

@@ -116,6 +116,7 @@ void Solver::initialize() {
   budgets_.py0 = budgets_.py;
   budgets_.impulse_x = budgets_.impulse_y = budgets_.tool_work = budgets_.interface = 0.0;
   phase_ = PhaseTimes{};
+  rho_ext_ = DensityExtremes{};
 }
 
 // Kinetic and internal energy and momentum of the workpiece. Summed in fixed blocks of
@@ -671,6 +672,12 @@ void Solver::check_health() {
     const double ratio = p_.rho[i] / rho0;
     // Failed JC material (D >= 1) carries no tension, so it may expand freely: no lower density bound.
     const bool failed = !p_.damage.empty() && p_.damage[i] >= 1.0;
+    if (!failed && ratio < rho_ext_.min_ratio) {
+      rho_ext_.min_ratio = ratio;
+      rho_ext_.t_min_s = t_;
+      rho_ext_.particle_min = static_cast<long>(i);
+    }
+    rho_ext_.max_ratio = std::max(rho_ext_.max_ratio, ratio);
     if ((ratio < cfg_.rho_ratio_min && !failed) || ratio > cfg_.rho_ratio_max) {
       std::ostringstream d;
       d << "density ratio " << ratio << " outside [" << cfg_.rho_ratio_min << ", " << cfg_.rho_ratio_max << "]";

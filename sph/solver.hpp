@@ -14,6 +14,7 @@
 // Per step: tool to t+dt/2 -> grid -> EOS + artificial stress -> pair loop -> Jaumann ->
 // tool contribution -> corrector -> radial return -> tool to t+dt.
 #include <cstddef>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -97,6 +98,15 @@ struct Budgets {
 
 // Wall time spent in each phase of step() since initialize() [s] (steady_clock; a few hundred ns
 // per step in total). For benchmarks and the driver's profile line, never for physics.
+// Extremes of the workpiece density ratio rho/rho0 seen by the health checks since initialize()
+// (sampled every SolverConfig::health_every steps; failed JC material excluded from the minimum).
+struct DensityExtremes {
+  double min_ratio = std::numeric_limits<double>::infinity();
+  double max_ratio = -std::numeric_limits<double>::infinity();
+  double t_min_s = std::numeric_limits<double>::quiet_NaN();  // time of the minimum [s]
+  long particle_min = -1;                                      // particle of the minimum
+};
+
 struct PhaseTimes {
   double predictor = 0, neighbours = 0, prepare = 0, pair_loop = 0, tools = 0, corrector = 0,
          budgets_health = 0;
@@ -145,6 +155,7 @@ class Solver {
   // Neighbour count of particle i (after a step) and the nominal interior count.
   int neighbours(std::size_t i) const { return nnb_[i]; }
   const PhaseTimes& phase_times() const { return phase_; }
+  const DensityExtremes& density_extremes() const { return rho_ext_; }
   void reset_phase_times() { phase_ = PhaseTimes{}; }
   // Number of neighbour-list builds so far (initialize() counts as one).
   long neighbour_builds() const { return nlist_.builds(); }
@@ -201,6 +212,7 @@ class Solver {
   std::vector<double> budget_blocks_;  // per-block partial sums of update_budgets()
   Budgets budgets_;
   PhaseTimes phase_;
+  DensityExtremes rho_ext_;
   double w_dx_ = 1;  // W(dx) for the artificial stress
 };
 

@@ -149,6 +149,9 @@ const std::vector<Row> kTable = {
     {{"--penalty-alpha", "0"}, Action::Exit, 2, {"--penalty-alpha", "(0, 4)"}, "zero penalty: no contact"},
     {{"--penalty-alpha", "4"}, Action::Exit, 2, {"--penalty-alpha", "(0, 4)"}, "open upper bound"},
     {{"--ramp-us", "-1"}, Action::Exit, 2, {"--ramp-us", "[0, 1000] us"}, "negative ramp"},
+    {{"--rho-ratio-min", "1"}, Action::Exit, 2, {"--rho-ratio-min", "(0, 1)"}, "a lower bound of 1 stops every run"},
+    {{"--rho-ratio-min", "0"}, Action::Exit, 2, {"--rho-ratio-min", "(0, 1)"}, "a lower bound of 0 checks nothing"},
+    {{"--rho-ratio-max", "1"}, Action::Exit, 2, {"--rho-ratio-max", "(1, 10]"}, "an upper bound of 1 stops every run"},
     {{"--threads", "0"}, Action::Exit, 2, {"--threads", "[1, 256]"}, "zero threads"},
     {{"--threads", "257"}, Action::Exit, 2, {"--threads", "[1, 256]"}, "too many threads"},
     {{"--frames", "-1"}, Action::Exit, 2, {"--frames", "[0, 100000]"}, "negative frame count"},
@@ -345,7 +348,7 @@ TEST_F(OptionsTest, HelpListsEveryOptionWithUnitAndDefault) {
       "--height-mm", "--rake-deg", "--clearance-deg", "--edge-radius-um", "--width-mm", "--tip-speed-m-s",
       "--radial-depth-mm", "--tool-radius-mm", "--out", "--overwrite", "--frames", "--cfl", "--kernel",
       "--h-over-dx", "--xsph", "--av-alpha", "--av-beta", "--art-stress", "--penalty-alpha", "--ramp-us",
-      "--continuity", "--gradient-correction", "--health-every", "--threads", "--quiet", "--max-particles",
+      "--continuity", "--gradient-correction", "--health-every", "--rho-ratio-min", "--rho-ratio-max", "--threads", "--quiet", "--max-particles",
       "--config", "--print-config", "--version", "--help"};
   std::istringstream in(r.message);
   std::vector<std::string> lines;
@@ -507,7 +510,8 @@ TEST_F(OptionsTest, ProvenanceTomlRoundTrip) {
                    &Options::rake_deg, &Options::clearance_deg, &Options::edge_radius_um, &Options::width_mm,
                    &Options::tip_speed_m_s, &Options::radial_depth_mm, &Options::tool_radius_mm, &Options::cfl,
                    &Options::h_over_dx, &Options::xsph, &Options::av_alpha, &Options::av_beta,
-                   &Options::art_stress, &Options::penalty_alpha, &Options::ramp_us, &Options::max_particles})
+                   &Options::art_stress, &Options::penalty_alpha, &Options::ramp_us, &Options::max_particles,
+                   &Options::rho_ratio_min, &Options::rho_ratio_max})
       EXPECT_EQ(x.*m, y.*m) << text;
     EXPECT_EQ(x.out_path, y.out_path);
     EXPECT_EQ(x.overwrite, y.overwrite);

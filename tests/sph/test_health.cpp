@@ -69,6 +69,36 @@ TEST(Health, DensityRatio) {
   }
 }
 
+// The lower density bound is a setting: a particle at rho/rho0 = 0.85 stops the run with the default 0.9
+// and not with 0.8, and either way the health checks record the smallest ratio, its particle and time.
+// Tolerance 0.01: one step of 20 ns moves the perturbed density by far less (|drho/rho| dt ~ 1e-3).
+TEST(Health, DensityLowerBoundIsASettingAndTheMinimumIsRecorded) {
+  for (double bound : {0.9, 0.8}) {
+    SCOPED_TRACE(bound);
+    SolverConfig cfg;
+    cfg.health_every = 1;
+    cfg.rho_ratio_min = bound;
+    Block b(cfg);
+    b.s.step();
+    EXPECT_GT(b.s.density_extremes().min_ratio, 0.99);  // at rest: ratio 1 up to round-off
+    b.s.particles().rho[37] = 0.85 * b.mat.rho0;
+    const double t_before = b.s.time();
+    bool stopped = false;
+    try {
+      b.s.step();
+    } catch (const UnstableError& e) {
+      stopped = true;
+      expect_names(e, "density ratio");
+      EXPECT_EQ(e.particle(), 37);
+    }
+    EXPECT_EQ(stopped, bound > 0.85);
+    const DensityExtremes& d = b.s.density_extremes();
+    EXPECT_NEAR(d.min_ratio, 0.85, 0.01);
+    EXPECT_EQ(d.particle_min, 37);
+    EXPECT_GT(d.t_min_s, t_before);
+  }
+}
+
 // A particle pushed outside the grid is reported as "particle left the grid" naming it (never dropped).
 TEST(Health, ParticleLeftTheGrid) {
   SolverConfig cfg;
