@@ -72,6 +72,8 @@ def collect(a, resolutions, scenes):
         for r in resolutions[s]:
             d = os.path.join(a.runs_dir, "%s_r%d" % (s, r))
             cmd = pipeline.driver_command(a.driver, s, r, t_end, d, a.cf, a.frames, a.threads, a.length_mm)
+            if s == "rotational" and a.rot_rho_ratio_min is not None:
+                cmd += ["--rho-ratio-min", "%g" % a.rot_rho_ratio_min]
             os.makedirs(d, exist_ok=True)
             rcs[(s, r)], _ = pipeline.run_driver(cmd, os.path.join(d, "driver.log"))
             sel = h5io.select(h5io.find_runs(d, s), r)
@@ -329,10 +331,14 @@ def build_report(a, found, rcs, out_dir, opts):
                 run = found[s][r][k]
                 rows.append((s, run.label, run.resolution, "%.4g" % (run.dx * 1e3), _g(run.attr("h_m"), 1e3),
                              _g(run.attr("dt_s"), 1e9), run.attr("n_particles", "?"), run.attr("n_steps", "?"),
-                             _g(run.attr("wall_s")), _g(run.attr("particle_steps_per_s")), run.status,
+                             _g(run.attr("wall_s")), _g(run.attr("particle_steps_per_s")),
+                             _g(run.attr("rho_ratio_min_seen")), run.status,
                              "`%s`" % run.attr("command_line", "?")))
     L += [_md_table(("scene", "model", "res", "dx [mm]", "h [mm]", "dt [ns]", "particles", "steps", "wall [s]",
-                     "particle-steps/s", "status", "command"), rows), "",
+                     "particle-steps/s", "min rho/rho0", "status", "command"), rows), "",
+          "min rho/rho0: the smallest workpiece density ratio the driver's health checks saw (every 10 steps; "
+          "'?' for files written before the attribute existed). The driver stops a run below --rho-ratio-min "
+          "(default 0.9); a run whose command sets another bound says so in its command.", "",
           "Wall times depend on the machine's load while the runs ran (see the findings): compare them between "
           "models only loosely; particle-steps/s of an idle machine are several times higher.", ""]
     for (s, r), rc in sorted(rcs.items()):
@@ -395,6 +401,8 @@ def main(argv=None):
                     "engagement)")
     ap.add_argument("--length-mm", type=float, help="orthogonal workpiece length L for the driver (default: the "
                     "driver's; 0.2 ms needs L >= tool travel + 5 h, e.g. 3.2 mm at resolution >= 6)")
+    ap.add_argument("--rot-rho-ratio-min", type=float, help="rotational runs only: the driver's --rho-ratio-min "
+                    "(health-check lower density bound; default: the driver's 0.9). Same for all three models.")
     ap.add_argument("--frames", type=int, default=41)
     ap.add_argument("--threads", type=int)
     ap.add_argument("--cf", default="0,0.17")
