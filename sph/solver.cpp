@@ -81,8 +81,8 @@ double Solver::cfl_dt() const {
 void Solver::initialize() {
   const std::size_t n = p_.size();
   for (auto* v : {&x0_, &y0_, &vx0_, &vy0_, &rho0_, &sxx0_, &syy0_, &sxy0_, &szz0_, &e0_, &dxdt_,
-                  &dydt_, &dsxx_, &dsyy_, &dsxy_, &dszz_, &c_, &rxx_, &ryy_, &rxy_, &lxx_, &lxy_,
-                  &lyx_, &lyy_, &vol_, &sexx_, &seyy_, &wp_})
+                  &dydt_, &dsxx_, &dsyy_, &dsxy_, &dszz_, &c_, &rxx_, &ryy_, &rxy_, &vol_, &sexx_,
+                  &seyy_, &wp_})
     v->assign(n, 0.0);
   nnb_.assign(n, 0);
   // Optional material state: allocated only for the model that uses it (EPP: none at all).
@@ -244,10 +244,6 @@ void Solver::pair_loop(const K& kern) {
   const double* __restrict RXY = rxy_.data();
   const double* __restrict WP = wp_.data();
   const std::uint8_t* __restrict B = p_.body.data();
-  double* __restrict LXX = lxx_.data();
-  double* __restrict LXY = lxy_.data();
-  double* __restrict LYX = lyx_.data();
-  double* __restrict LYY = lyy_.data();
   double* __restrict DRHO = p_.drho.data();
   double* __restrict AX = p_.ax.data();
   double* __restrict AY = p_.ay.data();
@@ -341,10 +337,6 @@ void Solver::pair_loop(const K& kern) {
         lxx = l0; lxy = l1; lyx = l2; lyy = l3;
       }
     }
-    LXX[i] = lxx;
-    LXY[i] = lxy;
-    LYX[i] = lyx;
-    LYY[i] = lyy;
     // Jaumann stress rate of this particle, numerics §2.5 (fused here: L is still in registers);
     // tool particles carry no deviatoric stress.
     const bool tool_i = B[i] == kTool;
@@ -731,8 +723,8 @@ std::size_t Solver::memory_bytes() const {
   for (const auto* v : {&p_.x, &p_.y, &p_.vx, &p_.vy, &p_.rho, &p_.m, &p_.sxx, &p_.syy, &p_.sxy,
                         &p_.szz, &p_.p, &p_.eps_p, &p_.e, &p_.ax, &p_.ay, &p_.drho, &p_.de, &x0_,
                         &y0_, &vx0_, &vy0_, &rho0_, &sxx0_, &syy0_, &sxy0_, &szz0_, &e0_, &dxdt_,
-                        &dydt_, &dsxx_, &dsyy_, &dsxy_, &dszz_, &c_, &rxx_, &ryy_, &rxy_, &lxx_,
-                        &lxy_, &lyx_, &lyy_, &vol_, &sexx_, &seyy_, &wp_, &xb_, &yb_, &p_.T,
+                        &dydt_, &dsxx_, &dsyy_, &dsxy_, &dszz_, &c_, &rxx_, &ryy_, &rxy_, &vol_,
+                        &sexx_, &seyy_, &wp_, &xb_, &yb_, &p_.T,
                         &p_.epsdot_p, &p_.damage})
     b += v->capacity() * sizeof(double);
   b += p_.body.capacity() + nnb_.capacity() * sizeof(int) + grid_.bytes() + nlist_.bytes();

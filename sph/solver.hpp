@@ -11,7 +11,7 @@
 // Then radial return, fixed-particle BCs, diagnostics. The plain single-evaluation
 // predictor-corrector of numerics §4.2(b) was replaced because it gains energy on stiff penalty
 // springs (about 13 % per period at omega dt = sqrt(0.1)); drift-kick-drift does not.
-// Per step: tool to t+dt/2 -> grid -> EOS + artificial stress -> pair loop -> Jaumann ->
+// Per step: tool to t+dt/2 -> grid -> EOS + artificial stress -> pair loop (with the Jaumann rate) ->
 // tool contribution -> corrector -> radial return -> tool to t+dt.
 #include <cstddef>
 #include <limits>
@@ -206,7 +206,6 @@ class Solver {
   // per-particle work arrays
   std::vector<double> c_, rxx_, ryy_, rxy_;            // sound speed, artificial stress tensor
   std::vector<double> vol_, sexx_, seyy_, wp_;         // m/rho, S - p I (xx, yy), 1 for workpiece
-  std::vector<double> lxx_, lxy_, lyx_, lyy_;          // velocity gradient
   std::vector<int> nnb_;
   double supp_x_ = 0, supp_y_ = 0;
   std::vector<double> budget_blocks_;  // per-block partial sums of update_budgets()
