@@ -566,6 +566,55 @@ std::vector<double> checked_cf_text(const std::string& label, const Spec& s, con
   return out;
 }
 
+// Index of the first byte of `s` that does not start a well-formed UTF-8 sequence (RFC 3629: no
+// overlong forms, no surrogates, at most U+10FFFF), or npos when all of `s` is valid UTF-8.
+std::size_t first_invalid_utf8(const std::string& s) {
+  const auto b = [&s](std::size_t i) { return static_cast<unsigned char>(s[i]); };
+  const auto cont = [&](std::size_t i, unsigned char lo = 0x80, unsigned char hi = 0xBF) {
+    return i < s.size() && b(i) >= lo && b(i) <= hi;
+  };
+  for (std::size_t i = 0; i < s.size();) {
+    const unsigned char c = b(i);
+    std::size_t len = 0;
+    if (c < 0x80) len = 1;
+    else if (c >= 0xC2 && c <= 0xDF) len = cont(i + 1) ? 2 : 0;
+    else if (c == 0xE0) len = cont(i + 1, 0xA0) && cont(i + 2) ? 3 : 0;
+    else if (c == 0xED) len = cont(i + 1, 0x80, 0x9F) && cont(i + 2) ? 3 : 0;
+    else if (c >= 0xE1 && c <= 0xEF) len = cont(i + 1) && cont(i + 2) ? 3 : 0;
+    else if (c == 0xF0) len = cont(i + 1, 0x90) && cont(i + 2) && cont(i + 3) ? 4 : 0;
+    else if (c >= 0xF1 && c <= 0xF3) len = cont(i + 1) && cont(i + 2) && cont(i + 3) ? 4 : 0;
+    else if (c == 0xF4) len = cont(i + 1, 0x80, 0x8F) && cont(i + 2) && cont(i + 3) ? 4 : 0;
+    if (len == 0) return i;
+    i += len;
+  }
+  return std::string::npos;
+}
+
+// `s` made safe for a TOML comment (UTF-8, no control characters but TAB): every other byte is kept,
+// those are written as the text \xNN.
+std::string toml_comment_text(const std::string& s) {
+  std::string out;
+  const auto hex = [&out](unsigned char c) {
+    char buf[8];
+    std::snprintf(buf, sizeof buf, "\\x%02x", c);
+    out += buf;
+  };
+  std::size_t i = 0;
+  while (i < s.size()) {
+    const std::size_t bad = first_invalid_utf8(s.substr(i));
+    const std::size_t end = bad == std::string::npos ? s.size() : i + bad;
+    for (std::size_t k = i; k < end; ++k) {
+      const auto c = static_cast<unsigned char>(s[k]);
+      if ((c < 0x20 && c != '\t') || c == 0x7f) hex(c);
+      else out += s[k];
+    }
+    if (bad == std::string::npos) break;
+    hex(static_cast<unsigned char>(s[end]));
+    i = end + 1;
+  }
+  return out;
+}
+
 Value from_text(const Spec& s, const std::string& text, const std::string& label) {
   switch (s.kind) {
     case Kind::Real: return checked_real(label, s, text);
@@ -581,6 +630,10 @@ Value from_text(const Spec& s, const std::string& text, const std::string& label
       return text;
     case Kind::Path:
       if (trim(text).empty()) fail(label + " must be " + expectation(s) + "; got an empty value");
+      // The path is recorded in the output's provenance (command_line, config_toml), which is UTF-8 text.
+      if (const std::size_t k = first_invalid_utf8(text); k != std::string::npos)
+        fail(label + " must be valid UTF-8 text (it is recorded in the output's provenance); byte " +
+             std::to_string(k + 1) + " of the value is not");
       return text;
     case Kind::Flag: return true;
   }
@@ -1090,12 +1143,9 @@ double estimate_particles(const Options& o) {
 std::string options_to_toml(const Options& o) {
   std::ostringstream out;
   out << "# cutcompare " CUTCOMPARE_VERSION " options; read back with --config FILE\n";
-  if (!o.command_line.empty()) {
-    std::string cl = o.command_line;
-    std::replace(cl.begin(), cl.end(), '\n', ' ');
-    out << "# command line: " << cl << "\n";
-  }
-  if (!o.config_path.empty()) out << "# config file: " << o.config_path << "\n";
+  // Comments carry the arguments as typed; control characters and non-UTF-8 bytes are escaped (TOML rule).
+  if (!o.command_line.empty()) out << "# command line: " << toml_comment_text(o.command_line) << "\n";
+  if (!o.config_path.empty()) out << "# config file: " << toml_comment_text(o.config_path) << "\n";
   std::string group;
   for (const auto& s : specs()) {
     if (!s.toml) continue;

@@ -149,6 +149,9 @@ const std::vector<Row> kTable = {
     {{"--penalty-alpha", "0"}, Action::Exit, 2, {"--penalty-alpha", "(0, 4)"}, "zero penalty: no contact"},
     {{"--penalty-alpha", "4"}, Action::Exit, 2, {"--penalty-alpha", "(0, 4)"}, "open upper bound"},
     {{"--ramp-us", "-1"}, Action::Exit, 2, {"--ramp-us", "[0, 1000] us"}, "negative ramp"},
+    {{"--out", "runs/a\xff.h5"}, Action::Exit, 2, {"--out", "UTF-8", "byte 7"},
+     "a path that is not UTF-8 cannot go into the provenance TOML (found by the fuzzer)"},
+    {{"--out", "runs/\xc3\xa9t\xc3\xa9"}, Action::Run, 0, {}, "a UTF-8 path (directory) with accents is fine"},
     {{"--rho-ratio-min", "1"}, Action::Exit, 2, {"--rho-ratio-min", "(0, 1)"}, "a lower bound of 1 stops every run"},
     {{"--rho-ratio-min", "0"}, Action::Exit, 2, {"--rho-ratio-min", "(0, 1)"}, "a lower bound of 0 checks nothing"},
     {{"--rho-ratio-max", "1"}, Action::Exit, 2, {"--rho-ratio-max", "(1, 10]"}, "an upper bound of 1 stops every run"},
@@ -524,6 +527,17 @@ TEST_F(OptionsTest, ProvenanceTomlRoundTrip) {
     EXPECT_EQ(x.health_every, y.health_every);
     EXPECT_NE(text.find("# command line: cutcompare"), std::string::npos) << text;
   }
+}
+
+TEST_F(OptionsTest, ProvenanceTomlEscapesControlCharactersInItsComments) {
+  // Reason: TOML forbids control characters in comments; the command-line comment carries the arguments
+  // as typed, so a path with one (found by the fuzzer) must not make the provenance unreadable.
+  const auto r = parse({"--out", "runs/a\x0f" "b"});
+  ASSERT_EQ(r.action, Action::Run) << r.message;
+  const std::string t = cc::drivers::options_to_toml(r.options);
+  EXPECT_EQ(t.find('\x0f'), std::string::npos) << t;
+  EXPECT_NE(t.find("runs/a\\x0fb"), std::string::npos) << t;  // escaped in the comment
+  EXPECT_NE(t.find("runs/a\\u000fb"), std::string::npos) << t;  // and as a TOML escape in the value
 }
 
 TEST_F(OptionsTest, ProvenanceTomlMentionsUnusedOptionsAsComments) {
