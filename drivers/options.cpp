@@ -566,14 +566,14 @@ std::vector<double> checked_cf_text(const std::string& label, const Spec& s, con
   return out;
 }
 
-// Index of the first byte of `s` that does not start a well-formed UTF-8 sequence (RFC 3629: no
-// overlong forms, no surrogates, at most U+10FFFF), or npos when all of `s` is valid UTF-8.
-std::size_t first_invalid_utf8(const std::string& s) {
+// Index of the first byte of `s` at or after `from` that does not start a well-formed UTF-8 sequence
+// (RFC 3629: no overlong forms, no surrogates, at most U+10FFFF), or npos when the rest is valid UTF-8.
+std::size_t first_invalid_utf8(const std::string& s, std::size_t from = 0) {
   const auto b = [&s](std::size_t i) { return static_cast<unsigned char>(s[i]); };
   const auto cont = [&](std::size_t i, unsigned char lo = 0x80, unsigned char hi = 0xBF) {
     return i < s.size() && b(i) >= lo && b(i) <= hi;
   };
-  for (std::size_t i = 0; i < s.size();) {
+  for (std::size_t i = from; i < s.size();) {
     const unsigned char c = b(i);
     std::size_t len = 0;
     if (c < 0x80) len = 1;
@@ -601,8 +601,8 @@ std::string toml_comment_text(const std::string& s) {
   };
   std::size_t i = 0;
   while (i < s.size()) {
-    const std::size_t bad = first_invalid_utf8(s.substr(i));
-    const std::size_t end = bad == std::string::npos ? s.size() : i + bad;
+    const std::size_t bad = first_invalid_utf8(s, i);
+    const std::size_t end = bad == std::string::npos ? s.size() : bad;
     for (std::size_t k = i; k < end; ++k) {
       const auto c = static_cast<unsigned char>(s[k]);
       if ((c < 0x20 && c != '\t') || c == 0x7f) hex(c);
