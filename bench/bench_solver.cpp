@@ -2,15 +2,21 @@
 // tool wall against three fixed columns (plasticity active at the wall). Arg 0: particles per side of
 // the square block (70 -> ~5 000, 100 -> ~10 000, 316 -> ~100 000, 447 -> ~200 000); Arg 1: OpenMP
 // threads; Arg 2: Verlet skin in units of h x 100 (20 = the default 0.2 h; 0 = list rebuilt every
-// step). Counters: particle_steps/s (all particles x steps / wall time), the share of the step in
+// step); Arg 3: particle order in memory (0 = row by row as generated, like the scenes; 1 = shuffled
+// with a fixed seed, the worst case; 2 = Morton (Z) order of the cells of side 2h, what sorting by cell
+// gives). Counters: particle_steps/s (all particles x steps / wall time), the share of the step in
 // each solver phase (Solver::phase_times), list builds per step, solver bytes per particle.
 // VmHWM is the peak RSS of the whole benchmark process so far (largest case run before it).
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <numeric>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -30,6 +36,15 @@ double vm_hwm_mib() {  // peak resident set size of this process [MiB]
   return 0.0;
 }
 
+// interleaves the bits of the cell coordinates: Morton (Z-order) key
+std::uint64_t morton(std::uint32_t cx, std::uint32_t cy) {
+  std::uint64_t k = 0;
+  for (int b = 0; b < 32; ++b)
+    k |= (static_cast<std::uint64_t>((cx >> b) & 1u) << (2 * b)) |
+         (static_cast<std::uint64_t>((cy >> b) & 1u) << (2 * b + 1));
+  return k;
+}
+
 void BM_SolverStep(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   omp_set_num_threads(static_cast<int>(state.range(1)));
@@ -41,9 +56,23 @@ void BM_SolverStep(benchmark::State& state) {
   Solver s(cfg, mat, dx, -10 * dx, L + 10 * dx, -10 * dx, L + 10 * dx);
   auto& p = s.particles();
   const double m = mat.rho0 * dx * dx;
+  struct Site { double x, y; Body b; };
+  std::vector<Site> sites;
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n + 3; ++i)
-      p.add((i + 0.5) * dx, (j + 0.5) * dx, m, mat.rho0, i >= n ? Body::Fixed : Body::Workpiece);
+      sites.push_back({(i + 0.5) * dx, (j + 0.5) * dx, i >= n ? Body::Fixed : Body::Workpiece});
+  const long order = state.range(3);
+  if (order == 1) {
+    std::mt19937_64 rng(12345);
+    std::shuffle(sites.begin(), sites.end(), rng);
+  } else if (order == 2) {
+    const double cell = 2.0 * h;
+    const auto key = [&](const Site& q) {
+      return morton(static_cast<std::uint32_t>((q.x + 10 * dx) / cell), static_cast<std::uint32_t>((q.y + 10 * dx) / cell));
+    };
+    std::stable_sort(sites.begin(), sites.end(), [&](const Site& a, const Site& b) { return key(a) < key(b); });
+  }
+  for (const Site& q : sites) p.add(q.x, q.y, m, mat.rho0, q.b);
   std::vector<double> X, Y;
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < 3; ++i) {
@@ -90,10 +119,11 @@ void BM_SolverStep(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_SolverStep)
-    ->ArgsProduct({{70, 100, 200, 316, 447}, {1, 2}, {20}})
-    ->Args({100, 1, 0})
-    ->Args({100, 2, 0})
-    ->ArgNames({"side", "threads", "skin_pct"})
+    ->ArgsProduct({{70, 100, 200, 316, 447}, {1, 2}, {20}, {0}})
+    ->Args({100, 1, 0, 0})
+    ->Args({100, 2, 0, 0})
+    ->ArgsProduct({{100, 447}, {1, 2}, {20}, {1, 2}})  // memory order: shuffled, Morton
+    ->ArgNames({"side", "threads", "skin_pct", "order"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK_MAIN();

@@ -321,6 +321,10 @@ RunResult run_simulation(const Options& opt, const PlannedRun& plan) {
     out.set_attribute("time_pair_loop_s", ph.pair_loop);
     out.set_attribute("time_neighbours_s", ph.neighbours);
     out.set_attribute("time_tool_s", ph.tools);
+    out.set_attribute("time_predictor_s", ph.predictor);
+    out.set_attribute("time_prepare_s", ph.prepare);
+    out.set_attribute("time_corrector_s", ph.corrector);
+    out.set_attribute("time_budgets_health_s", ph.budgets_health);
     out.set_attribute("time_step_total_s", ph.total());
     out.set_attribute("neighbour_list_builds", solver.neighbour_builds());
   }

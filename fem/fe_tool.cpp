@@ -1,6 +1,7 @@
 #include "fem/fe_tool.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -17,7 +18,9 @@ using contact::Vec2;
 
 namespace {
 
-constexpr std::size_t kParallelMin = 256;  // smallest particle count for the parallel gather
+// smallest number of proximity queries worth a parallel region (a query costs 0.05-4 us, a fork/join
+// about 1-2 us on the 2-core reference machine)
+constexpr long kParallelMinQueries = 16;
 
 void validate(const FeToolParams& p) {
   const auto bad = [](const char* field, double v, const char* range) {
@@ -86,12 +89,16 @@ Vec2 FeTool::torque_centre() const {
 
 void FeTool::ensure_size(std::size_t n) {
   if (htx_.size() == n) return;
-  for (auto* a : {&htx_, &hty_, &pfx_, &pfy_, &pftx_, &pfty_, &ppow_, &pint_, &ptq_, &pgap_})
-    a->assign(n, 0.0);
-  pdist_.assign(n, std::numeric_limits<double>::infinity());
-  pstick_.assign(n, 0);
+  for (auto* a : {&htx_, &hty_, &pfx_, &pfy_}) a->assign(n, 0.0);
   for (auto* a : {&cqx_, &cqy_, &cqt_}) a->assign(n, 0.0);
   cqd_.assign(n, -std::numeric_limits<double>::infinity());  // no query yet: must query
+  // compact per-query scratch: capacity n once, so a step never allocates
+  for (auto* a : {&qftx_, &qfty_, &qpow_, &qint_, &qtq_, &qdist_, &qgap_}) a->assign(n, 0.0);
+  qstick_.assign(n, 0);
+  query_.clear();
+  query_.reserve(n);
+  contacts_.clear();
+  contacts_.reserve(n);
 }
 
 sph::Tool::StateArrays FeTool::save_state() const {
@@ -110,11 +117,19 @@ void FeTool::load_state(const StateArrays& s, std::size_t n_particles) {
   ensure_size(n);
   htx_ = s[0].second;
   hty_ = s[1].second;
+  std::fill(pfx_.begin(), pfx_.end(), 0.0);
+  std::fill(pfy_.begin(), pfy_.end(), 0.0);
+  // a particle with a stored tangential force was in contact at the saved step
+  contacts_.clear();
+  for (std::size_t i = 0; i < n; ++i)
+    if (htx_[i] != 0.0 || hty_[i] != 0.0) contacts_.push_back(static_cast<std::uint32_t>(i));
 }
 
 void FeTool::add_contribution(sph::Particles& p, double t, double dt) {
   if (!placed_ || t != t_) set_time(t);
   const std::size_t n = p.size();
+  if (n > std::numeric_limits<std::uint32_t>::max())
+    throw std::length_error("FeTool: more than 2^32 - 1 particles");
   ensure_size(n);
   const double margin = params_.r_c + params_.search_margin;
   const Vec2 lo{box_lo_.x - margin, box_lo_.y - margin};
@@ -123,43 +138,55 @@ void FeTool::add_contribution(sph::Particles& p, double t, double dt) {
   const double mu = params_.cf, alpha = params_.alpha_c, xi = params_.damping_xi, rc = params_.r_c;
   const bool use_fcl = params_.use_fcl;
   const auto wp = static_cast<std::uint8_t>(sph::Body::Workpiece);
-  const double inf = std::numeric_limits<double>::infinity();
   const bool cache = params_.distance_cache;
   const double skip_beyond = margin + params_.cache_horizon, travel = travel_;
-  long queries = 0;
+  const double* X = p.x.data();
+  const double* Y = p.y.data();
+  const std::uint8_t* B = p.body.data();
 
-  // gather: each i writes only its own entries
-  // dynamic chunks: the particles near the tool (the only ones queried) sit in one index range, which a
-  // static split hands to one thread. Any schedule gives the same result (each i writes only itself).
-#pragma omp parallel for schedule(dynamic, 64) if (n >= kParallelMin) reduction(+ : queries)
-  for (long ii = 0; ii < static_cast<long>(n); ++ii) {
-    const auto i = static_cast<std::size_t>(ii);
-    pfx_[i] = pfy_[i] = pftx_[i] = pfty_[i] = ppow_[i] = pint_[i] = ptq_[i] = pgap_[i] = 0.0;
-    pdist_[i] = inf;
-    pstick_[i] = 0;
-    const Vec2 xw{p.x[i], p.y[i]};
-    if (p.body[i] != wp || xw.x < lo.x || xw.x > hi.x || xw.y < lo.y || xw.y > hi.y) {
-      htx_[i] = hty_[i] = 0.0;
-      continue;
-    }
+  // 1. select (serial, index order): workpiece particles in the inflated box that the distance cache
+  // cannot rule out. Only they are queried; every other particle has no contact this step.
+  double min_dist = std::numeric_limits<double>::infinity();
+  query_.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (B[i] != wp || X[i] < lo.x || X[i] > hi.x || Y[i] < lo.y || Y[i] > hi.y) continue;
     if (cache) {
-      const double lower = cqd_[i] - std::hypot(xw.x - cqx_[i], xw.y - cqy_[i]) - (travel - cqt_[i]);
+      const double lower = cqd_[i] - std::hypot(X[i] - cqx_[i], Y[i] - cqy_[i]) - (travel - cqt_[i]);
       if (lower > skip_beyond) {  // provably out of reach: no query, no contact
-        pdist_[i] = lower;
-        htx_[i] = hty_[i] = 0.0;
+        min_dist = std::min(min_dist, lower);
         continue;
       }
     }
+    query_.push_back(static_cast<std::uint32_t>(i));
+  }
+  // 2. last step's contacts start this step without force and, unless queried again, without history
+  {
+    std::size_t k = 0;
+    for (const std::uint32_t i : contacts_) {
+      pfx_[i] = pfy_[i] = 0.0;
+      while (k < query_.size() && query_[k] < i) ++k;
+      if (k == query_.size() || query_[k] != i) htx_[i] = hty_[i] = 0.0;
+    }
+  }
+  // 3. query and contact law, in parallel over the selected particles: entry k writes only particle
+  // query_[k] and slot k, so any schedule gives the same result. Chunks of 2: a query costs
+  // microseconds (FCL), and the selected particles cluster in index order.
+  const long nq = static_cast<long>(query_.size());
+#pragma omp parallel for schedule(dynamic, 2) if (nq >= kParallelMinQueries)
+  for (long k = 0; k < nq; ++k) {
+    const std::size_t i = query_[static_cast<std::size_t>(k)];
+    qftx_[k] = qfty_[k] = qpow_[k] = qint_[k] = qtq_[k] = 0.0;
+    qstick_[k] = 0;
+    const Vec2 xw{X[i], Y[i]};
     const SignedDistance sd =
         use_fcl ? mesh_->query(xw) : contact::signed_distance(profile_.polygon(), pose_.to_local(xw));
-    ++queries;
     cqx_[i] = xw.x;
     cqy_[i] = xw.y;
     cqd_[i] = sd.distance;
     cqt_[i] = travel;
-    pdist_[i] = sd.distance;
+    qdist_[k] = sd.distance;
     const double g = contact::gap(sd.distance, rc);
-    pgap_[i] = g;
+    qgap_[k] = g;
     if (!(g < 0.0)) {
       htx_[i] = hty_[i] = 0.0;
       continue;
@@ -170,46 +197,50 @@ void FeTool::add_contribution(sph::Particles& p, double t, double dt) {
     Vec2 vt;
     motion_.velocity(t, pw.x, pw.y, vt.x, vt.y);
     const Vec2 v_rel = Vec2{p.vx[i], p.vy[i]} - vt;
-    const double k = contact::penalty_stiffness(alpha, m, dt);
+    const double k_pen = contact::penalty_stiffness(alpha, m, dt);
     const Vec2 f_n = contact::penalty_normal_force(alpha, m, dt, g, nw) +
-                     contact::approach_damping_force(xi, k, m, dot(v_rel, nw), nw);
+                     contact::approach_damping_force(xi, k_pen, m, dot(v_rel, nw), nw);
     const Vec2 f_old = pose_.dir_to_world({htx_[i], hty_[i]});
     const contact::FrictionResult fr =
-        contact::coulomb_return_map(f_old, v_rel, nw, k, dt, mu, norm(f_n));
+        contact::coulomb_return_map(f_old, v_rel, nw, k_pen, dt, mu, norm(f_n));
     const Vec2 h = pose_.dir_to_local(fr.force);
     htx_[i] = h.x;
     hty_[i] = h.y;
-    pstick_[i] = (mu > 0.0 && !fr.slip) ? 1 : 0;
+    qstick_[k] = (mu > 0.0 && !fr.slip) ? 1 : 0;
     const Vec2 f = f_n + fr.force;
     p.ax[i] += f.x / m;
     p.ay[i] += f.y / m;
     pfx_[i] = f.x;
     pfy_[i] = f.y;
-    pftx_[i] = fr.force.x;
-    pfty_[i] = fr.force.y;
-    ppow_[i] = dot(f, vt);                 // f_i . v_tool(p_i), numerics §7.1
-    pint_[i] = -dot(f, v_rel);             // -f_i . (v_i - v_tool(p_i)), numerics §7.1 model b
-    ptq_[i] = cross(pw - c, -f);           // ((p_i - c) x F_tool,i)_z
+    qftx_[k] = fr.force.x;
+    qfty_[k] = fr.force.y;
+    qpow_[k] = dot(f, vt);                 // f_i . v_tool(p_i), numerics §7.1
+    qint_[k] = -dot(f, v_rel);             // -f_i . (v_i - v_tool(p_i)), numerics §7.1 model b
+    qtq_[k] = cross(pw - c, -f);           // ((p_i - c) x F_tool,i)_z
   }
 
-  // serial reductions in index order: bit-identical for any thread count
+  // 4. serial reductions in index order (query_ is ascending): bit-identical for any thread count
   double sfx = 0, sfy = 0, sftx = 0, sfty = 0, spow = 0, sint = 0, stq = 0;
   sph::ToolDiagnostics d;
   long stick = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    d.min_distance_m = std::min(d.min_distance_m, pdist_[i]);
-    if (!(pgap_[i] < 0.0)) continue;
+  contacts_.clear();
+  for (long k = 0; k < nq; ++k) {
+    min_dist = std::min(min_dist, qdist_[k]);
+    if (!(qgap_[k] < 0.0)) continue;
+    const std::uint32_t i = query_[static_cast<std::size_t>(k)];
+    contacts_.push_back(i);
     sfx += pfx_[i];
     sfy += pfy_[i];
-    sftx += pftx_[i];
-    sfty += pfty_[i];
-    spow += ppow_[i];
-    sint += pint_[i];
-    stq += ptq_[i];
+    sftx += qftx_[k];
+    sfty += qfty_[k];
+    spow += qpow_[k];
+    sint += qint_[k];
+    stq += qtq_[k];
     ++d.contacts;
-    stick += pstick_[i];
-    d.max_penetration_m = std::max(d.max_penetration_m, -pgap_[i]);
+    stick += qstick_[k];
+    d.max_penetration_m = std::max(d.max_penetration_m, -qgap_[k]);
   }
+  d.min_distance_m = min_dist;
   fx_ = -sfx;
   fy_ = -sfy;
   ffx_ = -sftx;
@@ -220,7 +251,7 @@ void FeTool::add_contribution(sph::Particles& p, double t, double dt) {
   stick_ = stick;
   d.fallbacks = mesh_->fallbacks();
   diag_ = d;
-  queries_ = queries;
+  queries_ = nq;
 }
 
 }  // namespace cc::fem

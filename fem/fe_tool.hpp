@@ -21,13 +21,16 @@
 // lower bound beyond r_c + search_margin + cache_horizon. The cache needs no restart state.
 // The tangential history is stored per particle in the TOOL frame (it rotates with the tool) and
 // reset to zero when the particle leaves contact (g >= 0) or the prefilter box.
-// The gather loop runs in parallel (OpenMP) from 256 particles on; below, the fork/join
-// overhead dominates (and oversubscribed machines make it severe), so it runs serially.
+// A step selects the particles to query in one serial pass in index order (workpiece, inside the
+// box, not ruled out by the cache), then queries them in parallel (OpenMP, from 16 queries on; below,
+// the fork/join costs more than it saves); only those particles and the last step's contacts are
+// written, so the tool's cost per step is one read of x, y, body plus the queries.
 // Reductions are serial in index order, so every output is bit-identical for any thread count:
 //   F_tool = -sum f_i; torque M = sum ((p_i - c) x (-f_i))_z about c = the rotation centre for a
 //   rotating tool, or the world position of the tool-frame origin for a translating one;
 //   power_on_workpiece = sum f_i.v_tool(p_i); interface_power = -sum f_i.(v_i - v_tool(p_i))
 //   (numerics §7.1, model b).
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -110,13 +113,16 @@ class FeTool : public sph::Tool {
   bool placed_ = false;
   contact::Vec2 box_lo_{}, box_hi_{};
 
-  // per-particle state and scratch (sized on first use, never inside a step afterwards)
+  // per-particle state (sized on first use, never inside a step afterwards)
   std::vector<double> htx_, hty_;           // friction history, tool frame
-  std::vector<double> pfx_, pfy_;           // applied force
-  std::vector<double> pftx_, pfty_;         // tangential part of the applied force
-  std::vector<double> ppow_, pint_, ptq_;   // power, interface power, torque contributions
-  std::vector<double> pdist_, pgap_;        // signed distance (inf: not queried), gap
-  std::vector<unsigned char> pstick_;       // 1: in contact and sticking
+  std::vector<double> pfx_, pfy_;           // applied force (0 except at the last step's contacts)
+  // per-query scratch, slot k = the k-th queried particle query_[k] (ascending index)
+  std::vector<std::uint32_t> query_;        // particles queried this step
+  std::vector<std::uint32_t> contacts_;     // particles in contact at the last step (ascending)
+  std::vector<double> qftx_, qfty_;         // tangential part of the applied force
+  std::vector<double> qpow_, qint_, qtq_;   // power, interface power, torque contributions
+  std::vector<double> qdist_, qgap_;        // signed distance, gap
+  std::vector<unsigned char> qstick_;       // 1: in contact and sticking
   // distance cache: position, signed distance and tool travel at the particle's last query
   std::vector<double> cqx_, cqy_, cqd_, cqt_;
   double travel_ = 0.0;  // sum over pose changes of the largest vertex displacement [m]

@@ -39,6 +39,10 @@ class NeighbourList {
   std::uint32_t count(std::size_t i) const { return offset_[i + 1] - offset_[i]; }
   const std::uint32_t* list(std::size_t i) const { return nbr_.data() + offset_[i]; }
   std::size_t total() const { return n_ ? offset_[n_] : 0; }
+  // First particle of part `part` of `parts` contiguous index ranges of equal work, the work of
+  // particle i counted as count(i) + per_particle list entries: the smallest i with
+  // offset(i) + per_particle i >= part / parts x (total + per_particle n). split(0) = 0, split(parts) = n.
+  std::size_t balanced_split(std::size_t part, std::size_t parts, std::uint32_t per_particle) const;
   std::size_t bytes() const {
     return offset_.capacity() * sizeof(std::uint32_t) + nbr_.capacity() * sizeof(std::uint32_t);
   }
@@ -85,4 +89,22 @@ void NeighbourList::build(const NeighbourGrid& grid, const double* x, const doub
   ++builds_;
 }
 
+}  // namespace cc::sph
+
+namespace cc::sph {
+inline std::size_t NeighbourList::balanced_split(std::size_t part, std::size_t parts,
+                                                 std::uint32_t per_particle) const {
+  if (part == 0 || n_ == 0) return 0;
+  if (part >= parts) return n_;
+  const auto work = [&](std::size_t i) {
+    return static_cast<double>(offset_[i]) + static_cast<double>(per_particle) * static_cast<double>(i);
+  };
+  const double target = work(n_) * static_cast<double>(part) / static_cast<double>(parts);
+  std::size_t lo = 0, hi = n_;  // work(lo) < target <= work(hi)
+  while (hi - lo > 1) {
+    const std::size_t mid = lo + (hi - lo) / 2;
+    (work(mid) < target ? lo : hi) = mid;
+  }
+  return hi;
+}
 }  // namespace cc::sph

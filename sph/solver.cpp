@@ -7,9 +7,14 @@
 #include <sstream>
 #include <type_traits>
 
+#include <omp.h>
+
 namespace cc::sph {
 
 namespace {
+// per-particle work of the pair loop outside its neighbour loop, in list entries (loads, reductions,
+// Jaumann rate, stores), for splitting the loop between threads; a rough figure, it only moves the split
+constexpr std::uint32_t kPairLoopParticleCost = 8;
 constexpr std::uint8_t kWp = static_cast<std::uint8_t>(Body::Workpiece);
 constexpr std::uint8_t kFixed = static_cast<std::uint8_t>(Body::Fixed);
 constexpr std::uint8_t kTool = static_cast<std::uint8_t>(Body::Tool);
@@ -220,7 +225,7 @@ void Solver::per_particle_prepare() {
 // vectorises; each list keeps its build order, so the sums are reproducible run to run.
 template <class K, bool AsN4, bool Corr>
 void Solver::pair_loop(const K& kern) {
-  const long n = static_cast<long>(p_.size());
+  if (nlist_.size() != p_.size()) throw std::logic_error("Solver::pair_loop: neighbour list out of date");
   const double h = h_, supp2 = 4.0 * h_ * h_, tiny2 = 1e-24 * supp2;
   const double av = cfg_.artificial_viscosity ? 1.0 : 0.0;
   const double alpha = cfg_.av_alpha, beta = cfg_.av_beta, eta2h2 = cfg_.av_eta * cfg_.av_eta * h * h;
@@ -260,9 +265,16 @@ void Solver::pair_loop(const K& kern) {
   int* __restrict NNB = nnb_.data();
   const NeighbourList& nl = nlist_;
 
-#pragma omp parallel for schedule(static)  // any schedule gives the same sums (i is gathered by one thread); static measured fastest
-  for (long ii = 0; ii < n; ++ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
+  // Each thread takes one contiguous index range of equal work (list entries + a per-particle share):
+  // the list lengths differ between the bulk, the free surface and the rigid particles, so equal
+  // particle counts (schedule(static)) leave one thread waiting. Any split gives the same sums (i is
+  // gathered by one thread).
+#pragma omp parallel
+  {
+  const std::size_t parts = static_cast<std::size_t>(omp_get_num_threads());
+  const std::size_t part = static_cast<std::size_t>(omp_get_thread_num());
+  const std::size_t i_end = nl.balanced_split(part + 1, parts, kPairLoopParticleCost);
+  for (std::size_t i = nl.balanced_split(part, parts, kPairLoopParticleCost); i < i_end; ++i) {
     const double xi = X[i], yi = Y[i], vxi = VX[i], vyi = VY[i], rhoi = RHO[i], ci = C[i];
     const double sxi = SEXX[i], syi = SEYY[i], sxyi = SXY[i];
     const double rxxi = RXX[i], ryyi = RYY[i], rxyi = RXY[i], wpi = WP[i];
@@ -353,6 +365,7 @@ void Solver::pair_loop(const K& kern) {
     DE[i] = de;
     XSX[i] = xe * wpi * xsx;  // XSPH velocity correction, numerics §3.3
     XSY[i] = xe * wpi * xsy;
+  }
   }
 }
 

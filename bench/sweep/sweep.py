@@ -61,9 +61,13 @@ DEFAULT_MODELS = ("sph", "fem0", "fem0.17")
 #    depends on dx; a fixed 0.214 ms covers the whole engagement (0.2014 ms) plus the lead-in and lead-out at
 #    every resolution >= 5 (0.2135 ms at resolution 5). The steady window (middle half of the engagement) is
 #    the driver's and is the same arc at every resolution.
+#    Density health bound 0.5 instead of the default 0.9 (the validation report's setting): with 0.9 most
+#    rotational runs stop at 4-47 us, at an under-resolved sliver at the entering tip whose density ratio
+#    dips to 0.82-0.89 and recovers (validation/report/findings.md, finding 7); the bound decides only when
+#    a run stops, not its forces.
 SCENE_ARGS = {
     "orthogonal": ["--t-end-ms", "0.2", "--length-mm", "3.3"],
-    "rotational": ["--t-end-ms", "0.214"],
+    "rotational": ["--t-end-ms", "0.214", "--rho-ratio-min", "0.5"],
 }
 # Output only (no effect on the physics): one snapshot (the final state, from which the chip metrics come),
 # one thread (two jobs share the two cores), no progress line.

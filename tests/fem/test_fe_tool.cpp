@@ -424,8 +424,8 @@ TEST(FeTool, ReactionEqualsMinusAppliedForces) {
   }
 }
 
-// Bit-identical results for 1 and 4 threads (the gather writes per particle, the sums are serial),
-// on 5000 particles (above the parallel threshold).
+// Bit-identical results for 1 and 4 threads (each query writes only its particle, the sums are
+// serial), on 5000 particles with more queries than the parallel threshold (16).
 TEST(FeTool, ThreadCountIndependent) {
   const int prev = omp_get_max_threads();
   std::vector<double> ax[2], ay[2];
@@ -435,6 +435,7 @@ TEST(FeTool, ThreadCountIndependent) {
     FeTool tool = rotating_tool(0.5, true);
     Scatter s = scatter(tool, 5000, 5u);
     for (int rep = 0; rep < 3; ++rep) tool.add_contribution(s.p, s.t, s.dt);  // with history
+    EXPECT_GE(tool.queries_last_step(), 16);  // the parallel path ran
     ax[r] = s.p.ax;
     ay[r] = s.p.ay;
     f[r][0] = tool.force_x();

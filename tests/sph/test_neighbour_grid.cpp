@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "sph/neighbour_grid.hpp"
+#include "sph/neighbour_list.hpp"
 
 using namespace cc::sph;
 
@@ -121,4 +122,39 @@ TEST(NeighbourGrid, DeterministicOrder) {
     g2.for_each_candidate(i, [&](std::size_t j) { b.push_back(j); });
     EXPECT_EQ(a, b);
   }
+}
+
+// The pair loop's thread split (NeighbourList::balanced_split): contiguous ranges that cover every
+// particle once, each holding its share of the work (list entries + 8 per particle) to within one
+// particle's work. Uneven lists: a dense half (radius 0.06) and a sparse half of the unit square.
+TEST(NeighbourList, BalancedSplitCoversAllAndEqualisesWork) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<double> x, y;
+  for (int i = 0; i < 3000; ++i) {  // index order: sparse left half first, then the dense right half
+    const bool dense = i >= 1000;
+    x.push_back(dense ? 0.5 + 0.5 * u(rng) : 0.5 * u(rng));
+    y.push_back(u(rng));
+  }
+  NeighbourGrid g(0.0, 1.0, 0.0, 1.0, 0.06);
+  g.build(x, y);
+  NeighbourList nl;
+  nl.build(g, x.data(), y.data(), x.size(), 0.06, [](std::size_t, std::size_t) { return false; });
+  const std::uint32_t c = 8;
+  const double total = static_cast<double>(nl.total()) + c * static_cast<double>(x.size());
+  for (std::size_t parts : {1u, 2u, 3u, 7u}) {
+    EXPECT_EQ(nl.balanced_split(0, parts, c), 0u);
+    EXPECT_EQ(nl.balanced_split(parts, parts, c), x.size());
+    double max_particle = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) max_particle = std::max(max_particle, double(nl.count(i) + c));
+    for (std::size_t k = 0; k < parts; ++k) {
+      const std::size_t lo = nl.balanced_split(k, parts, c), hi = nl.balanced_split(k + 1, parts, c);
+      ASSERT_LE(lo, hi);
+      double w = 0;
+      for (std::size_t i = lo; i < hi; ++i) w += nl.count(i) + c;
+      EXPECT_NEAR(w, total / parts, max_particle) << parts << " parts, part " << k;
+    }
+  }
+  // the dense half holds more entries per particle, so two equal-work parts do not split at n/2
+  EXPECT_GT(nl.balanced_split(1, 2, c), 1500u);
 }
