@@ -1,0 +1,93 @@
+#!/usr/bin/python3
+"""A/B of two driver builds on the orthogonal scene, alternated, with the 1 -> 2 thread speed-up per round.
+
+    /usr/bin/python3 bench/ab_e2e.py --a OLD/cutcompare --b build/drivers/cutcompare --rounds 6 \\
+        --cases 10:fem:0.02,20:fem:0.01
+
+Each case is RESOLUTION:MODEL:T_END_MS (MODEL fem = FE tool with CF 0.17, sph = SPH.NO.F). Per round and
+case it runs A and B with 1 and 2 threads (the order of builds and of thread counts alternates between
+rounds), and prints for each build the medians of the particle-steps/s (the driver's
+`particle_steps_per_s`), of the 1 -> 2 speed-up taken within each round (a round's two runs are seconds
+apart, so the host's slow drift cancels in the ratio) with its range, and of the pair-loop, tool and total
+cost per particle-step [ns] from the driver's `time_*_s` attributes. On a shared or drifting host, compare
+only the two builds of one invocation.
+"""
+import argparse
+import os
+import statistics as st
+import subprocess
+import sys
+import tempfile
+
+try:
+    import h5py
+except ImportError:
+    sys.exit("bench/ab_e2e.py needs h5py: apt-get install python3-h5py, and run it with /usr/bin/python3")
+
+
+def run(binary, res, model, t_end_ms, threads, out):
+    tool = ["--tool", "fem", "--cf", "0.17"] if model == "fem" else ["--tool", "sph"]
+    cmd = [binary, "--scene", "orthogonal", *tool, "--resolution", str(res), "--t-end-ms", str(t_end_ms),
+           "--frames", "0", "--threads", str(threads), "--out", out, "--overwrite", "--quiet"]
+    if res < 10:
+        cmd += ["--length-mm", "3.2"]
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode != 0:
+        sys.exit(f"{' '.join(cmd)} failed ({p.returncode}):\n{p.stdout}\n{p.stderr}")
+    with h5py.File(out, "r") as f:
+        a = f.attrs
+        per = 1e9 / float(a["n_steps"]) / float(a["n_particles"])
+        return dict(psps=float(a["particle_steps_per_s"]) / 1e6, pair=float(a["time_pair_loop_s"]) * per,
+                    tool=float(a["time_tool_s"]) * per, total=float(a["time_step_total_s"]) * per)
+
+
+def parse_cases(text):
+    cases = []
+    for c in text.split(","):
+        parts = c.split(":")
+        if len(parts) != 3 or parts[1] not in ("fem", "sph"):
+            raise argparse.ArgumentTypeError(f"case '{c}': expected RESOLUTION:fem|sph:T_END_MS")
+        cases.append((int(parts[0]), parts[1], float(parts[2])))
+    return cases
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0], epilog=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--a", required=True, help="driver executable A (e.g. the old build)")
+    ap.add_argument("--b", required=True, help="driver executable B (e.g. the new build)")
+    ap.add_argument("--rounds", type=int, default=6, help="alternations (default 6)")
+    ap.add_argument("--cases", type=parse_cases, default=parse_cases("10:fem:0.02,20:fem:0.01"),
+                    help="RESOLUTION:fem|sph:T_END_MS,... (default 10:fem:0.02,20:fem:0.01)")
+    a = ap.parse_args(argv)
+    if a.rounds < 1:
+        sys.stderr.write("error: --rounds must be >= 1\n")
+        return 2
+    bins = [("A", a.a), ("B", a.b)]
+    samples = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "run.h5")
+        for r in range(a.rounds):
+            for (res, model, t_end) in a.cases:
+                for name, binary in (bins if r % 2 == 0 else bins[::-1]):
+                    for th in ((1, 2) if r % 2 == 0 else (2, 1)):
+                        samples.setdefault((res, model, name, th), []).append(run(binary, res, model, t_end, th, out))
+            print(f"# round {r + 1} of {a.rounds} done", file=sys.stderr, flush=True)
+    for name, binary in bins:
+        print(f"# {name} = {binary}")
+    print("| case | build | 1 thread [M/s] | 2 threads [M/s] | 1->2 per round: median (min-max) | "
+          "pair loop [ns] 1/2 thr | tool [ns] 1/2 thr | total [ns] 1/2 thr |")
+    print("|---|---|---|---|---|---|---|---|")
+    for (res, model, t_end) in a.cases:
+        for name, _ in bins:
+            one, two = samples[(res, model, name, 1)], samples[(res, model, name, 2)]
+            sp = [y["psps"] / x["psps"] for x, y in zip(one, two)]
+            med = lambda runs, k: st.median(x[k] for x in runs)
+            print(f"| res {res} {model} {t_end} ms | {name} | {med(one, 'psps'):.2f} | {med(two, 'psps'):.2f} | "
+                  f"{st.median(sp):.2f} ({min(sp):.2f}-{max(sp):.2f}) | {med(one, 'pair'):.0f} / {med(two, 'pair'):.0f} | "
+                  f"{med(one, 'tool'):.1f} / {med(two, 'tool'):.1f} | {med(one, 'total'):.0f} / {med(two, 'total'):.0f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
