@@ -253,6 +253,42 @@ class Pipeline(unittest.TestCase):
         self.assertIn("#SBATCH --array=0-41", text)
         with open(os.path.join(out, "jobs.txt")) as fh:
             self.assertEqual(len(fh.read().splitlines()), 42)
+        # the array reads its own frozen copy of the list, which a later sweep.py run does not reorder
+        self.assertIn(slurm + ".jobs.txt", text)
+        with open(slurm + ".jobs.txt") as fh:
+            self.assertEqual(len(fh.read().splitlines()), 42)
+
+    def test_report_only_and_rewrites_leave_a_running_sweeps_list_alone(self):
+        # A sweep's GNU parallel reads jobs.txt lazily while it runs. A --report-only call (e.g. to look at
+        # partial results) must not touch it, and a new list must replace the file, not overwrite it in
+        # place: an overwrite with another order once made parallel read a line from the middle
+        # ("usr/bin/python3 ...", exit 127) and skip a job.
+        out = os.path.join(self.tmp, "out")
+        drv = self.fake_driver("exit 0")
+        import contextlib
+        import io
+        with contextlib.redirect_stdout(io.StringIO()):
+            self.assertEqual(self.sweep.main(["--slurm", os.path.join(self.tmp, "s.sbatch"), "--out", out,
+                                              "--driver", drv]), 0)
+        path = os.path.join(out, "jobs.txt")
+        with open(path) as fh:
+            before = fh.read()
+        ino = os.stat(path).st_ino
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+            self.assertEqual(self.sweep.main(["--report-only", "--order", "grid", "--out", out, "--driver", drv]), 0)
+        self.assertEqual(os.stat(path).st_ino, ino)
+        with open(path) as fh:
+            self.assertEqual(fh.read(), before)
+        # a reader that opened the old list keeps reading the old list after a rewrite in another order
+        jobs = self.sweep.plan(out, drv, ["orthogonal", "rotational"], list(self.sweep.DEFAULT_MODELS),
+                               [5, 7, 10, 14, 20, 28, 40])
+        with open(path) as reader:
+            first = reader.readline()
+            self.sweep.write_job_files(list(reversed(jobs)), out)
+            rest = reader.read()
+        self.assertEqual(first + rest, before)
+        with open(path) as fh:
+            self.assertNotEqual(fh.read(), before)
 
 
 if __name__ == "__main__":
