@@ -25,6 +25,7 @@ import datetime as dt
 import json
 import math
 import os
+import re
 import shlex
 import shutil
 import signal
@@ -203,6 +204,19 @@ def _summary_from_h5(run):
             v = None
         out[k] = v
     return out
+
+
+USABLE = ("completed", "stopped after the window (exit 3)")  # outcomes whose window means are used
+_STOP_T = re.compile(r"\(t = ([-+0-9.eE]+) s\)")
+
+
+def stopped_after_window(r):
+    """True for a run stopped by a health check (exit 3) after the end of its steady window: the driver's
+    status names the time of the failed check ("... failed at step N (t = T s) ...")."""
+    m = _STOP_T.search(str(r.get("status", "")))
+    end = r.get("steady_window_end_s")
+    return (m is not None and end is not None and r.get("Fc_mean_N") is not None
+            and float(m.group(1)) > float(end))
 
 
 def _sha256(path):
@@ -470,6 +484,15 @@ def analyse(jobs):
                 row["Mpsps"] = psps / 1e6 if psps else None
                 row["Fc_N"], row["Ff_N"] = r.get("Fc_mean_N"), r.get("Ff_mean_N")
                 row["chip_mm"] = r["chip_thickness_m"] * 1e3 if r.get("chip_thickness_m") else None
+            elif r["rc"] == 3 and stopped_after_window(r):
+                # every health check up to the end of the steady window passed, so the window's means are
+                # those of a healthy run; they are used, and the row says where the run stopped
+                row["outcome"], row["reason"] = "stopped after the window (exit 3)", status
+                row["wall_s"] = r.get("wall_s")
+                row["cpu_s"] = r.get("cpu_s")
+                psps = r.get("particle_steps_per_s")
+                row["Mpsps"] = psps / 1e6 if psps else None
+                row["Fc_N"], row["Ff_N"] = r.get("Fc_mean_N"), r.get("Ff_mean_N")
             elif r["rc"] == 3:
                 row["outcome"], row["reason"] = "failed (exit 3)", status
                 row["wall_s"] = r.get("wall_s")
@@ -487,7 +510,7 @@ def analyse(jobs):
     for scene in dict.fromkeys(j["scene"] for j in jobs):
         for model in dict.fromkeys(j["model"] for j in jobs if j["scene"] == scene):
             mine = [x for x in rows if x["scene"] == scene and x["model"] == model]
-            ok = [x for x in mine if x["outcome"] == "completed" and x["Fc_N"] is not None]
+            ok = [x for x in mine if x["outcome"] in USABLE and x["Fc_N"] is not None]
             s = {"scene": scene, "model": model, "label": MODELS[model][1],
                  "completed": [x["resolution"] for x in ok],
                  "failed": [x["resolution"] for x in mine if x["outcome"].startswith(("failed", "refused"))],
@@ -502,7 +525,7 @@ def analyse(jobs):
             s["Fc_gap"] = sorted(r for r in s["failed"] if used and min(used) < r < max(used))
             fref = s["Fc"]["f_ref"]
             for x in mine:
-                if x["outcome"] == "completed":
+                if x["outcome"] in USABLE:
                     x["err_Fc"] = sl.rel_error(x["Fc_N"], fref)
             pts = [("r%d" % x["resolution"], x["wall_s"], x["err_Fc"]) for x in ok]
             for tol in sl.THRESHOLDS:
@@ -533,11 +556,13 @@ def _p_cell(cv):
 def markdown(rows, summaries, command):
     L = []
     now = dt.datetime.utcnow().strftime("%Y-%m-%d %H:%M UTC")
-    n = {k: sum(1 for r in rows if r["outcome"].startswith(k)) for k in ("completed", "failed", "refused",
+    n = {k: sum(1 for r in rows if r["outcome"].startswith(k)) for k in ("completed", "stopped after",
+                                                                          "failed", "refused",
                                                                           "interrupted", "not run")}
-    L.append("Generated %s by `%s`; %d jobs: %d completed, %d failed, %d refused, %d interrupted, %d not run."
-             % (now, command, len(rows), n["completed"], n["failed"], n["refused"], n["interrupted"],
-                n["not run"]))
+    L.append("Generated %s by `%s`; %d jobs: %d completed, %d stopped by a health check after the steady "
+             "window (its means used), %d failed, %d refused, %d interrupted, %d not run."
+             % (now, command, len(rows), n["completed"], n["stopped after"], n["failed"], n["refused"],
+                n["interrupted"], n["not run"]))
     shas = sorted({r["driver_sha256"] for r in rows if r.get("driver_sha256")})
     vers = sorted({str(r["version"]) for r in rows if r.get("version")})
     if shas:
@@ -600,7 +625,10 @@ def markdown(rows, summaries, command):
              "its recording; less sensitive than wall time to other work on the machine); peak RSS is `/usr/bin/time -f %%M` "
              "of the driver. cost ~ res^k: least-squares k of wall "
              "time over the completed runs at resolution >= 10 (at least three). Estimates of jobs not run "
-             "scale the nearest completed run of the same scene by res^max(k, 3)." % (sl.P_MIN, sl.P_MAX))
+             "scale the nearest completed run of the same scene by res^max(k, 3). \"Completed\" includes "
+             "the runs stopped by a health check (exit 3) after the end of their steady window: every check "
+             "up to the window's end passed, so the window means are those of a healthy run (the row gives "
+             "the stop)." % (sl.P_MIN, sl.P_MAX))
     return "\n".join(L) + "\n"
 
 

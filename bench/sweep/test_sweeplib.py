@@ -233,6 +233,31 @@ class Pipeline(unittest.TestCase):
         for p in paths:
             self.assertGreater(os.path.getsize(p), 1000)
 
+    def test_run_stopped_after_its_window_is_used_and_one_stopped_inside_is_not(self):
+        # exit 3 with the failed check at t = 0.2 ms, after the window (ends 0.15 ms): means used;
+        # the same run stopped at t = 0.1 ms (inside the window) is a failure
+        out = os.path.join(self.tmp, "out")
+        jobs = self.sweep.plan(out, "/nonexistent", ["rotational"], ["sph"], [5, 7, 10])
+        self.sweep.write_job_files(jobs, out)
+        for j, t_stop in zip(jobs, (None, 2.0e-4, 1.0e-4)):
+            n = j["resolution"]
+            status = "completed" if t_stop is None else (
+                "unstable: health check 'density ratio' failed at step 9 (t = %g s), particle 1" % t_stop)
+            self.sweep.write_json(os.path.join(j["dir"], "result.json"), {
+                "scene": j["scene"], "model": j["model"], "label": j["label"], "cf": None, "resolution": n,
+                "args": j["args"], "rc": 0 if t_stop is None else 3, "final": True, "status": status,
+                "dx_m": 2e-4 / n, "wall_s": 10.0 * n, "particle_steps_per_s": 1e6, "max_rss_kib": 20000,
+                "Fc_mean_N": 10.0 + n, "Ff_mean_N": 1.0, "n_particles": 100 * n, "n_steps": 1000 * n,
+                "steady_window_start_s": 5e-5, "steady_window_end_s": 1.5e-4})
+        rows, summaries = self.sweep.analyse(jobs)
+        self.assertEqual([r["outcome"] for r in rows],
+                         ["completed", "stopped after the window (exit 3)", "failed (exit 3)"])
+        self.assertEqual(rows[1]["Fc_N"], 17.0)
+        self.assertIsNone(rows[2]["Fc_N"])
+        self.assertEqual(summaries[0]["completed"], [5, 7])
+        self.assertEqual(summaries[0]["failed"], [10])
+        self.assertIn("1 stopped by a health check after the steady window", self.sweep.markdown(rows, summaries, "t"))
+
     def test_dry_run_and_slurm(self):
         out = os.path.join(self.tmp, "out")
         import contextlib
