@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "cutcompare_git.hpp"
 #include "cutcompare_version.hpp"
 
 namespace cc::drivers {
@@ -170,6 +171,7 @@ RunWriter::RunWriter(const std::string& h5_path, bool overwrite, bool rotational
   guarded(current_.h5, "cannot initialise HDF5 file", [&] {
     write_root_string("cutcompare_version", CUTCOMPARE_VERSION);
     write_root_string("build_isa", CUTCOMPARE_SOLVER_ISA[0] ? CUTCOMPARE_SOLVER_ISA : "default");
+    write_root_string("git_commit", CUTCOMPARE_GIT_COMMIT);
     write_root_string("status", "running");
     H5::Group force = file_->createGroup("/force");
     hsize_t dims[1] = {0};

@@ -3,7 +3,7 @@
 //
 // FILE CONTRACT (public; names are fixed, change them only on purpose with README and tests)
 //   <stem>.h5
-//     root attributes   cutcompare_version, status ("running" while the run is going, then
+//     root attributes   cutcompare_version, build_isa, git_commit, status ("running" while the run is going, then
 //                       "completed", "interrupted" or "unstable: <reason>"), and everything the
 //                       driver sets with set_attribute(): scene, tool, cf (FE only), resolution, dx_m,
 //                       h_m, dt_s, n_particles, n_tool_particles | n_tool_segments, n_steps, wall_s,

@@ -193,7 +193,7 @@ def _read_h5(path):
 
 def _summary_from_h5(run):
     a = run.attrs
-    keys = ("status", "cutcompare_version", "n_particles", "n_steps", "dt_s", "dx_m", "wall_s",
+    keys = ("status", "cutcompare_version", "git_commit", "n_particles", "n_steps", "dt_s", "dx_m", "wall_s",
             "particle_steps_per_s", "Fc_mean_N", "Ff_mean_N", "chip_thickness_m", "chip_length_m",
             "contact_length_m", "energy_error", "max_penetration_m", "steady_window_start_s",
             "steady_window_end_s", "t_end_ms", "length_mm", "command_line")

@@ -15,6 +15,7 @@
 #include <iterator>
 #include <limits>
 #include <map>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -184,13 +185,16 @@ TEST(OutputH5, LayoutRoundTrip) {
   }
   RunReader r(h5);
   const std::set<std::string> want = {
-      "cutcompare_version", "build_isa", "scene",          "tool",       "cf",
+      "cutcompare_version", "build_isa", "git_commit", "scene",          "tool",       "cf",
       "resolution",         "dx_m",           "h_m",        "dt_s",
       "n_particles",        "n_tool_segments", "n_steps",   "wall_s",
       "particle_steps_per_s", "status",       "command_line", "cutting_speed_m_s"};
   const auto names = r.attribute_names();
   EXPECT_EQ(std::set<std::string>(names.begin(), names.end()), want);
   EXPECT_EQ(r.attribute_string("cutcompare_version"), CUTCOMPARE_VERSION);
+  // the build's commit (40 hex digits, "-dirty" when tracked files differ from it) or "unknown" outside git
+  EXPECT_TRUE(std::regex_match(r.attribute_string("git_commit"), std::regex("[0-9a-f]{40}(-dirty)?|unknown")))
+      << r.attribute_string("git_commit");
   EXPECT_EQ(r.attribute_string("status"), "completed");
   EXPECT_EQ(r.attribute_string("scene"), "orthogonal");
   EXPECT_EQ(r.attribute_string("tool"), "fe");
