@@ -271,101 +271,101 @@ void Solver::pair_loop(const K& kern) {
   // gathered by one thread).
 #pragma omp parallel
   {
-  const std::size_t parts = static_cast<std::size_t>(omp_get_num_threads());
-  const std::size_t part = static_cast<std::size_t>(omp_get_thread_num());
-  const std::size_t i_end = nl.balanced_split(part + 1, parts, kPairLoopParticleCost);
-  for (std::size_t i = nl.balanced_split(part, parts, kPairLoopParticleCost); i < i_end; ++i) {
-    const double xi = X[i], yi = Y[i], vxi = VX[i], vyi = VY[i], rhoi = RHO[i], ci = C[i];
-    const double sxi = SEXX[i], syi = SEYY[i], sxyi = SXY[i];
-    const double rxxi = RXX[i], ryyi = RYY[i], rxyi = RXY[i], wpi = WP[i];
-    const double inv_rhoi = 1.0 / rhoi;
-    double lxx = 0, lxy = 0, lyx = 0, lyy = 0;
-    double nxx = 0, nxy = 0, nyx = 0, nyy = 0;
-    double ax = 0, ay = 0, de = 0, xsx = 0, xsy = 0, drho_mass = 0, cnt = 0;
-    const std::uint32_t* __restrict nb = nl.list(i);
-    const int nc = static_cast<int>(nl.count(i));
-#pragma omp simd reduction(+ : lxx, lxy, lyx, lyy, nxx, nxy, nyx, nyy, ax, ay, de, xsx, xsy, drho_mass, cnt)
-    for (int k = 0; k < nc; ++k) {
-      const std::uint32_t j = nb[k];
-      const double dx = xi - X[j], dy = yi - Y[j];
-      const double r2 = dx * dx + dy * dy;
-      // inside the support and not coincident (coincident particles have no defined direction)
-      const double mk = (r2 < supp2 && r2 > tiny2) ? 1.0 : 0.0;
-      const double r = std::sqrt(r2 > tiny2 ? r2 : tiny2);
-      const double dw = mk * kern.dWdr(r) / r;
-      const double gx = dw * dx, gy = dw * dy;  // grad_i W_ij
-      const double mj = M[j], rhoj = RHO[j], vj = VOL[j];
-      const double dvx = VX[j] - vxi, dvy = VY[j] - vyi;  // v_j - v_i
-      // velocity gradient L_i = sum_j V_j (v_j - v_i) (x) grad_i W_ij, paper Eq. (16)
-      lxx += vj * dvx * gx;
-      lxy += vj * dvx * gy;
-      lyx += vj * dvy * gx;
-      lyy += vj * dvy * gy;
-      if constexpr (Corr) {  // N_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij, numerics §2.1
-        nxx -= vj * dx * gx;
-        nxy -= vj * dx * gy;
-        nyx -= vj * dy * gx;
-        nyy -= vj * dy * gy;
+    const std::size_t parts = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t part = static_cast<std::size_t>(omp_get_thread_num());
+    const std::size_t i_end = nl.balanced_split(part + 1, parts, kPairLoopParticleCost);
+    for (std::size_t i = nl.balanced_split(part, parts, kPairLoopParticleCost); i < i_end; ++i) {
+      const double xi = X[i], yi = Y[i], vxi = VX[i], vyi = VY[i], rhoi = RHO[i], ci = C[i];
+      const double sxi = SEXX[i], syi = SEYY[i], sxyi = SXY[i];
+      const double rxxi = RXX[i], ryyi = RYY[i], rxyi = RXY[i], wpi = WP[i];
+      const double inv_rhoi = 1.0 / rhoi;
+      double lxx = 0, lxy = 0, lyx = 0, lyy = 0;
+      double nxx = 0, nxy = 0, nyx = 0, nyy = 0;
+      double ax = 0, ay = 0, de = 0, xsx = 0, xsy = 0, drho_mass = 0, cnt = 0;
+      const std::uint32_t* __restrict nb = nl.list(i);
+      const int nc = static_cast<int>(nl.count(i));
+  #pragma omp simd reduction(+ : lxx, lxy, lyx, lyy, nxx, nxy, nyx, nyy, ax, ay, de, xsx, xsy, drho_mass, cnt)
+      for (int k = 0; k < nc; ++k) {
+        const std::uint32_t j = nb[k];
+        const double dx = xi - X[j], dy = yi - Y[j];
+        const double r2 = dx * dx + dy * dy;
+        // inside the support and not coincident (coincident particles have no defined direction)
+        const double mk = (r2 < supp2 && r2 > tiny2) ? 1.0 : 0.0;
+        const double r = std::sqrt(r2 > tiny2 ? r2 : tiny2);
+        const double dw = mk * kern.dWdr(r) / r;
+        const double gx = dw * dx, gy = dw * dy;  // grad_i W_ij
+        const double mj = M[j], rhoj = RHO[j], vj = VOL[j];
+        const double dvx = VX[j] - vxi, dvy = VY[j] - vyi;  // v_j - v_i
+        // velocity gradient L_i = sum_j V_j (v_j - v_i) (x) grad_i W_ij, paper Eq. (16)
+        lxx += vj * dvx * gx;
+        lxy += vj * dvx * gy;
+        lyx += vj * dvy * gx;
+        lyy += vj * dvy * gy;
+        if constexpr (Corr) {  // N_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij, numerics §2.1
+          nxx -= vj * dx * gx;
+          nxy -= vj * dx * gy;
+          nyx -= vj * dy * gx;
+          nyy -= vj * dy * gy;
+        }
+        drho_mass -= mj * (dvx * gx + dvy * gy);  // continuity, paper Eq. (10) (used if mass form)
+        // momentum pair term A_ij, paper Eq. (14) + AV + artificial stress (numerics §2.3);
+        // 1 / (rho_i rho_j), from V_j = m_j / rho_j (precomputed) and 1 / rho_i (hoisted)
+        const double inv_rr = vj * inv_rhoi / mj;
+        double axx = (sxi + SEXX[j]) * inv_rr;
+        double ayy = (syi + SEYY[j]) * inv_rr;
+        double axy = (sxyi + SXY[j]) * inv_rr;
+        const double wr = kern.W(r) * inv_wdx;
+        double f;  // f_ij^n of the artificial stress
+        if constexpr (AsN4) f = (wr * wr) * (wr * wr);
+        else f = std::pow(wr, as_n);
+        f *= as;
+        axx += f * (rxxi + RXX[j]);
+        ayy += f * (ryyi + RYY[j]);
+        axy += f * (rxyi + RXY[j]);
+        const double vr = -(dvx * dx + dvy * dy);  // v_ij . r_ij
+        const double pi = av * artificial_viscosity(vr, r2, h, eta2h2, alpha, beta, 0.5 * (ci + C[j]),
+                                                    0.5 * (rhoi + rhoj));
+        axx -= pi;
+        ayy -= pi;
+        const double fx = axx * gx + axy * gy, fy = axy * gx + ayy * gy;  // A_ij grad_i W_ij
+        ax += mj * fx;
+        ay += mj * fy;
+        // conjugate energy rate, numerics §7.1 (workpiece i only): half the pair work between
+        // workpiece particles, the full pair work where the neighbour is rigid and stores no energy.
+        const double wpj = WP[j];
+        de += wpi * (1.0 - 0.5 * wpj) * mj * (dvx * fx + dvy * fy);
+        // XSPH over workpiece neighbours of workpiece particles only, numerics §3.3
+        const double wk = mk * wpj * kern.W(r) * mj / (0.5 * (rhoi + rhoj));
+        xsx += wk * dvx;
+        xsy += wk * dvy;
+        cnt += mk;
       }
-      drho_mass -= mj * (dvx * gx + dvy * gy);  // continuity, paper Eq. (10) (used if mass form)
-      // momentum pair term A_ij, paper Eq. (14) + AV + artificial stress (numerics §2.3);
-      // 1 / (rho_i rho_j), from V_j = m_j / rho_j (precomputed) and 1 / rho_i (hoisted)
-      const double inv_rr = vj * inv_rhoi / mj;
-      double axx = (sxi + SEXX[j]) * inv_rr;
-      double ayy = (syi + SEYY[j]) * inv_rr;
-      double axy = (sxyi + SXY[j]) * inv_rr;
-      const double wr = kern.W(r) * inv_wdx;
-      double f;  // f_ij^n of the artificial stress
-      if constexpr (AsN4) f = (wr * wr) * (wr * wr);
-      else f = std::pow(wr, as_n);
-      f *= as;
-      axx += f * (rxxi + RXX[j]);
-      ayy += f * (ryyi + RYY[j]);
-      axy += f * (rxyi + RXY[j]);
-      const double vr = -(dvx * dx + dvy * dy);  // v_ij . r_ij
-      const double pi = av * artificial_viscosity(vr, r2, h, eta2h2, alpha, beta, 0.5 * (ci + C[j]),
-                                                  0.5 * (rhoi + rhoj));
-      axx -= pi;
-      ayy -= pi;
-      const double fx = axx * gx + axy * gy, fy = axy * gx + ayy * gy;  // A_ij grad_i W_ij
-      ax += mj * fx;
-      ay += mj * fy;
-      // conjugate energy rate, numerics §7.1 (workpiece i only): half the pair work between
-      // workpiece particles, the full pair work where the neighbour is rigid and stores no energy.
-      const double wpj = WP[j];
-      de += wpi * (1.0 - 0.5 * wpj) * mj * (dvx * fx + dvy * fy);
-      // XSPH over workpiece neighbours of workpiece particles only, numerics §3.3
-      const double wk = mk * wpj * kern.W(r) * mj / (0.5 * (rhoi + rhoj));
-      xsx += wk * dvx;
-      xsy += wk * dvy;
-      cnt += mk;
-    }
-    if (Corr && B[i] != kTool) {
-      const double det = nxx * nyy - nxy * nyx;
-      if (det > 0.1) {  // guard: near-singular N at isolated particles, numerics §2.1
-        const double ixx = nyy / det, ixy = -nxy / det, iyx = -nyx / det, iyy = nxx / det;
-        const double l0 = lxx * ixx + lxy * iyx, l1 = lxx * ixy + lxy * iyy;
-        const double l2 = lyx * ixx + lyy * iyx, l3 = lyx * ixy + lyy * iyy;
-        lxx = l0; lxy = l1; lyx = l2; lyy = l3;
+      if (Corr && B[i] != kTool) {
+        const double det = nxx * nyy - nxy * nyx;
+        if (det > 0.1) {  // guard: near-singular N at isolated particles, numerics §2.1
+          const double ixx = nyy / det, ixy = -nxy / det, iyx = -nyx / det, iyy = nxx / det;
+          const double l0 = lxx * ixx + lxy * iyx, l1 = lxx * ixy + lxy * iyy;
+          const double l2 = lyx * ixx + lyy * iyx, l3 = lyx * ixy + lyy * iyy;
+          lxx = l0; lxy = l1; lyx = l2; lyy = l3;
+        }
       }
+      // Jaumann stress rate of this particle, numerics §2.5 (fused here: L is still in registers);
+      // tool particles carry no deviatoric stress.
+      const bool tool_i = B[i] == kTool;
+      const StressRate sr = jaumann_rate(G, lxx, lxy, lyx, lyy, SXX[i], SYY[i], sxyi);
+      DSXX[i] = tool_i ? 0.0 : sr.xx;
+      DSYY[i] = tool_i ? 0.0 : sr.yy;
+      DSXY[i] = tool_i ? 0.0 : sr.xy;
+      DSZZ[i] = tool_i ? 0.0 : sr.zz;
+      NNB[i] = static_cast<int>(cnt);
+      // continuity: volume form -rho_i tr(L_i) (numerics §2.2, default) or mass form (paper Eq. (10))
+      DRHO[i] = mass_form ? drho_mass : -rhoi * (lxx + lyy);
+      AX[i] = ax;
+      AY[i] = ay;
+      DE[i] = de;
+      XSX[i] = xe * wpi * xsx;  // XSPH velocity correction, numerics §3.3
+      XSY[i] = xe * wpi * xsy;
     }
-    // Jaumann stress rate of this particle, numerics §2.5 (fused here: L is still in registers);
-    // tool particles carry no deviatoric stress.
-    const bool tool_i = B[i] == kTool;
-    const StressRate sr = jaumann_rate(G, lxx, lxy, lyx, lyy, SXX[i], SYY[i], sxyi);
-    DSXX[i] = tool_i ? 0.0 : sr.xx;
-    DSYY[i] = tool_i ? 0.0 : sr.yy;
-    DSXY[i] = tool_i ? 0.0 : sr.xy;
-    DSZZ[i] = tool_i ? 0.0 : sr.zz;
-    NNB[i] = static_cast<int>(cnt);
-    // continuity: volume form -rho_i tr(L_i) (numerics §2.2, default) or mass form (paper Eq. (10))
-    DRHO[i] = mass_form ? drho_mass : -rhoi * (lxx + lyy);
-    AX[i] = ax;
-    AY[i] = ay;
-    DE[i] = de;
-    XSX[i] = xe * wpi * xsx;  // XSPH velocity correction, numerics §3.3
-    XSY[i] = xe * wpi * xsy;
-  }
   }
 }
 
