@@ -42,6 +42,7 @@ class NeighbourList {
   // First particle of part `part` of `parts` contiguous index ranges of equal work, the work of
   // particle i counted as count(i) + per_particle list entries: the smallest i with
   // offset(i) + per_particle i >= part / parts x (total + per_particle n). split(0) = 0, split(parts) = n.
+  // per_particle >= 1 (so that every range's target work is positive).
   std::size_t balanced_split(std::size_t part, std::size_t parts, std::uint32_t per_particle) const;
   std::size_t bytes() const {
     return offset_.capacity() * sizeof(std::uint32_t) + nbr_.capacity() * sizeof(std::uint32_t);
@@ -89,9 +90,6 @@ void NeighbourList::build(const NeighbourGrid& grid, const double* x, const doub
   ++builds_;
 }
 
-}  // namespace cc::sph
-
-namespace cc::sph {
 inline std::size_t NeighbourList::balanced_split(std::size_t part, std::size_t parts,
                                                  std::uint32_t per_particle) const {
   if (part == 0 || n_ == 0) return 0;
@@ -107,4 +105,5 @@ inline std::size_t NeighbourList::balanced_split(std::size_t part, std::size_t p
   }
   return hi;
 }
+
 }  // namespace cc::sph

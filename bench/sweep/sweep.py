@@ -476,23 +476,20 @@ def analyse(jobs):
             row["driver_sha256"] = r.get("driver_sha256")
             row["version"] = r.get("cutcompare_version")
             status = str(r.get("status", ""))
-            if r["rc"] == 0 and status == "completed":
-                row["outcome"] = "completed"
+            completed = r["rc"] == 0 and status == "completed"
+            # a run stopped after its steady window: every health check up to the window's end passed, so
+            # the window's means are those of a healthy run; they are used, and the row says where it stopped
+            after_window = r["rc"] == 3 and stopped_after_window(r)
+            if completed or after_window:
+                row["outcome"] = "completed" if completed else "stopped after the window (exit 3)"
+                row["reason"] = "" if completed else status
                 row["wall_s"] = r.get("wall_s")
                 row["cpu_s"] = r.get("cpu_s")
                 psps = r.get("particle_steps_per_s")
                 row["Mpsps"] = psps / 1e6 if psps else None
                 row["Fc_N"], row["Ff_N"] = r.get("Fc_mean_N"), r.get("Ff_mean_N")
-                row["chip_mm"] = r["chip_thickness_m"] * 1e3 if r.get("chip_thickness_m") else None
-            elif r["rc"] == 3 and stopped_after_window(r):
-                # every health check up to the end of the steady window passed, so the window's means are
-                # those of a healthy run; they are used, and the row says where the run stopped
-                row["outcome"], row["reason"] = "stopped after the window (exit 3)", status
-                row["wall_s"] = r.get("wall_s")
-                row["cpu_s"] = r.get("cpu_s")
-                psps = r.get("particle_steps_per_s")
-                row["Mpsps"] = psps / 1e6 if psps else None
-                row["Fc_N"], row["Ff_N"] = r.get("Fc_mean_N"), r.get("Ff_mean_N")
+                if completed:  # chip metrics come from the final state
+                    row["chip_mm"] = r["chip_thickness_m"] * 1e3 if r.get("chip_thickness_m") else None
             elif r["rc"] == 3:
                 row["outcome"], row["reason"] = "failed (exit 3)", status
                 row["wall_s"] = r.get("wall_s")
