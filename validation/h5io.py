@@ -25,15 +25,32 @@ REQUIRED_FORCE = ("t_s", "Fc_N", "Ff_N")
 ROTATIONAL_FORCE = ("Fx_N", "Fy_N", "torque_Nm")
 FRAME_FIELDS = ("x_m", "v_m_s", "rho_kg_m3", "p_Pa", "von_mises_Pa", "eps_p", "body")
 BODY_WORKPIECE, BODY_FIXED, BODY_TOOL = 0, 1, 2
-# attributes that describe the run's outcome or cost, not its set-up
+# Which root attributes describe a run's set-up: the resolved options the driver writes as
+# `config_toml` (its keys with "-" read as "_"), less the options that only steer the run, plus the
+# quantities derived from the set-up. Everything else the driver writes (forces, timings, health
+# extremes, counts) is an outcome, so a new result attribute never shows up as a set-up difference.
+RUN_CONTROL_OPTIONS = {"out", "overwrite", "frames", "threads", "quiet", "checkpoint_every_ms",
+                       "max_particles", "config", "restart"}
+SETUP_DERIVED_ATTRS = {"cutcompare_version", "build_isa", "git_commit", "dx_m", "h_m", "dt_s",
+                       "force_sample_interval_s"}
+# For files without `config_toml` (older or synthetic files): attributes known to be outcomes.
 OUTCOME_ATTRS = {"n_steps", "wall_s", "particle_steps_per_s", "status", "command_line", "n_particles",
-                 # the driver's own summary numbers and diagnostics (results, not set-up)
                  "Fc_mean_N", "Ff_mean_N", "chip_thickness_m", "chip_length_m", "contact_length_m",
                  "steady_window_start_s", "steady_window_end_s", "engagement_start_ms", "engagement_end_ms",
                  "energy_error", "max_penetration_m", "momentum_residual", "fcl_fallbacks",
                  "n_workpiece_particles", "n_fixed_particles", "n_tool_particles", "n_tool_segments",
-                 # the resolved options as TOML: its differences are the individual attributes
-                 "config_toml"}
+                 "neighbour_list_builds", "config_toml"}
+OUTCOME_PREFIXES = ("time_", "rho_ratio_")
+
+
+def setup_attr_names(attrs):
+    """The names of the set-up attributes of one run (see RUN_CONTROL_OPTIONS)."""
+    toml_text = attrs.get("config_toml")
+    if toml_text is not None:
+        import tomllib
+        keys = {k.replace("-", "_") for k in tomllib.loads(_plain(toml_text)).keys()}
+        return {k for k in attrs if (k in keys and k not in RUN_CONTROL_OPTIONS) or k in SETUP_DERIVED_ATTRS}
+    return {k for k in attrs if k not in OUTCOME_ATTRS and not k.startswith(OUTCOME_PREFIXES)}
 
 
 class ContractError(ValueError):
@@ -196,11 +213,9 @@ def select(runs, resolution=None):
 
 def differing_attrs(runs):
     """{attribute: [value per run]} for the set-up attributes whose values differ between the runs."""
-    keys = sorted(set().union(*[r.attrs.keys() for r in runs])) if runs else []
+    keys = sorted(set().union(*[setup_attr_names(r.attrs) for r in runs])) if runs else []
     out = {}
     for k in keys:
-        if k in OUTCOME_ATTRS:
-            continue
         vals = [r.attrs.get(k, "(absent)") for r in runs]
         if len({repr(v) for v in vals}) > 1:
             out[k] = vals

@@ -411,6 +411,30 @@ class H5ContractTest(unittest.TestCase):
             h5io.Run(bad)
 
 
+    def test_setup_differences_come_from_the_resolved_options(self):
+        # Two runs that differ in one option (cf) and in every kind of outcome the driver writes
+        # (timings, health extremes, counts, a result attribute added later): only the option, and the
+        # derived set-up, may be reported as a set-up difference. The old deny-list reported the
+        # outcomes the list had not been updated for (time_*_s, neighbour_list_builds, rho_ratio_*).
+        toml = 'tool = "fem"\ncf = [%s]\nresolution = 10\nout = "%s"\nthreads = %d\n'
+
+        class R:
+            def __init__(self, attrs):
+                self.attrs = attrs
+        a = R({"tool": "fem", "cf": 0.0, "resolution": 10, "dx_m": 4e-5, "git_commit": "abc",
+               "config_toml": toml % ("0.0", "a.h5", 1), "time_pair_loop_s": 1.0,
+               "neighbour_list_builds": 7, "rho_ratio_min_seen": 0.95, "some_future_result_m": 1.0})
+        b = R({"tool": "fem", "cf": 0.17, "resolution": 10, "dx_m": 4e-5, "git_commit": "def",
+               "config_toml": toml % ("0.17", "b.h5", 2), "time_pair_loop_s": 2.0,
+               "neighbour_list_builds": 9, "rho_ratio_min_seen": 0.93, "some_future_result_m": 2.0})
+        self.assertEqual(set(h5io.differing_attrs([a, b])), {"cf", "git_commit"})
+        # without config_toml (older files), the known outcomes and their families are still left out
+        for r in (a, b):
+            del r.attrs["config_toml"]
+            del r.attrs["some_future_result_m"]
+        self.assertEqual(set(h5io.differing_attrs([a, b])), {"cf", "git_commit"})
+
+
 class EndToEndTest(unittest.TestCase):
     """validate_orthogonal.py / validate_rotational.py / report.py on synthetic files."""
 
