@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "cutcompare_version.hpp"
+#include "drivers/output_h5.hpp"
 
 namespace cc::drivers {
 
@@ -115,11 +116,7 @@ const std::set<std::string>& restart_free_keys() {
 
 }  // namespace
 
-std::string checkpoint_path(const std::string& h5_path) {
-  std::string stem = h5_path;
-  if (stem.size() >= 3 && stem.compare(stem.size() - 3, 3, ".h5") == 0) stem.resize(stem.size() - 3);
-  return stem + ".restart";
-}
+std::string checkpoint_path(const std::string& h5_path) { return RunWriter::stem(h5_path) + ".restart"; }
 
 std::string run_fingerprint(const Options& o, const PlannedRun& run) {
   std::istringstream in(options_to_toml(o));

@@ -87,6 +87,8 @@ void write_2d(H5::Group& g, const std::string& name, const double* data, std::si
 // ------------------------------------------------------------------------------------------------
 // RunWriter
 
+std::string RunWriter::stem(const std::string& h5_path) { return stem_of(h5_path); }
+
 RunWriter::Paths RunWriter::final_paths(const std::string& h5_path) {
   const std::string stem = stem_of(h5_path);
   return {h5_path, stem + ".xmf", stem + "_force.csv"};

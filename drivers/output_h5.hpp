@@ -76,6 +76,8 @@ class RunWriter {
   };
   static Paths final_paths(const std::string& h5_path);
   static Paths staging_paths(const std::string& h5_path);
+  // The stem every file of a run is named from: the HDF5 path without ".h5", ".hdf5" or ".hdf".
+  static std::string stem(const std::string& h5_path);
 
   // Throws std::runtime_error("output '<path>': <reason>") if the run could not write its output.
   // Creates, truncates and removes nothing.

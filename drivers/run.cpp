@@ -11,7 +11,6 @@
 #include <stdexcept>
 #include <vector>
 
-#include "contact/lattice.hpp"
 #include "contact/tool_profile.hpp"
 #include "cutcompare_version.hpp"
 #include "drivers/checkpoint.hpp"
@@ -170,6 +169,8 @@ RunResult run_simulation(const Options& opt, const PlannedRun& plan) {
   out.set_attribute("art_stress", opt.art_stress);
   out.set_attribute("material", to_string(opt.material));
   out.set_attribute("damage", to_string(opt.damage));
+  // the EPP yield stress [MPa]; Johnson-Cook runs carry their flow-stress constants instead
+  if (opt.material == MaterialChoice::Epp) out.set_attribute("yield_stress_MPa", solver.material().sigma_y * 1e-6);
   if (opt.material == MaterialChoice::Jc) {
     const auto& jc = solver.config().jc;
     out.set_attribute("jc_A_Pa", jc.A);

@@ -18,8 +18,6 @@ class RigidMotion {
   double center_x() const { return cx_; }
   double center_y() const { return cy_; }
   double omega_nominal() const { return omega_; }
-  double speed_nominal_x() const { return vx_; }
-  double speed_nominal_y() const { return vy_; }
 
   // Ramp factor s(t) in [0, 1] and its time integral S(t) = int_0^t s [s].
   double ramp(double t) const;

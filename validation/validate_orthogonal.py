@@ -45,7 +45,7 @@ SCENE_PARAMS = {
     "feed_m": (("feed_mm",), 0.4, 1e-3),
     "width_m": (("width_mm",), 4.0, 1e-3),
     "rake_deg": (("rake_deg",), 17.5, 1.0),
-    "sigma_y_Pa": (("yield_stress_MPa", "sigma_y_MPa", "yield_MPa"), 440.0, 1e6),
+    "sigma_y_Pa": (("yield_stress_MPa",), 440.0, 1e6),
 }
 
 

@@ -22,12 +22,14 @@
 #include <vector>
 
 #include "cutcompare_version.hpp"
+#include "drivers/checkpoint.hpp"
 #include "drivers/output_h5.hpp"
 #include "sph/particles.hpp"
 
 namespace fs = std::filesystem;
 using cc::drivers::RunReader;
 using cc::drivers::RunWriter;
+using cc::drivers::checkpoint_path;
 using cc::sph::Body;
 using cc::sph::Particles;
 
@@ -544,6 +546,21 @@ TEST(OutputSafety, OverwriteKeepsEarlierResultUntilCompleted) {
   EXPECT_FALSE(fs::exists(dir / "run.partial.h5"));
   EXPECT_FALSE(fs::exists(dir / "run.partial.xmf"));
   EXPECT_FALSE(fs::exists(dir / "run.partial_force.csv"));
+}
+
+// Every file of a run, the restart file included, is named from one stem: before, checkpoint_path
+// stripped only ".h5", so "run.hdf5" wrote "run.hdf5.restart" beside "run.xmf" and "run_force.csv".
+TEST(OutputPaths, RestartFileSharesTheStemOfTheOtherFiles) {
+  for (const std::string ext : {".h5", ".hdf5", ".hdf"}) {
+    const std::string h5 = "/tmp/some dir/run" + ext;
+    const auto p = RunWriter::final_paths(h5);
+    EXPECT_EQ(p.xmf, "/tmp/some dir/run.xmf") << ext;
+    EXPECT_EQ(p.csv, "/tmp/some dir/run_force.csv") << ext;
+    EXPECT_EQ(checkpoint_path(h5), "/tmp/some dir/run.restart") << ext;
+  }
+  // any other name keeps its extension in the stem, for every file alike
+  EXPECT_EQ(RunWriter::final_paths("/tmp/run.dat").xmf, "/tmp/run.dat.xmf");
+  EXPECT_EQ(checkpoint_path("/tmp/run.dat"), "/tmp/run.dat.restart");
 }
 
 TEST(OutputSafety, UnusableLocationRefusedUpFront) {

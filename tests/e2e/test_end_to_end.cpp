@@ -49,6 +49,10 @@ TEST_P(EndToEnd, CompletesWithFinitePositiveCuttingForce) {
   EXPECT_EQ(r.attribute_string("scene"), c.scene);
   EXPECT_EQ(r.attribute_string("tool"), c.tool);
   EXPECT_GT(r.attribute_long("n_steps"), 100);
+  // the validation's analytical band reads the yield stress from the file (paper Table 2: 440 MPa)
+  if (r.attribute_string("material") == "epp") {
+    EXPECT_EQ(r.attribute_double("yield_stress_MPa"), 440.0);
+  }
   const auto t = r.read_doubles("/force/t_s");
   const auto fc = r.read_doubles("/force/Fc_N");
   const auto ff = r.read_doubles("/force/Ff_N");
