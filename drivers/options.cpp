@@ -385,7 +385,7 @@ const std::vector<Spec>& specs() {
     real("art-stress", &Options::art_stress, "-", "artificial stress coefficient (tensile instability), 0 = off",
          "0.3", closed(0, 1), G_SOLVER);
     real("penalty-alpha", &Options::penalty_alpha, "-", "contact penalty stiffness scale of the FE tool", "0.1",
-         open_both(0, 4), G_SOLVER);
+         open_both(0, 4), G_SOLVER, Use::FeTool);
     real("ramp-us", &Options::ramp_us, "us",
          "tool start ramp of the orthogonal scene: velocity rises from 0 to full over this time (the rotational "
          "tool is already spinning at full speed when it starts, 3 dx of arc before the workpiece)", "2",
@@ -400,6 +400,7 @@ const std::vector<Spec>& specs() {
            "fcl", G_SOLVER,
            [](Options& o, const std::string& v) { o.contact_fcl = v == "fcl"; },
            [](const Options& o) { return std::string(o.contact_fcl ? "fcl" : "exact"); });
+    t.back().use = Use::FeTool;
     real("sample-us", &Options::sample_us, "us",
          "force sample interval: each sample is the mean per-step force over this much simulated time", "0.5",
          open_lo(0, 1000), G_SOLVER);
@@ -1005,9 +1006,12 @@ ParseResult parse_impl(int argc, const char* const* argv) {
       unused = "applies only to --scene orthogonal (the scene is rotational)";
     else if (s.use == Use::Rotational && o.scene != Scene::Rotational)
       unused = "applies only to --scene rotational (the scene is orthogonal)";
-    else if (s.use == Use::FeTool && o.tool == ToolChoice::Sph)
+    else if (s.use == Use::FeTool && o.tool == ToolChoice::Sph && s.name == "cf")
       unused = "sets the Coulomb friction coefficient of the FE tool; it cannot be combined with --tool sph "
                "(the SPH.NO.F tool has no friction coefficient; use --tool fem or --tool all)";
+    else if (s.use == Use::FeTool && o.tool == ToolChoice::Sph)
+      unused = "applies only to the FE tool (--tool fem or --tool all); the SPH.NO.F tool has no contact "
+               "penalty and no proximity query";
     else if (s.use == Use::Jc && o.material != MaterialChoice::Jc)
       unused = "applies only to --material jc (the material is epp)";
     else if (s.use == Use::JcDamage && o.damage != DamageChoice::Jc)
@@ -1164,7 +1168,7 @@ std::string options_to_toml(const Options& o) {
       out << "# t-end-ms unset: the whole engagement (about " << approx(e) << " ms)\n";
       continue;
     }
-    if (s.use == Use::FeTool && o.tool == ToolChoice::Sph) {
+    if (s.name == "cf" && o.tool == ToolChoice::Sph) {
       out << "# cf: " << note << "\n";
       continue;
     }
