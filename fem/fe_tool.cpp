@@ -131,21 +131,31 @@ void FeTool::add_contribution(sph::Particles& p, double t, double dt) {
   if (n > std::numeric_limits<std::uint32_t>::max())
     throw std::length_error("FeTool: more than 2^32 - 1 particles");
   ensure_size(n);
+  const double min_dist = select_queries(p);
+  forget_last_contacts();
+  // Query and contact law, in parallel over the selected particles: entry k writes only particle
+  // query_[k] and slot k, so any schedule gives the same result. Chunks of 2: a query costs
+  // microseconds (FCL), and the selected particles cluster in index order.
+  const long nq = static_cast<long>(query_.size());
+#pragma omp parallel for schedule(dynamic, 2) if (nq >= kParallelMinQueries)
+  for (long k = 0; k < nq; ++k) contact_of_query(p, static_cast<std::size_t>(k), t, dt);
+  reduce_contacts(min_dist);
+}
+
+// Step 1 (serial, index order): workpiece particles in the tool's box inflated by r_c + search_margin
+// that the distance cache cannot rule out go into query_. Only they are queried; every other particle
+// has no contact this step. Returns the smallest lower bound of the distance of those ruled out.
+double FeTool::select_queries(const sph::Particles& p) {
+  const std::size_t n = p.size();
   const double margin = params_.r_c + params_.search_margin;
   const Vec2 lo{box_lo_.x - margin, box_lo_.y - margin};
   const Vec2 hi{box_hi_.x + margin, box_hi_.y + margin};
-  const Vec2 c = torque_centre();
-  const double mu = params_.cf, alpha = params_.alpha_c, xi = params_.damping_xi, rc = params_.r_c;
-  const bool use_fcl = params_.use_fcl;
   const auto wp = static_cast<std::uint8_t>(sph::Body::Workpiece);
   const bool cache = params_.distance_cache;
   const double skip_beyond = margin + params_.cache_horizon, travel = travel_;
   const double* X = p.x.data();
   const double* Y = p.y.data();
   const std::uint8_t* B = p.body.data();
-
-  // 1. select (serial, index order): workpiece particles in the inflated box that the distance cache
-  // cannot rule out. Only they are queried; every other particle has no contact this step.
   double min_dist = std::numeric_limits<double>::infinity();
   query_.clear();
   for (std::size_t i = 0; i < n; ++i) {
@@ -159,75 +169,81 @@ void FeTool::add_contribution(sph::Particles& p, double t, double dt) {
     }
     query_.push_back(static_cast<std::uint32_t>(i));
   }
-  // 2. last step's contacts start this step without force and, unless queried again, without history
-  {
-    std::size_t k = 0;
-    for (const std::uint32_t i : contacts_) {
-      pfx_[i] = pfy_[i] = 0.0;
-      while (k < query_.size() && query_[k] < i) ++k;
-      if (k == query_.size() || query_[k] != i) htx_[i] = hty_[i] = 0.0;
-    }
-  }
-  // 3. query and contact law, in parallel over the selected particles: entry k writes only particle
-  // query_[k] and slot k, so any schedule gives the same result. Chunks of 2: a query costs
-  // microseconds (FCL), and the selected particles cluster in index order.
-  const long nq = static_cast<long>(query_.size());
-#pragma omp parallel for schedule(dynamic, 2) if (nq >= kParallelMinQueries)
-  for (long k = 0; k < nq; ++k) {
-    const std::size_t i = query_[static_cast<std::size_t>(k)];
-    qftx_[k] = qfty_[k] = qpow_[k] = qint_[k] = qtq_[k] = 0.0;
-    qstick_[k] = 0;
-    const Vec2 xw{X[i], Y[i]};
-    const SignedDistance sd =
-        use_fcl ? mesh_->query(xw) : contact::signed_distance(profile_.polygon(), pose_.to_local(xw));
-    cqx_[i] = xw.x;
-    cqy_[i] = xw.y;
-    cqd_[i] = sd.distance;
-    cqt_[i] = travel;
-    qdist_[k] = sd.distance;
-    const double g = contact::gap(sd.distance, rc);
-    qgap_[k] = g;
-    if (!(g < 0.0)) {
-      htx_[i] = hty_[i] = 0.0;
-      continue;
-    }
-    const double m = p.m[i];
-    const Vec2 nw = pose_.dir_to_world(sd.normal);
-    const Vec2 pw = pose_.to_world(sd.nearest);
-    Vec2 vt;
-    motion_.velocity(t, pw.x, pw.y, vt.x, vt.y);
-    const Vec2 v_rel = Vec2{p.vx[i], p.vy[i]} - vt;
-    const double k_pen = contact::penalty_stiffness(alpha, m, dt);
-    const Vec2 f_n = contact::penalty_normal_force(alpha, m, dt, g, nw) +
-                     contact::approach_damping_force(xi, k_pen, m, dot(v_rel, nw), nw);
-    const Vec2 f_old = pose_.dir_to_world({htx_[i], hty_[i]});
-    const contact::FrictionResult fr =
-        contact::coulomb_return_map(f_old, v_rel, nw, k_pen, dt, mu, norm(f_n));
-    const Vec2 h = pose_.dir_to_local(fr.force);
-    htx_[i] = h.x;
-    hty_[i] = h.y;
-    qstick_[k] = (mu > 0.0 && !fr.slip) ? 1 : 0;
-    const Vec2 f = f_n + fr.force;
-    p.ax[i] += f.x / m;
-    p.ay[i] += f.y / m;
-    pfx_[i] = f.x;
-    pfy_[i] = f.y;
-    qftx_[k] = fr.force.x;
-    qfty_[k] = fr.force.y;
-    qpow_[k] = dot(f, vt);                 // f_i . v_tool(p_i), numerics §7.1
-    qint_[k] = -dot(f, v_rel);             // -f_i . (v_i - v_tool(p_i)), numerics §7.1 model b
-    qtq_[k] = cross(pw - c, -f);           // ((p_i - c) x F_tool,i)_z
-  }
+  return min_dist;
+}
 
-  // 4. serial reductions in index order (query_ is ascending): bit-identical for any thread count
+// Step 2: the last step's contacts start this step without force and, unless queried again, without
+// friction history (both lists are ascending).
+void FeTool::forget_last_contacts() {
+  std::size_t k = 0;
+  for (const std::uint32_t i : contacts_) {
+    pfx_[i] = pfy_[i] = 0.0;
+    while (k < query_.size() && query_[k] < i) ++k;
+    if (k == query_.size() || query_[k] != i) htx_[i] = hty_[i] = 0.0;
+  }
+}
+
+// Step 3, one queried particle i = query_[k]: signed distance, gap, penalty + approach damping,
+// Coulomb return map (docs/numerics.md §6.1-§6.3); adds (f_N + f_T)/m to its acceleration and fills
+// slot k of the per-query scratch for the reductions. Writes only particle i and slot k.
+void FeTool::contact_of_query(sph::Particles& p, std::size_t k, double t, double dt) {
+  const std::size_t i = query_[k];
+  const double mu = params_.cf, alpha = params_.alpha_c, xi = params_.damping_xi;
+  qftx_[k] = qfty_[k] = qpow_[k] = qint_[k] = qtq_[k] = 0.0;
+  qstick_[k] = 0;
+  const Vec2 xw{p.x[i], p.y[i]};
+  const SignedDistance sd =
+      params_.use_fcl ? mesh_->query(xw) : contact::signed_distance(profile_.polygon(), pose_.to_local(xw));
+  cqx_[i] = xw.x;
+  cqy_[i] = xw.y;
+  cqd_[i] = sd.distance;
+  cqt_[i] = travel_;
+  qdist_[k] = sd.distance;
+  const double g = contact::gap(sd.distance, params_.r_c);
+  qgap_[k] = g;
+  if (!(g < 0.0)) {
+    htx_[i] = hty_[i] = 0.0;
+    return;
+  }
+  const double m = p.m[i];
+  const Vec2 nw = pose_.dir_to_world(sd.normal);
+  const Vec2 pw = pose_.to_world(sd.nearest);
+  Vec2 vt;
+  motion_.velocity(t, pw.x, pw.y, vt.x, vt.y);
+  const Vec2 v_rel = Vec2{p.vx[i], p.vy[i]} - vt;
+  const double k_pen = contact::penalty_stiffness(alpha, m, dt);
+  const Vec2 f_n = contact::penalty_normal_force(alpha, m, dt, g, nw) +
+                   contact::approach_damping_force(xi, k_pen, m, dot(v_rel, nw), nw);
+  const Vec2 f_old = pose_.dir_to_world({htx_[i], hty_[i]});
+  const contact::FrictionResult fr = contact::coulomb_return_map(f_old, v_rel, nw, k_pen, dt, mu, norm(f_n));
+  const Vec2 h = pose_.dir_to_local(fr.force);
+  htx_[i] = h.x;
+  hty_[i] = h.y;
+  qstick_[k] = (mu > 0.0 && !fr.slip) ? 1 : 0;
+  const Vec2 f = f_n + fr.force;
+  p.ax[i] += f.x / m;
+  p.ay[i] += f.y / m;
+  pfx_[i] = f.x;
+  pfy_[i] = f.y;
+  qftx_[k] = fr.force.x;
+  qfty_[k] = fr.force.y;
+  qpow_[k] = dot(f, vt);                   // f_i . v_tool(p_i), docs/numerics.md §7.1
+  qint_[k] = -dot(f, v_rel);               // -f_i . (v_i - v_tool(p_i)), docs/numerics.md §7.1 (FE tool)
+  qtq_[k] = cross(pw - torque_centre(), -f);  // ((p_i - c) x F_tool,i)_z
+}
+
+// Step 4: serial reductions in index order (query_ is ascending), so every output is bit-identical
+// for any thread count; the new contact list; the diagnostics.
+void FeTool::reduce_contacts(double min_dist) {
   double sfx = 0, sfy = 0, sftx = 0, sfty = 0, spow = 0, sint = 0, stq = 0;
   sph::ToolDiagnostics d;
   long stick = 0;
   contacts_.clear();
-  for (long k = 0; k < nq; ++k) {
+  const std::size_t nq = query_.size();
+  for (std::size_t k = 0; k < nq; ++k) {
     min_dist = std::min(min_dist, qdist_[k]);
     if (!(qgap_[k] < 0.0)) continue;
-    const std::uint32_t i = query_[static_cast<std::size_t>(k)];
+    const std::uint32_t i = query_[k];
     contacts_.push_back(i);
     sfx += pfx_[i];
     sfy += pfy_[i];
@@ -251,7 +267,7 @@ void FeTool::add_contribution(sph::Particles& p, double t, double dt) {
   stick_ = stick;
   d.fallbacks = mesh_->fallbacks();
   diag_ = d;
-  queries_ = nq;
+  queries_ = static_cast<long>(nq);
 }
 
 }  // namespace cc::fem

@@ -102,6 +102,11 @@ class FeTool : public sph::Tool {
  private:
   void set_time(double t);
   void ensure_size(std::size_t n);
+  // The four steps of add_contribution (fe_tool.cpp says what each does).
+  double select_queries(const sph::Particles& p);
+  void forget_last_contacts();
+  void contact_of_query(sph::Particles& p, std::size_t k, double t, double dt);
+  void reduce_contacts(double min_dist);
 
   contact::ToolProfile profile_;
   sph::RigidMotion motion_;
