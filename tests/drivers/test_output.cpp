@@ -29,7 +29,6 @@
 namespace fs = std::filesystem;
 using cc::drivers::RunReader;
 using cc::drivers::RunWriter;
-using cc::drivers::checkpoint_path;
 using cc::sph::Body;
 using cc::sph::Particles;
 
@@ -556,11 +555,11 @@ TEST(OutputPaths, RestartFileSharesTheStemOfTheOtherFiles) {
     const auto p = RunWriter::final_paths(h5);
     EXPECT_EQ(p.xmf, "/tmp/some dir/run.xmf") << ext;
     EXPECT_EQ(p.csv, "/tmp/some dir/run_force.csv") << ext;
-    EXPECT_EQ(checkpoint_path(h5), "/tmp/some dir/run.restart") << ext;
+    EXPECT_EQ(cc::drivers::checkpoint_path(h5), "/tmp/some dir/run.restart") << ext;
   }
   // any other name keeps its extension in the stem, for every file alike
   EXPECT_EQ(RunWriter::final_paths("/tmp/run.dat").xmf, "/tmp/run.dat.xmf");
-  EXPECT_EQ(checkpoint_path("/tmp/run.dat"), "/tmp/run.dat.restart");
+  EXPECT_EQ(cc::drivers::checkpoint_path("/tmp/run.dat"), "/tmp/run.dat.restart");
 }
 
 TEST(OutputSafety, UnusableLocationRefusedUpFront) {
