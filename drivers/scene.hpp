@@ -1,5 +1,5 @@
 #pragma once
-// The two reference scenes of the paper (shared/reference/scenes.md), built from the options:
+// The two reference scenes of the paper (docs/scenes.md), built from the options:
 // workpiece and fixed particles, the neighbour-grid domain, the tool profile parameters, the tool's
 // pose at t = 0 and its prescribed motion, the simulated time and the force directions.
 //

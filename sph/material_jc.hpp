@@ -14,9 +14,9 @@
 // Failed material (D >= 1) carries no deviatoric stress and no tension: S = 0 and p = max(p, 0)
 // (it still resists compression through the EOS, like the rigid-tool particles of rule A1).
 //
-// Default constants: A2024-T351 as listed in shared/reference/madaj_piska_2013.csv (rows jc_*,
+// Default constants: A2024-T351 as listed in validation/data/materials.csv (rows jc_*,
 // specific_heat, taylor_quinney). Flow-stress set: "read in public code; attribution to Mabrouki et al.
-// 2008 recalled" (numerics §2.6 marks it [verify]); T_melt 520 degC recalled (another source: 502 degC);
+// 2008 recalled" (not checked against the original); T_melt 520 degC recalled (another source: 502 degC);
 // damage D1-D5: Johnson & Cook 1985 set read in public code; c_p 875 J/(kg K) generic 2024 value;
 // Taylor-Quinney 0.9 common default. SI units throughout, temperatures in kelvin.
 #include <algorithm>

@@ -2,8 +2,8 @@
 """Reference table (validation/data/reference.csv) and user-supplied experimental curves.
 
 reference.csv is versioned (first line ``# reference_table_version: N``) and has the columns
-quantity, condition, value, unit, status, source. It carries what shared/reference/madaj_piska_2013.csv
-knows -- the experimental Fc/Ff are EMPTY with status "not available offline" -- plus Merchant and
+quantity, condition, value, unit, status, source. It carries what is known of the Madaj-Piska experiment
+(Madaj & Piska 2013, Procedia CIRP 8:152) -- the experimental Fc/Ff are EMPTY with status "not available offline" -- plus Merchant and
 Lee-Shaffer rows computed by cutlib (status "analytical, not experimental").
 
 Regenerate it after changing cutlib's shear-plane code or the inputs below:
@@ -36,7 +36,7 @@ ANALYTICAL = "analytical, not experimental"
 REF = {"sigma_y_Pa": 440e6, "width_m": 4e-3, "feed_m": 0.4e-3, "rake_deg": 17.5, "speed_m_min": 800.0}
 REF_CONDITION = "Vc=800 m/min f=0.4 mm b=4 mm rake=17.5 deg"
 
-# Rows taken over from shared/reference/madaj_piska_2013.csv (facts with their source; the experimental
+# What is known of the experiment (facts with their source; the experimental
 # forces stay empty until digitised).
 MADAJ_PISKA_ROWS = [
     ("experiment_cutting_speed", "Madaj-Piska own verification cuts", "200-800", "m/min", "read",
@@ -53,7 +53,7 @@ MADAJ_PISKA_ROWS = [
      "seed paper Fig. 6 (experimental curve from Madaj & Piska 2013); supply with --experiment-csv"),
     ("chip_thickness_measured", "Vc=800 m/min f=0.4 mm", "", "mm", NOT_AVAILABLE, "Mabrouki et al. 2008"),
     ("coulomb_friction", "Mabrouki FE model", "0.17", "", "recalled (matches the seed paper's CF = 0.17)",
-     "shared/reference/madaj_piska_2013.csv"),
+     "Mabrouki et al. 2008 (recalled)"),
 ]
 
 
@@ -61,7 +61,7 @@ def _analytical_rows():
     import cutlib  # needs numpy only for the module import
     rows = []
     src = ("shear-plane model, tau_s = sigma_y/sqrt(3), sigma_y = 440 MPa; computed by validation/cutlib.py; "
-           "cf. shared/reference/scenes.md and numerics.md section 8")
+           "cf. docs/scenes.md and docs/numerics.md section 8")
     for mu in (0.0, 0.17):
         cond = "%s CF=%g" % (REF_CONDITION, mu)
         for model, name in (("merchant", "Merchant"), ("lee_shaffer", "Lee-Shaffer")):
@@ -74,7 +74,7 @@ def _analytical_rows():
                 ("chip_thickness_%s" % tag, cond, "%.3f" % (r["chip_thickness_m"] * 1e3), "mm", ANALYTICAL, name + " " + src),
             ]
         b = cutlib.analytical_band(REF["sigma_y_Pa"], REF["width_m"], REF["feed_m"], REF["rake_deg"], mu)
-        bsrc = ("%g-%g x Merchant Fc (numerics.md section 8: SPH shear-zone width, artificial viscosity, edge/flank "
+        bsrc = ("%g-%g x Merchant Fc (docs/numerics.md section 8: SPH shear-zone width, artificial viscosity, edge/flank "
                 "ploughing); computed by validation/cutlib.py" % (cutlib.BAND_LOW_FACTOR, cutlib.BAND_HIGH_FACTOR))
         rows += [("Fc_band_low", cond, "%.1f" % b["Fc_plausible"][0], "N", ANALYTICAL + " (plausibility band)", bsrc),
                  ("Fc_band_high", cond, "%.1f" % b["Fc_plausible"][1], "N", ANALYTICAL + " (plausibility band)", bsrc)]

@@ -2,7 +2,7 @@
 //
 // The main test is a table: each row is one invocation, the expected action and exit code, the substrings the
 // message must contain (the field name and, for range errors, the allowed range) and the reason for the row.
-// Further tests cover the config file, the documented defaults (shared/reference/scenes.md), --help, --version,
+// Further tests cover the config file, the documented defaults (docs/scenes.md), --help, --version,
 // provenance TOML round trip, output naming and the size guard.
 #include <gtest/gtest.h>
 
