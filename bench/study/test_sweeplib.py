@@ -11,6 +11,7 @@ import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import sweeplib as sl  # noqa: E402
+import studylib as sl_study  # noqa: E402
 
 FEED_M = 0.4e-3
 RES = (5, 7, 10, 14, 20, 28, 40)
@@ -196,6 +197,28 @@ class Pipeline(unittest.TestCase):
         self.assertEqual(rows[0]["outcome"], "refused (exit 2)")
         self.assertIsNone(rows[0]["Fc_N"])  # no value is made up for a failed run
         self.assertEqual(summaries[0]["Fc"]["status"], sl.NO_RUNS)
+
+    def test_study_file_is_the_sweeps_problem_and_old_records_count(self):
+        # the study file holds the sweep's per-scene settings, and a result.json written by the sweep before
+        # the study runner (flat, with the old argument order) still counts as the job's result
+        jobs = self.sweep.plan(os.path.join(self.tmp, "out"), "/nonexistent", ["orthogonal", "rotational"],
+                               ["sph", "fem0", "fem0.17"], [5, 40])
+        self.assertEqual(len(jobs), 12)
+        for j in jobs:
+            old = (["--scene", j["scene"]] + self.sweep.MODELS[j["model"]][0] + ["--resolution", str(j["resolution"])]
+                   + self.sweep.SCENE_ARGS[j["scene"]] + self.sweep.COMMON_ARGS)
+            self.assertTrue(sl_study.same_options(sl_study.args_options(old), j["options"]), j["name"])
+            self.assertEqual(j["dir"], os.path.join(self.tmp, "out", j["scene"], j["model"], "r%03d" % j["resolution"]))
+        j = jobs[0]
+        self.sweep.write_job_files(jobs, os.path.join(self.tmp, "out"))
+        self.sweep.write_json(os.path.join(j["dir"], "result.json"), {
+            "args": ["--scene", "orthogonal", "--tool", "sph", "--resolution", "5", "--t-end-ms", "0.2",
+                     "--length-mm", "3.3", "--threads", "1", "--frames", "1", "--quiet"],
+            "rc": 0, "final": True, "status": "completed", "Fc_mean_N": 1000.0, "dx_m": 8e-5, "wall_s": 3.0,
+            "scene": "orthogonal", "model": "sph", "resolution": 5})
+        self.assertEqual(self.sweep.job_state(j), "done")
+        rows, _ = self.sweep.analyse(jobs)
+        self.assertEqual((rows[0]["outcome"], rows[0]["Fc_N"]), ("completed", 1000.0))
 
     def test_killed_run_is_not_final(self):
         drv = self.fake_driver("exit 137")

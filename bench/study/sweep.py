@@ -1,46 +1,38 @@
 #!/usr/bin/python3
-"""Speed-accuracy resolution sweep of cutcompare (issue 9, items 4-6).
+"""Speed-accuracy resolution sweep of cutcompare (issue 9, items 4-6), on the study runner (issue 19).
 
-One command plans the jobs (scene x tool model x resolution), runs them through GNU parallel (or serially
-with --serial), and writes the table, the converged values and the Pareto figure:
+The jobs are the study bench/study/examples/resolution.toml (scene x tool model x resolution, one thread
+each), narrowed by --scenes/--models/--resolutions; they run through the study runner's job wrapper and
+engines (GNU parallel here, or --slurm FILE for a Slurm array over the same job lines). This script adds
+the analysis: the table, the converged values (Richardson) and the Pareto figure:
 
-    nice -n 19 /usr/bin/python3 bench/sweep/sweep.py --driver build/drivers/cutcompare --jobs 2
+    nice -n 19 /usr/bin/python3 bench/study/sweep.py --driver build/drivers/cutcompare --jobs 2
 
-Every job is one driver invocation with --threads 1 and its own output directory
-<out>/<scene>/<model>/rNNN/ holding job.json (what to run), run.h5 (the driver's file), driver.log and,
-once the job has an outcome, result.json. The command is resumable: a job whose result.json records a final
+Every job is one driver invocation with its own directory <out>/<scene>/<model>/rNNN/ (job.json, run.h5,
+driver.log, segments.json, result.json: bench/study/study.py). Resumable as every study: a job with a final
 outcome (completed, refused with exit 2, or stopped by a health check with exit 3) is skipped unless --force;
-a job that was interrupted (deadline, Ctrl-C, SIGTERM) continues from the driver's restart file
-(--restart, bit-identical continuation); anything else is run again from the start.
+an interrupted job (deadline, Ctrl-C, SIGTERM) continues from the driver's restart file (--restart,
+bit-identical continuation); anything else is run again from the start.
 
-The job list is <out>/jobs.txt, one shell command per line; GNU parallel runs it on this machine, and
---slurm FILE writes a Slurm array script whose task i runs line i+1 of the same file.
-
-Peak memory is the driver process's maximum resident set size as reported by `/usr/bin/time -f %M` [KiB]
-(the kernel's rusage of the driver; the largest over the segments of a restarted job).
+Peak memory is the driver process's maximum resident set size (the kernel's rusage of the driver, as
+`/usr/bin/time -f %M` reports it) [KiB], the largest over the segments of a restarted job.
 """
 import argparse
 import csv
 import datetime as dt
-import json
 import math
 import os
-import re
 import shlex
-import shutil
-import signal
-import subprocess
 import sys
-import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, HERE)
-sys.path.insert(0, os.path.join(REPO, "validation"))
+import study as runner  # noqa: E402
+import studylib  # noqa: E402
 import sweeplib as sl  # noqa: E402
 
-PY = "/usr/bin/python3"
-TIME = "/usr/bin/time"
+STUDY_FILE = os.path.join(HERE, "examples", "resolution.toml")
 DEFAULT_RESOLUTIONS = (5, 7, 10, 14, 20, 28, 40)
 SCENES = ("orthogonal", "rotational")
 # model id -> (driver arguments, label)
@@ -66,19 +58,17 @@ DEFAULT_MODELS = ("sph", "fem0", "fem0.17")
 #    rotational runs stop at 4-47 us, at an under-resolved sliver at the entering tip whose density ratio
 #    dips to 0.82-0.89 and recovers (validation/report/findings.md, finding 7); the bound decides only when
 #    a run stops, not its forces.
-SCENE_ARGS = {
+SCENE_ARGS = {  # as in the study file's [[set]] blocks (checked by the tests)
     "orthogonal": ["--t-end-ms", "0.2", "--length-mm", "3.3"],
     "rotational": ["--t-end-ms", "0.214", "--rho-ratio-min", "0.5"],
 }
-# Output only (no effect on the physics): one snapshot (the final state, from which the chip metrics come),
-# one thread (two jobs share the two cores), no progress line.
-COMMON_ARGS = ["--threads", "1", "--frames", "1", "--quiet"]
+COMMON_ARGS = ["--threads", "1", "--frames", "1", "--quiet"]  # the study file's [base]
 # Rough single-core cost at resolution 5 [s], measured in trial runs on this machine (2026-12-15) and used
 # only to order jobs and to estimate what was not run (cost ~ resolution^3: N ~ dx^-2, steps ~ dx^-1).
 CALIBRATION_R5_S = {"orthogonal": 20.0, "rotational": 150.0}
-FINAL_RC = (0, 2, 3)  # outcomes that a rerun would reproduce: completed, refused, stopped by a health check
-ENV_DEADLINE = "CUTCOMPARE_SWEEP_DEADLINE"
-ENV_FORCE = "CUTCOMPARE_SWEEP_FORCE"
+ENV_DEADLINE = runner.ENV_DEADLINE
+ENV_FORCE = runner.ENV_FORCE
+read_json, write_json = runner.read_json, runner.write_json
 TABLE_BEGIN = "<!-- BEGIN sweep table (generated) -->"
 TABLE_END = "<!-- END sweep table (generated) -->"
 
@@ -89,26 +79,66 @@ def model_cf(model):
     return float(args[args.index("--cf") + 1]) if "--cf" in args else None
 
 
-def job_dir(out, scene, model, res):
-    return os.path.join(out, scene, model, "r%03d" % res)
+def model_of(options):
+    return "sph" if options.get("tool") == "sph" else "fem%g" % float(options["cf"])
 
 
-def job_args(scene, model, res):
-    """Driver arguments of one job (without --out / --overwrite / --restart)."""
-    return (["--scene", scene] + MODELS[model][0] + ["--resolution", str(res)] + SCENE_ARGS[scene]
-            + COMMON_ARGS)
+def sweep_study(scenes, models, resolutions):
+    """The study file with its grid narrowed to the given scenes, models and resolutions."""
+    st = studylib.load_study(STUDY_FILE)
+    grids = []
+    for block in st["grids"]:
+        block = dict(block, scene=list(scenes), resolution=list(resolutions))
+        if block["tool"] == ["sph"]:
+            if "sph" not in models:
+                continue
+        else:
+            block["cf"] = [v for v in block["cf"] if "fem%g" % v in models]  # the file's values (0, not 0.0)
+            if not block["cf"]:
+                continue
+        grids.append(block)
+    st["grids"] = grids
+    return st
 
 
 def plan(out, driver, scenes, models, resolutions):
-    jobs = []
-    for scene in scenes:
-        for model in models:
-            for res in resolutions:
-                d = job_dir(out, scene, model, res)
-                jobs.append({"scene": scene, "model": model, "label": MODELS[model][1], "cf": model_cf(model),
-                             "resolution": res, "dir": d, "driver": driver,
-                             "args": job_args(scene, model, res)})
-    return jobs
+    """The study's jobs (bench/study/study.py plan) with the sweep's fields: scene, model, label, cf, resolution."""
+    jobs = runner.plan(sweep_study(scenes, models, resolutions), out, driver)
+    for j in jobs:
+        o = j["options"]
+        m = model_of(o)
+        j.update(scene=o["scene"], model=m, label=MODELS[m][1], cf=model_cf(m), resolution=int(o["resolution"]))
+    order = {(s, m, r): i for i, (s, m, r) in enumerate((s, m, r) for s in scenes for m in models for r in resolutions)}
+    return sorted(jobs, key=lambda j: order[(j["scene"], j["model"], j["resolution"])])
+
+
+def flat(result):
+    """A result.json (runner or pre-runner sweep) as one flat dict of the run's attributes and the job's
+    bookkeeping, or None."""
+    r = runner.normalise(result)
+    if r is None:
+        return None
+    out = dict(r["attrs"])
+    for k in ("rc", "final", "segments", "max_rss_kib", "elapsed_s", "cpu_s", "driver_sha256", "args", "options",
+              "restart_refused"):
+        if k in r:
+            out[k] = r[k]
+    out["status"] = r.get("status", out.get("status"))
+    opts = r.get("options") or studylib.args_options(r.get("args", []))
+    try:
+        out.update(scene=opts["scene"], model=model_of(opts), resolution=int(opts["resolution"]))
+    except (KeyError, ValueError):
+        return None
+    return out
+
+
+def results_of(jobs):
+    """{job dir: flat result} for the results produced for each job's options."""
+    out = {}
+    for j in jobs:
+        r = read_json(os.path.join(j["dir"], "result.json"))
+        out[j["dir"]] = flat(r) if runner.same_job(r, j) else None
+    return out
 
 
 def cost_exponent(results, scene, model):
@@ -134,250 +164,27 @@ def estimate_cost_s(job, results):
     return sl.power_law_cost(job["resolution"], 5, CALIBRATION_R5_S[job["scene"]])
 
 
-def read_json(path):
-    try:
-        with open(path) as fh:
-            return json.load(fh)
-    except (OSError, ValueError):
-        return None
-
-
-def write_json(path, obj):
-    tmp = path + ".tmp"
-    with open(tmp, "w") as fh:
-        json.dump(obj, fh, indent=1, sort_keys=True)
-        fh.write("\n")
-    os.replace(tmp, path)
-
-
-def job_state(job):
-    """'done' (final outcome recorded for these arguments), 'stale' (recorded for other arguments),
-    'interrupted' (a restart file to continue from), 'pending'."""
-    res = read_json(os.path.join(job["dir"], "result.json"))
-    if res is not None and res.get("final"):
-        return "done" if res.get("args") == job["args"] else "stale"
-    if os.path.exists(os.path.join(job["dir"], "run.restart")):
-        return "interrupted"
-    return "pending"
-
-
-def run_command_line(job):
-    return "%s %s --run-job %s" % (PY, shlex.quote(os.path.join(HERE, "sweep.py")), shlex.quote(job["dir"]))
-
-
-# ------------------------------------------------------------------------------------------------ one job
-def _deadline():
-    v = os.environ.get(ENV_DEADLINE, "")
-    return float(v) if v else None
-
-
-def _driver_pid(time_pid):
-    """The driver: the child of /usr/bin/time."""
-    try:
-        with open("/proc/%d/task/%d/children" % (time_pid, time_pid)) as fh:
-            kids = [int(x) for x in fh.read().split()]
-        return kids[0] if kids else None
-    except OSError:
-        return None
-
-
-def _read_h5(path):
-    """Root attributes of a run file (through validation/h5io's contract reader), or None with a reason."""
-    import h5io  # numpy/h5py only where a file is read
-    try:
-        run = h5io.Run(path)
-    except h5io.ContractError as e:
-        return None, str(e)
-    return run, ""
-
-
-def _summary_from_h5(run):
-    a = run.attrs
-    keys = ("status", "cutcompare_version", "git_commit", "n_particles", "n_steps", "dt_s", "dx_m", "wall_s",
-            "particle_steps_per_s", "Fc_mean_N", "Ff_mean_N", "chip_thickness_m", "chip_length_m",
-            "contact_length_m", "energy_error", "max_penetration_m", "steady_window_start_s",
-            "steady_window_end_s", "t_end_ms", "length_mm", "command_line")
-    out = {}
-    for k in keys:
-        v = a.get(k)
-        if isinstance(v, float) and not math.isfinite(v):
-            v = None
-        out[k] = v
-    return out
-
-
 USABLE = ("completed", "stopped after the window (exit 3)")  # outcomes whose window means are used
-_STOP_T = re.compile(r"\(t = ([-+0-9.eE]+) s\)")
 
 
 def stopped_after_window(r):
     """True for a run stopped by a health check (exit 3) after the end of its steady window: the driver's
     status names the time of the failed check ("... failed at step N (t = T s) ...")."""
-    m = _STOP_T.search(str(r.get("status", "")))
+    t = studylib.stop_time_s(r.get("status", ""))
     end = r.get("steady_window_end_s")
-    return (m is not None and end is not None and r.get("Fc_mean_N") is not None
-            and float(m.group(1)) > float(end))
+    return t is not None and end is not None and r.get("Fc_mean_N") is not None and t > float(end)
 
 
-def _sha256(path):
-    import hashlib
-    try:
-        with open(path, "rb") as fh:
-            return hashlib.sha256(fh.read()).hexdigest()
-    except OSError:
-        return None
+job_state = runner.job_state
+run_job = runner.run_job
 
 
-def run_job(directory):
-    """Run (or continue) one job; if the driver refuses to continue a restart file (another build), run the
-    job again from the start at once."""
-    rc = _run_job_once(directory)
-    res = read_json(os.path.join(directory, "result.json"))
-    if rc == 0 and res is not None and res.get("restart_refused"):
-        print("restart refused by the driver: running %s from the start" % directory)
-        rc = _run_job_once(directory)
-    return rc
-
-
-def _run_job_once(directory):
-    """Run (or continue) one job; write result.json when its outcome is known. Exit code 0 unless the job
-    spec is missing (the job's own outcome is in result.json, also when the driver failed)."""
-    spec = read_json(os.path.join(directory, "job.json"))
-    if spec is None:
-        sys.stderr.write("sweep: no job.json in %s\n" % directory)
-        return 2
-    force = os.environ.get(ENV_FORCE) == "1"
-    state = job_state(spec)
-    tag = "%s %s r%d" % (spec["scene"], spec["model"], spec["resolution"])
-    if state == "done" and not force:
-        print("skip %s (done)" % tag)
-        return 0
-    deadline = _deadline()
-    if deadline is not None and time.time() >= deadline:
-        print("not started %s (deadline passed)" % tag)
-        return 0
-    h5 = os.path.join(directory, "run.h5")
-    restart = os.path.join(directory, "run.restart")
-    prev = read_json(os.path.join(directory, "segments.json")) or []
-    extra = ["--out", h5]
-    if state == "interrupted" and not force:
-        extra += ["--restart", restart, "--overwrite"]
-    elif os.path.exists(h5):
-        extra += ["--overwrite"]
-    if force or state != "interrupted":
-        prev = []
-    argv = [spec["driver"]] + spec["args"] + extra
-    driver_sha = _sha256(spec["driver"])  # of the executable as started
-    tfile = os.path.join(directory, "time.txt")
-    if os.path.exists(tfile):
-        os.remove(tfile)
-    log = open(os.path.join(directory, "driver.log"), "a")
-    log.write("\n# %s UTC: %s\n" % (dt.datetime.utcnow().strftime("%Y-%m-%d %H:%M:%S"),
-                                     " ".join(shlex.quote(x) for x in argv)))
-    log.flush()
-    t0 = time.time()
-    # own session: a signal sent to this wrapper's process group (GNU parallel, Ctrl-C) does not reach the
-    # driver twice; the wrapper forwards exactly one SIGTERM (the driver then writes its restart file).
-    proc = subprocess.Popen([TIME, "-f", "%M %e %U %S", "-o", tfile] + argv, stdout=log, stderr=subprocess.STDOUT,
-                            start_new_session=True)
-    stopped = {"why": None}
-
-    def stop(why):
-        if stopped["why"] is None:
-            stopped["why"] = why
-            pid = _driver_pid(proc.pid)
-            try:
-                if pid is not None:
-                    os.kill(pid, signal.SIGTERM)
-                else:
-                    os.killpg(proc.pid, signal.SIGTERM)
-            except ProcessLookupError:
-                pass
-
-    old_handlers = (signal.signal(signal.SIGTERM, lambda *_: stop("SIGTERM")),
-                    signal.signal(signal.SIGINT, lambda *_: stop("SIGINT")))
-    try:
-        while True:
-            try:
-                rc = proc.wait(timeout=2.0)
-                break
-            except subprocess.TimeoutExpired:
-                if deadline is not None and time.time() >= deadline:
-                    stop("deadline")
-    finally:
-        signal.signal(signal.SIGTERM, old_handlers[0])
-        signal.signal(signal.SIGINT, old_handlers[1])
-    elapsed = time.time() - t0
-    log.close()
-    max_rss = cpu = None
-    try:
-        with open(tfile) as fh:
-            last = [ln for ln in fh.read().splitlines() if ln.strip()][-1].split()
-        # GNU time prints "Command exited with non-zero status N" first; the driver's code is rc anyway
-        max_rss = int(last[0])
-        cpu = float(last[2]) + float(last[3])  # user + system CPU seconds of the driver
-    except (OSError, IndexError, ValueError):
-        pass
-    seg = {"rc": rc, "elapsed_s": elapsed, "max_rss_kib": max_rss, "cpu_s": cpu, "stopped_by": stopped["why"],
-           "restart": "--restart" in extra}
-    segments = prev + [seg]
-    write_json(os.path.join(directory, "segments.json"), segments)
-    result = {"scene": spec["scene"], "model": spec["model"], "label": spec["label"], "cf": spec["cf"],
-              "resolution": spec["resolution"], "args": spec["args"], "driver": spec["driver"],
-              "driver_sha256": driver_sha, "rc": rc,
-              "final": rc in FINAL_RC, "segments": segments,
-              "max_rss_kib": max([s["max_rss_kib"] for s in segments if s["max_rss_kib"]] or [None]),
-              "elapsed_s": sum(s["elapsed_s"] for s in segments),
-              "cpu_s": (sum(s["cpu_s"] for s in segments)
-                        if all(s.get("cpu_s") is not None for s in segments) else None)}
-    if rc == 2 and "--restart" in extra:
-        # a refused restart (another driver version, damaged file): start again from scratch next time
-        os.replace(restart, restart + ".refused")
-        result["final"] = False
-        result["restart_refused"] = True
-    if os.path.exists(h5):
-        run, why = _read_h5(h5)
-        if run is not None:
-            result.update(_summary_from_h5(run))
-        else:
-            result["status"] = "unreadable: " + why
-    if rc == 2 and result["final"]:
-        with open(os.path.join(directory, "driver.log")) as fh:
-            msg = [ln for ln in fh.read().splitlines() if "error" in ln]
-        result["status"] = "refused: " + (msg[-1].strip() if msg else "exit 2")
-    elif rc not in (0, 3) and not str(result.get("status", "")).startswith("interrupted"):
-        result["status"] = "exit %s%s" % (rc, " (%s)" % stopped["why"] if stopped["why"] else "")
-    write_json(os.path.join(directory, "result.json"), result)
-    print("%s %s: rc %s, %s, %.1f s" % ("finished" if result["final"] else "stopped", tag, rc,
-                                        result.get("status"), elapsed))
-    return 0
-
-
-# ------------------------------------------------------------------------------------------------ running
 def write_job_files(jobs, out):
-    os.makedirs(out, exist_ok=True)
-    for j in jobs:
-        os.makedirs(j["dir"], exist_ok=True)
-        spec = os.path.join(j["dir"], "job.json")
-        old = read_json(spec)
-        res = read_json(os.path.join(j["dir"], "result.json"))
-        if old != j:
-            if res is not None and res.get("final") and res.get("args") != j["args"]:
-                raise SystemExit("sweep: %s holds a result for other settings (%s); use another --out or --force"
-                                 % (j["dir"], " ".join(res.get("args", []))))
-            write_json(spec, j)
-    return write_job_list(jobs, os.path.join(out, "jobs.txt"))
+    return runner.write_job_files(jobs, out)
 
 
 def write_job_list(jobs, path):
-    """One command line per job. Written to a temporary file and renamed over `path`: a reader that has the
-    old list open (GNU parallel of a sweep still running reads it lazily) keeps reading the old list."""
-    tmp = "%s.tmp%d" % (path, os.getpid())
-    with open(tmp, "w") as fh:
-        for j in jobs:
-            fh.write(run_command_line(j) + "\n")
-    os.replace(tmp, path)
-    return path
+    return runner.write_job_list(jobs, path)
 
 
 def order_jobs(jobs, results_by_dir, how):
@@ -392,54 +199,12 @@ def order_jobs(jobs, results_by_dir, how):
     return sorted(jobs, key=lambda j: (estimate_cost_s(j, known), j["scene"], j["model"]))
 
 
-def run_all(jobs_file, n_jobs, serial, env):
-    if serial:
-        with open(jobs_file) as fh:
-            lines = [ln.strip() for ln in fh if ln.strip()]
-        for ln in lines:
-            if env.get(ENV_DEADLINE) and time.time() >= float(env[ENV_DEADLINE]):
-                print("deadline passed: the remaining jobs are not started")
-                break
-            subprocess.call(ln, shell=True, env=env)
-        return 0
-    par = shutil.which("parallel")
-    if par is None:
-        sys.stderr.write("sweep: GNU parallel is not installed. Install it (Debian: apt-get install -y parallel) "
-                         "or run the jobs one after the other with --serial.\n")
-        return 3
-    joblog = os.path.join(os.path.dirname(jobs_file), "joblog.txt")
-    # one SIGTERM and 60 s to write the restart file if parallel itself is interrupted
-    cmd = [par, "--will-cite", "--jobs", str(n_jobs), "--line-buffer", "--joblog", joblog,
-           "--termseq", "TERM,60000,KILL,25", "-a", jobs_file]
-    print("running: %s" % " ".join(shlex.quote(c) for c in cmd))
-    return subprocess.call(cmd, env=env)
-
-
 def write_slurm(path, jobs, jobs_file, out):
-    known = [read_json(os.path.join(j["dir"], "result.json")) for j in jobs]
-    est = max(estimate_cost_s(j, [r for r in known if r]) for j in jobs)
-    limit_min = max(10, int(math.ceil(3.0 * est / 60.0)))
-    rss = [r["max_rss_kib"] for r in known if r and r.get("max_rss_kib")]
-    mem_mb = max(1024, int(math.ceil(4 * max(rss) / 1024.0))) if rss else 2048
-    with open(path, "w") as fh:
-        fh.write("#!/bin/bash\n")
-        fh.write("# Slurm array of the cutcompare resolution sweep: task i runs line i+1 of the job list\n")
-        fh.write("# %s (a copy of the list GNU parallel runs, frozen for this script). Generated by\n"
-                 "# bench/sweep/sweep.py; the paths are\n" % jobs_file)
-        fh.write("# absolute, so generate it on the cluster's checkout. Collect with: sweep.py --report-only\n")
-        fh.write("#SBATCH --job-name=cutcompare-sweep\n")
-        fh.write("#SBATCH --array=0-%d\n" % (len(jobs) - 1))
-        fh.write("#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=1\n")
-        fh.write("# time limit [min]: 3 x the largest single-core estimate on the development machine (one\n"
-                 "# limit for every task of the array; split the job list by resolution to ask for less)\n")
-        fh.write("#SBATCH --time=%d\n" % limit_min)
-        fh.write("#SBATCH --mem=%dM\n" % mem_mb)
-        fh.write("#SBATCH --output=%s/slurm-%%A_%%a.out\n" % out)
-        fh.write("set -euo pipefail\n")
-        fh.write("line=$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" %s)\n" % shlex.quote(jobs_file))
-        fh.write("[ -n \"$line\" ] || { echo \"no job line for task $SLURM_ARRAY_TASK_ID\" >&2; exit 1; }\n")
-        fh.write("exec bash -c \"$line\"\n")
-    os.chmod(path, 0o755)
+    known = [r for r in results_of(jobs).values() if r]
+    est = max(estimate_cost_s(j, known) for j in jobs)
+    # time limit [min]: 3 x the largest single-core estimate on the development machine (one limit for every
+    # task of the array; split the job list by resolution to ask for less)
+    runner.write_slurm(path, jobs, jobs_file, out, "resolution-sweep", max(10, int(math.ceil(3.0 * est / 60.0))))
 
 
 # ------------------------------------------------------------------------------------------------ report
@@ -453,11 +218,9 @@ def analyse(jobs):
     """Per job rows and per (scene, model) summaries."""
     rows = []
     results = []
+    by_dir = results_of(jobs)
     for j in jobs:
-        r = read_json(os.path.join(j["dir"], "result.json"))
-        if r is not None and r.get("args") != j["args"]:
-            r = None
-        results.append(r)
+        results.append(by_dir[j["dir"]])
     known = [r for r in results if r]
     for j, r in zip(jobs, results):
         row = {"scene": j["scene"], "model": j["model"], "label": j["label"], "resolution": j["resolution"],
@@ -813,11 +576,11 @@ def main(argv=None):
     out = os.path.abspath(a.out)
     driver = os.path.abspath(a.driver)
     jobs = plan(out, driver, scenes, models, resolutions)
-    command = "/usr/bin/python3 bench/sweep/sweep.py " + " ".join(
+    command = "/usr/bin/python3 bench/study/sweep.py " + " ".join(
         shlex.quote(x) for x in (argv if argv is not None else sys.argv[1:]))
 
     if a.dry_run:
-        results = {j["dir"]: read_json(os.path.join(j["dir"], "result.json")) for j in jobs}
+        results = results_of(jobs)
         ordered = order_jobs(jobs, results, a.order)
         known = [r for r in results.values() if r]
         total = 0.0
@@ -842,7 +605,7 @@ def main(argv=None):
     if a.report_only:  # reads results only: the job files of a sweep that may still be running stay as they are
         report(jobs, out, fig_dir, a.table, command)
         return 0
-    results = {j["dir"]: read_json(os.path.join(j["dir"], "result.json")) for j in jobs}
+    results = results_of(jobs)
     ordered = order_jobs(jobs, results, a.order)
     jobs_file = write_job_files(ordered, out)
     if a.slurm:
@@ -858,7 +621,7 @@ def main(argv=None):
     if dl is not None:
         env[ENV_DEADLINE] = repr(dl)
     env[ENV_FORCE] = "1" if a.force else "0"
-    rc = run_all(jobs_file, a.jobs, a.serial, env)
+    rc = runner.run_parallel(jobs_file, a.jobs, a.serial, env)
     if rc == 3:
         return 3
     report(jobs, out, fig_dir, a.table, command)
