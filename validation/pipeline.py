@@ -1,8 +1,7 @@
 #!/usr/bin/python3
-"""Shared plumbing of the validation scripts: exit codes, running the C++ driver, the run table."""
+"""Shared plumbing of the validation scripts: exit codes, the driver jobs (as studies of bench/study), the run table."""
 import os
 import shlex
-import subprocess
 import sys
 import time
 
@@ -17,44 +16,84 @@ class BadInput(Exception):
     """Input the validation cannot use (exit 2)."""
 
 
-def driver_command(driver, scene, resolution, t_end_ms, out_dir, cf="0,0.17", frames=None, threads=None,
-                   length_mm=None):
-    """The driver's command line for all three models of one scene at one resolution.
+def _study_runner():
+    """bench/study/study.py and studylib (the study runner runs every driver job of the validation)."""
+    d = os.path.join(PROJECT_ROOT, "bench", "study")
+    if d not in sys.path:
+        sys.path.insert(0, d)
+    import study
+    import studylib
+    return study, studylib
+
+
+def _number(v):
+    """0.0 -> 0 (so that CF 0 is written and named as on the command line), other values unchanged."""
+    return int(v) if isinstance(v, float) and v.is_integer() else v
+
+
+def models_study(name, scene, resolutions, cf="0,0.17", t_end_ms=None, frames=None, threads=None, length_mm=None,
+                 base=None, job_dir=None):
+    """A study (bench/study) of the three models -- SPH.NO.F and the FE tool at every CF of ``cf`` -- on one
+    scene at each resolution: the jobs ``--tool all --cf <cf>`` ran in one driver process, one job each.
 
     ``t_end_ms`` None = the driver's default (0.2 ms orthogonal; the whole engagement rotational);
-    ``length_mm`` (orthogonal only) = workpiece length L, None = the driver's default.
+    ``length_mm`` (orthogonal only) = workpiece length L, None = the driver's default; ``base``: further
+    driver options of every job.
     """
-    cmd = [driver, "--scene", scene, "--tool", "all", "--cf", cf, "--resolution", str(resolution)]
+    _, studylib = _study_runner()
+    opts = {"scene": scene}
     if t_end_ms is not None:
-        cmd += ["--t-end-ms", "%g" % t_end_ms]
+        opts["t-end-ms"] = _number(float(t_end_ms))
     if length_mm is not None and scene == "orthogonal":
-        cmd += ["--length-mm", "%g" % length_mm]
-    cmd += ["--out", out_dir, "--overwrite", "--quiet"]
+        opts["length-mm"] = _number(float(length_mm))
     if frames:
-        cmd += ["--frames", str(frames)]
+        opts["frames"] = int(frames)
     if threads:
-        cmd += ["--threads", str(threads)]
-    return cmd
+        opts["threads"] = int(threads)
+    opts["quiet"] = True
+    opts.update(base or {})
+    res = [int(r) for r in resolutions]
+    cfs = [_number(c) for c in parse_float_list(cf, "--cf")]
+    doc = {"study": {"name": name}, "base": opts,
+           "grid": [{"resolution": res, "tool": ["sph"]}, {"resolution": res, "tool": ["fem"], "cf": cfs}]}
+    if job_dir:
+        doc["study"]["job-dir"] = job_dir
+    try:
+        return studylib.validate(doc, name)
+    except studylib.StudyError as e:
+        raise BadInput(str(e))
 
 
-def run_driver(cmd, log_path=None):
-    """Run the driver; return (rc, seconds). BadInput when the binary is missing."""
-    if not (os.path.isfile(cmd[0]) and os.access(cmd[0], os.X_OK)):
+def run_study(driver, st, out_dir, jobs=1, force=True):
+    """Run a study with the study runner (force: rerun jobs with a result, as --overwrite did); return
+    (rc, rows, files): rc 0 when every job completed, else the first other exit status (None: a job did not
+    run); rows as bench/study's table (outcome, reason per job); files: the jobs' run files that exist (only
+    these: other .h5 files under out_dir, e.g. of an older layout, are not the study's)."""
+    study, _ = _study_runner()
+    if not (os.path.isfile(driver) and os.access(driver, os.X_OK)):
         raise BadInput("driver not found or not executable: %s\n  build it first, e.g. "
                        "cmake -S . -B build && cmake --build build --target cutcompare, or pass --driver PATH,\n"
-                       "  or analyse existing files with --from DIR" % cmd[0])
-    os.makedirs(cmd[cmd.index("--out") + 1], exist_ok=True)
-    print("running:", " ".join(shlex.quote(c) for c in cmd), flush=True)
+                       "  or analyse existing files with --from DIR" % driver)
     t0 = time.time()
-    with open(log_path or os.devnull, "w") as log:
-        p = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT)
-    dt = time.time() - t0
-    print("driver exit status %d after %.1f s%s" % (p.returncode, dt, (" (log: %s)" % log_path) if log_path else ""))
-    if p.returncode != 0 and log_path and os.path.isfile(log_path):
-        with open(log_path) as fh:
-            tail = fh.read()[-2000:]
-        sys.stderr.write("driver output (tail):\n" + tail + "\n")
-    return p.returncode, dt
+    try:
+        planned, rows = study.run_study(st, out_dir, driver, jobs=jobs, force=force)
+    except study.BadInput as e:
+        raise BadInput(str(e))
+    rcs = []
+    for j in planned:
+        r = study.read_json(os.path.join(j["dir"], "result.json"))
+        rcs.append(r.get("rc") if r else None)
+        if r is None or r.get("rc") != 0:
+            log = os.path.join(j["dir"], "driver.log")
+            if os.path.isfile(log):
+                with open(log, errors="replace") as fh:
+                    sys.stderr.write("driver output of %s (tail):\n%s\n" % (j["name"], fh.read()[-2000:]))
+    bad = [x for x in rcs if x != 0]
+    rc = bad[0] if bad else 0
+    print("study %s: %d jobs in %.1f s under %s%s" % (st["name"], len(planned), time.time() - t0, out_dir,
+                                                      "" if rc == 0 else "; exit status %s" % rc))
+    files = [os.path.join(j["dir"], "run.h5") for j in planned if os.path.isfile(os.path.join(j["dir"], "run.h5"))]
+    return rc, rows, files
 
 
 def command_line():
@@ -109,12 +148,11 @@ def obtain_runs(a, scene):
     else:
         res = a.resolution or 10
         directory = a.runs_dir or os.path.join(PROJECT_ROOT, "runs", "%s_r%d" % (scene, res))
-        parse_float_list(a.cf, "--cf")
-        cmd = driver_command(a.driver, scene, res, a.t_end_ms, directory, a.cf, a.frames, a.threads,
-                             getattr(a, "length_mm", None))
-        os.makedirs(directory, exist_ok=True)
-        rc, _ = run_driver(cmd, os.path.join(directory, "driver.log"))
-    runs = h5io.find_runs(directory, scene)
+        st = models_study("validate-%s-r%d" % (scene, res), scene, [res], a.cf, a.t_end_ms, a.frames, a.threads,
+                          getattr(a, "length_mm", None))
+        rc, _, files = run_study(a.driver, st, directory)
+    runs = h5io.find_runs(directory, scene) if a.from_dir else [h5io.Run(f) for f in files]
+    runs = [r for r in runs if r.scene == scene]
     if not runs:
         raise BadInput("no %s run files (*.h5 with scene=%s) under %s" % (scene, scene, directory))
     return h5io.select(runs, a.resolution), rc, directory

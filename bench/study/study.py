@@ -568,6 +568,36 @@ def figures(rows, jobs, ci_cols, fig_dir):
     return paths
 
 
+# ------------------------------------------------------------------------------------------------ from Python
+def run_study(study, out, driver, jobs=1, force=False, figures_too=False):
+    """Plan, run and collect a validated study (studylib.validate) from another script: GNU parallel when
+    jobs > 1 and it is installed, else one job after the other. Writes <out>/study.toml, the study as a file,
+    so that `study.py list|collect <out>/study.toml --out <out>` works on it. Returns (jobs, rows) with
+    rows as collect's (one per job: outcome, reason, results of the completed jobs)."""
+    if not (os.path.isfile(driver) and os.access(driver, os.X_OK)):
+        raise BadInput("driver not found or not executable: %s (build it: cmake --build build --target "
+                       "cutcompare, or pass --driver)" % driver)
+    out = os.path.abspath(out)
+    driver = os.path.abspath(driver)
+    planned = plan(study, out, driver)
+    jobs_file = write_job_files(planned, out, force)
+    write_text(os.path.join(out, "study.toml"), sl.to_toml(study))
+    env = dict(os.environ)
+    env.pop(ENV_DEADLINE, None)
+    env[ENV_FORCE] = "1" if force else "0"
+    serial = jobs <= 1 or shutil.which("parallel") is None
+    run_parallel(jobs_file, jobs, serial, env)
+    command = "/usr/bin/python3 bench/study/study.py collect %s --out %s" % (
+        shlex.quote(os.path.join(out, "study.toml")), shlex.quote(out))
+    if figures_too:
+        rows = collect(planned, study, out, out, command)[0]
+    else:
+        results = {j["name"]: normalise(read_json(os.path.join(j["dir"], "result.json"))) for j in planned}
+        rows = sl.table_rows(planned, {j["name"]: (results[j["name"]] if same_job(results[j["name"]], j) else None)
+                                       for j in planned})[0]
+    return planned, rows
+
+
 # ------------------------------------------------------------------------------------------------ main
 def parse_deadline(s):
     """'HH:MM' (UTC, today) or an ISO date-time (UTC when no zone) -> epoch seconds."""

@@ -193,6 +193,11 @@ def parse_study(text, name="study"):
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise StudyError("not valid TOML: %s" % e)
+    return validate(doc, name)
+
+
+def validate(doc, name="study"):
+    """Validate a study given as the dict a study file parses to (the same keys); returns parse_study's dict."""
     unknown = sorted(set(doc) - TOP_KEYS)
     if unknown:
         raise StudyError("unknown top-level key(s) %s; allowed: %s" % (", ".join(unknown), ", ".join(sorted(TOP_KEYS))))
@@ -241,6 +246,38 @@ def parse_study(text, name="study"):
     if not isinstance(doc.get("exclude", []), list) or not isinstance(doc.get("set", []), list):
         raise StudyError("exclude and set are arrays of tables: write [[exclude]] / [[set]]")
     return out
+
+
+def _toml_value(v):
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return value_text(v)
+    if isinstance(v, str):
+        return '"%s"' % v.replace("\\", "\\\\").replace('"', '\\"')
+    if isinstance(v, list):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{ " + ", ".join("%s = %s" % (k, _toml_value(x)) for k, x in v.items()) + " }"
+    raise TypeError(v)
+
+
+def to_toml(study):
+    """A study file's text for a validated study (parse_study(to_toml(s)) == s)."""
+    L = ["[study]", "name = %s" % _toml_value(study["name"])]
+    if study["description"]:
+        L.append("description = %s" % _toml_value(study["description"]))
+    if study["job_dir"]:
+        L.append("job-dir = %s" % _toml_value(study["job_dir"]))
+    L += ["", "[base]"] + ["%s = %s" % (k, _toml_value(v)) for k, v in study["base"].items()]
+    for g in study["grids"]:
+        L += ["", "[[grid]]"] + ["%s = %s" % (k, _toml_value(v)) for k, v in g.items()]
+    for when, opts in study["sets"]:
+        L += ["", "[[set]]"] + (["when = %s" % _toml_value({k: v for k, v in when.items()})] if when else [])
+        L.append("options = %s" % _toml_value(opts))
+    for rule in study["excludes"]:
+        L += ["", "[[exclude]]"] + ["%s = %s" % (k, _toml_value(v)) for k, v in rule.items()]
+    return "\n".join(L) + "\n"
 
 
 def load_study(path):
