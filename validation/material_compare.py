@@ -2,11 +2,12 @@
 """EPP vs Johnson-Cook workpiece on the orthogonal scene, all three tool models, with cost (issue 8).
 
 One command runs the driver (or reads existing files) for ``--material epp`` and ``--material jc`` with
-``--tool all --cf 0,0.17`` at one resolution and writes validation/report/MATERIALS.md plus a figure:
-    /usr/bin/python3 validation/material_compare.py --resolution 10          # runs the driver twice
+SPH.NO.F and the FE tool at ``--cf 0,0.17`` at one resolution and writes validation/report/MATERIALS.md plus a
+figure. The six driver jobs are a study of bench/study (bench/study/examples/materials.toml is the default):
+    /usr/bin/python3 validation/material_compare.py --resolution 10          # runs the six jobs
     /usr/bin/python3 validation/material_compare.py --from runs/materials_r10  # reads <DIR>/**/*.h5
 Run files are grouped by their ``material`` root attribute (absent = epp, files older than issue 8), never
-by their names. The driver is run WITHOUT --overwrite: an existing result is refused (exit 2), not replaced.
+by their names. A run directory that already holds run files is refused (exit 2), never overwritten.
 
 Flow stress for the analytical (Merchant / Lee-Shaffer) band
 ------------------------------------------------------------
@@ -38,7 +39,7 @@ import deps  # noqa: E402
 deps.require()
 
 import argparse  # noqa: E402
-import concurrent.futures  # noqa: E402
+import glob  # noqa: E402
 import datetime  # noqa: E402
 import math  # noqa: E402
 import subprocess  # noqa: E402
@@ -331,40 +332,43 @@ def analyse(groups):
 
 
 # ---------------------------------------------------------------- driver
-def material_command(a, material, out_dir):
-    """driver_command plus --material (and --damage for JC), WITHOUT --overwrite (refuse, never replace)."""
-    cmd = pipeline.driver_command(a.driver, SCENE, a.resolution, a.t_end_ms, out_dir, a.cf, a.frames, a.threads)
-    cmd = [c for c in cmd if c != "--overwrite"]
-    cmd += ["--material", material]
-    if material == "jc" and a.damage != "none":
-        cmd += ["--damage", a.damage]
-    return cmd
+def material_study(a):
+    """The study (bench/study; default: bench/study/examples/materials.toml) of this comparison: per material
+    SPH.NO.F and the FE tool at every --cf, one job each, in <runs dir>/<material>/<tool><cf>/."""
+    st = pipeline.models_study("materials-r%d" % a.resolution, SCENE, [a.resolution], a.cf, a.t_end_ms, a.frames,
+                               a.threads, job_dir="{material}/{tool}{cf}")
+    for g in st["grids"]:
+        g["material"] = list(MATERIALS)
+        g.pop("resolution")
+    st["base"]["resolution"] = a.resolution
+    if a.damage != "none":
+        st["sets"].append(({"material": ["jc"]}, {"damage": a.damage}))
+    return st
 
 
 def run_all(a, directory):
-    jobs = []
+    """Run the study; results are never overwritten: a directory that holds run files is refused."""
     for mat in MATERIALS:
         out = os.path.join(directory, mat)
-        if os.path.isdir(out) and any(f.endswith(".h5") for f in os.listdir(out)):
+        if os.path.isdir(out) and any(f.endswith(".h5") for _, _, fs in os.walk(out) for f in fs):
             raise BadInput("%s already holds run files: results are never overwritten; use --from %s or another "
                            "--runs-dir" % (out, directory))
-        jobs.append((mat, material_command(a, mat, out), os.path.join(out, "driver.log")))
-    rcs = {}
-    with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, min(a.jobs, 2))) as ex:
-        fut = {ex.submit(pipeline.run_driver, cmd, log): mat for mat, cmd, log in jobs}
-        for f in concurrent.futures.as_completed(fut):
-            rcs[fut[f]] = f.result()[0]
-    return rcs
+    _, rows, _ = pipeline.run_study(a.driver, material_study(a), directory, jobs=max(1, min(a.jobs, 2)), force=False)
+    return {r["job"]: (r["outcome"] if r["outcome"] != "completed" else 0) for r in rows}
 
 
 def driver_messages(directory):
     """{material: the driver's per-run summary and error lines from driver.log} (its message for an unstable run)."""
     out = {}
     for mat in MATERIALS:
-        p = os.path.join(directory, mat, "driver.log")
-        if os.path.isfile(p):
+        # one driver.log per material (--tool all) or one per job (<material>/<tool><cf>/driver.log)
+        logs = sorted(glob.glob(os.path.join(directory, mat, "driver.log"))
+                      + glob.glob(os.path.join(directory, mat, "*", "driver.log")))
+        lines = []
+        for p in logs:
             with open(p, errors="replace") as fh:
-                lines = [l.rstrip() for l in fh if l.startswith(SCENE + " ") or "error" in l or "unstable" in l]
+                lines += [l.rstrip() for l in fh if l.startswith(SCENE + " ") or "error" in l or "unstable" in l]
+        if logs:
             out[mat] = lines[-8:]
     return out
 
@@ -566,8 +570,8 @@ def write_report(path, a, directory, res, sig, fig, rcs, exp_text, messages):
     L.append("Generated %s UTC from project commit %s by:\n" % (
         datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M"), git_commit()))
     L.append("```\n%s\n```\n" % pipeline.command_line())
-    L.append("Run files: `%s` (grouped by the `material` attribute). Driver command per material (no "
-             "`--overwrite`):\n" % os.path.relpath(directory, pipeline.PROJECT_ROOT))
+    L.append("Run files: `%s` (grouped by the `material` attribute). Driver commands (the runs' `command_line`):\n"
+             % os.path.relpath(directory, pipeline.PROJECT_ROOT))
     cmds = sorted({str(r["run"].attr("command_line", "?")) for m in res.values() for r in m.values()})
     L.append("```\n%s\n```\n" % "\n".join(cmds))
     if rcs:
@@ -580,10 +584,13 @@ def write_report(path, a, directory, res, sig, fig, rcs, exp_text, messages):
              "time of all runs, so that all runs share one definition and one time - the tool-model chip "
              "differences below use this column; T max: the largest workpiece temperature `T_K` of the last frame "
              "(JC only: EPP does not track temperature); wall and particle-steps/s: the driver's (`wall_s`, "
-             "`particle_steps_per_s`), measured on a shared machine (2 cores, other jobs running). EPP and JC ran as two parallel "
-             "driver processes (`--tool all`, --threads 1 each, the three models in turn), so a model's EPP and JC "
-             "runs overlap only partly in time while the load changes: the JC/EPP ratios are indicative, the "
-             "absolute numbers are not idle-machine figures (see the cost check below when present).\n")
+             "`particle_steps_per_s`), measured on a shared machine (2 cores, other jobs running). %s, so a model's EPP "
+             "and JC runs overlap only partly in time while the load changes: the JC/EPP ratios are indicative, the "
+             "absolute numbers are not idle-machine figures (see the cost check below when present).\n" % (
+                 "EPP and JC ran as two parallel driver processes (`--tool all`, --threads 1 each, the three models "
+                 "in turn)" if any("--tool all" in c for c in cmds) else
+                 "The runs were the jobs of a study (bench/study, one job per material and tool model, --threads "
+                 "1 each, at most two at a time)"))
     cw = next((r["common_window"] for m in res.values() for r in m.values()), None)
     if cw is not None:
         L.append("Fc, common window: mean of `/force/Fc_N` over %.4g-%.4g ms, the same window for every run "

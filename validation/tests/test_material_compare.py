@@ -116,5 +116,21 @@ class BandTest(unittest.TestCase):
         self.assertAlmostEqual(lo2, 2 * b0["Fc_plausible"][0], places=6)
 
 
+class Study(unittest.TestCase):
+    def test_default_study_is_the_example_file(self):
+        # the six jobs material_compare runs by default are bench/study/examples/materials.toml's
+        _, studylib = mc.pipeline._study_runner()
+        mine = studylib.expand(mc.material_study(mc.build_parser().parse_args([])))
+        ref = studylib.expand(studylib.load_study(os.path.join(mc.pipeline.PROJECT_ROOT, "bench", "study",
+                                                                "examples", "materials.toml")))
+        self.assertEqual([j["name"] for j in mine], [j["name"] for j in ref])
+        for a, b in zip(mine, ref):
+            self.assertTrue(studylib.same_options(a["options"], b["options"]), (a["options"], b["options"]))
+        jc = mc.material_study(mc.build_parser().parse_args(["--damage", "jc", "--cf", "0.3"]))
+        jobs = studylib.expand(jc)
+        self.assertEqual([j["name"] for j in jobs], ["epp/sph", "jc/sph", "epp/fem0.3", "jc/fem0.3"])
+        self.assertEqual([j["options"].get("damage") for j in jobs], [None, "jc", None, "jc"])
+
+
 if __name__ == "__main__":
     unittest.main()
