@@ -337,9 +337,8 @@ def material_study(a):
     SPH.NO.F and the FE tool at every --cf, one job each, in <runs dir>/<material>/<tool><cf>/."""
     st = pipeline.models_study("materials-r%d" % a.resolution, SCENE, [a.resolution], a.cf, a.t_end_ms, a.frames,
                                a.threads, job_dir="{material}/{tool}{cf}")
-    for g in st["grids"]:
-        g["material"] = list(MATERIALS)
-        g.pop("resolution")
+    st["grids"] = [dict({"material": list(MATERIALS)}, **{k: v for k, v in g.items() if k != "resolution"})
+                   for g in st["grids"]]
     st["base"]["resolution"] = a.resolution
     if a.damage != "none":
         st["sets"].append(({"material": ["jc"]}, {"damage": a.damage}))
