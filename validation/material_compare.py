@@ -352,8 +352,8 @@ def run_all(a, directory):
         if os.path.isdir(out) and any(f.endswith(".h5") for _, _, fs in os.walk(out) for f in fs):
             raise BadInput("%s already holds run files: results are never overwritten; use --from %s or another "
                            "--runs-dir" % (out, directory))
-    _, rows, _ = pipeline.run_study(a.driver, material_study(a), directory, jobs=max(1, min(a.jobs, 2)), force=False)
-    return {r["job"]: (r["outcome"] if r["outcome"] != "completed" else 0) for r in rows}
+    _, done = pipeline.run_study(a.driver, material_study(a), directory, jobs=max(1, min(a.jobs, 2)), force=False)
+    return {d["job"]["name"]: d["rc"] for d in done}
 
 
 def driver_messages(directory):

@@ -64,11 +64,39 @@ def models_study(name, scene, resolutions, cf="0,0.17", t_end_ms=None, frames=No
         raise BadInput(str(e))
 
 
+def scenes_study(name, per_scene, cf="0,0.17", frames=None, threads=None, job_dir=None):
+    """One study of the three models over several scenes: per_scene = {scene: (resolutions, {option: value})},
+    the options (e.g. t-end-ms, length-mm, rho-ratio-min) applying to that scene's jobs only ([[set]])."""
+    _, studylib = _study_runner()
+    base = {"quiet": True}
+    if frames:
+        base["frames"] = int(frames)
+    if threads:
+        base["threads"] = int(threads)
+    cfs = [_number(c) for c in parse_float_list(cf, "--cf")]
+    grids, sets = [], []
+    for scene, (res, opts) in per_scene.items():
+        res = [int(r) for r in res]
+        grids += [{"scene": [scene], "resolution": res, "tool": ["sph"]},
+                  {"scene": [scene], "resolution": res, "tool": ["fem"], "cf": cfs}]
+        opts = {k: _number(float(v)) for k, v in opts.items() if v is not None}
+        if opts:
+            sets.append({"when": {"scene": scene}, "options": opts})
+    doc = {"study": {"name": name}, "base": base, "grid": grids, "set": sets}
+    if job_dir:
+        doc["study"]["job-dir"] = job_dir
+    try:
+        return studylib.validate(doc, name)
+    except studylib.StudyError as e:
+        raise BadInput(str(e))
+
+
 def run_study(driver, st, out_dir, jobs=1, force=True):
     """Run a study with the study runner (force: rerun jobs with a result, as --overwrite did); return
-    (rc, rows, files): rc 0 when every job completed, else the first other exit status (None: a job did not
-    run); rows as bench/study's table (outcome, reason per job); files: the jobs' run files that exist (only
-    these: other .h5 files under out_dir, e.g. of an older layout, are not the study's)."""
+    (rc, done): rc 0 when every job completed, else the first other exit status (None: a job did not run);
+    done: per job a dict with job (the runner's job: coords, options, name, dir), rc, outcome, reason and
+    file (its run.h5 if it exists, else None; only these files are the study's: other .h5 files under
+    out_dir, e.g. of an older layout, are not read)."""
     study, _ = _study_runner()
     if not (os.path.isfile(driver) and os.access(driver, os.X_OK)):
         raise BadInput("driver not found or not executable: %s\n  build it first, e.g. "
@@ -79,21 +107,22 @@ def run_study(driver, st, out_dir, jobs=1, force=True):
         planned, rows = study.run_study(st, out_dir, driver, jobs=jobs, force=force)
     except study.BadInput as e:
         raise BadInput(str(e))
-    rcs = []
-    for j in planned:
+    done = []
+    for j, row in zip(planned, rows):
         r = study.read_json(os.path.join(j["dir"], "result.json"))
-        rcs.append(r.get("rc") if r else None)
-        if r is None or r.get("rc") != 0:
+        h5 = os.path.join(j["dir"], "run.h5")
+        done.append({"job": j, "rc": r.get("rc") if r else None, "outcome": row["outcome"], "reason": row["reason"],
+                     "file": h5 if os.path.isfile(h5) else None})
+        if done[-1]["rc"] != 0:
             log = os.path.join(j["dir"], "driver.log")
             if os.path.isfile(log):
                 with open(log, errors="replace") as fh:
                     sys.stderr.write("driver output of %s (tail):\n%s\n" % (j["name"], fh.read()[-2000:]))
-    bad = [x for x in rcs if x != 0]
+    bad = [d["rc"] for d in done if d["rc"] != 0]
     rc = bad[0] if bad else 0
     print("study %s: %d jobs in %.1f s under %s%s" % (st["name"], len(planned), time.time() - t0, out_dir,
                                                       "" if rc == 0 else "; exit status %s" % rc))
-    files = [os.path.join(j["dir"], "run.h5") for j in planned if os.path.isfile(os.path.join(j["dir"], "run.h5"))]
-    return rc, rows, files
+    return rc, done
 
 
 def command_line():
@@ -150,8 +179,8 @@ def obtain_runs(a, scene):
         directory = a.runs_dir or os.path.join(PROJECT_ROOT, "runs", "%s_r%d" % (scene, res))
         st = models_study("validate-%s-r%d" % (scene, res), scene, [res], a.cf, a.t_end_ms, a.frames, a.threads,
                           getattr(a, "length_mm", None))
-        rc, _, files = run_study(a.driver, st, directory)
-    runs = h5io.find_runs(directory, scene) if a.from_dir else [h5io.Run(f) for f in files]
+        rc, done = run_study(a.driver, st, directory)
+    runs = h5io.find_runs(directory, scene) if a.from_dir else [h5io.Run(d["file"]) for d in done if d["file"]]
     runs = [r for r in runs if r.scene == scene]
     if not runs:
         raise BadInput("no %s run files (*.h5 with scene=%s) under %s" % (scene, scene, directory))

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """One Markdown validation report (validation/report/REPORT.md + PNGs) over one or more resolutions.
 
-    /usr/bin/python3 validation/report.py --resolutions 6,10                 # runs the driver per resolution
+    /usr/bin/python3 validation/report.py --resolutions 6,10                 # runs the driver jobs (a study)
     /usr/bin/python3 validation/report.py --resolutions 6,10 --from runs     # classifies the *.h5 under runs/
 
 With --from, files are grouped by their scene and resolution attributes (names do not matter). The report
@@ -66,17 +66,19 @@ def collect(a, resolutions, scenes):
                 if sel:
                     found[s][r] = sel
         return found, {}
+    # one study (bench/study) of the three models over every scene and resolution, <runs dir>/<scene>_r<res>/
+    per = {s: (resolutions[s], {"t-end-ms": a.t_end_ms, "length-mm": a.length_mm} if s == "orthogonal" else
+               {"t-end-ms": a.rot_t_end_ms, "rho-ratio-min": a.rot_rho_ratio_min}) for s in scenes}
+    st = pipeline.scenes_study("validation-report", per, a.cf, a.frames, a.threads,
+                               job_dir="{scene}_r{resolution}/{tool}{cf}")
+    _, done = pipeline.run_study(a.driver, st, a.runs_dir, jobs=a.jobs)
     rcs = {}
     for s in scenes:
-        t_end = a.t_end_ms if s == "orthogonal" else a.rot_t_end_ms
         for r in resolutions[s]:
-            d = os.path.join(a.runs_dir, "%s_r%d" % (s, r))
-            cmd = pipeline.driver_command(a.driver, s, r, t_end, d, a.cf, a.frames, a.threads, a.length_mm)
-            if s == "rotational" and a.rot_rho_ratio_min is not None:
-                cmd += ["--rho-ratio-min", "%g" % a.rot_rho_ratio_min]
-            os.makedirs(d, exist_ok=True)
-            rcs[(s, r)], _ = pipeline.run_driver(cmd, os.path.join(d, "driver.log"))
-            sel = h5io.select(h5io.find_runs(d, s), r)
+            mine = [d for d in done if d["job"]["options"]["scene"] == s and int(d["job"]["options"]["resolution"]) == r]
+            bad = [d["rc"] for d in mine if d["rc"] != 0]
+            rcs[(s, r)] = bad[0] if bad else 0
+            sel = h5io.select([h5io.Run(d["file"]) for d in mine if d["file"]], r)
             if sel:
                 found[s][r] = sel
     return found, rcs
@@ -405,6 +407,7 @@ def main(argv=None):
                     "(health-check lower density bound; default: the driver's 0.9). Same for all three models.")
     ap.add_argument("--frames", type=int, default=41)
     ap.add_argument("--threads", type=int)
+    ap.add_argument("--jobs", type=int, default=1, help="driver jobs at a time (GNU parallel when > 1; default 1)")
     ap.add_argument("--cf", default="0,0.17")
     ap.add_argument("--experiment-csv")
     ap.add_argument("--experiment-source")
