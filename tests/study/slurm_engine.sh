@@ -261,7 +261,7 @@ $STUDY compare "$WORK/faults_parallel/study.csv" "$WORK/faults_slurm/study.csv" 
 
 # ---- 3. optional: the CF x rake design at resolution 6 on both engines
 if [ "${STUDY_CF_RAKE:-0}" = 1 ]; then
-  sed -e "s/^t-end-ms = .*/t-end-ms = ${STUDY_CF_RAKE_T_MS:-0.2}/" "$REPO/bench/study/examples/cf_rake.toml" > "$WORK/cf_rake.toml"
+  sed -e "s/^t-end-ms = .*/t-end-ms = ${STUDY_CF_RAKE_T_MS:-0.2}/" -e "s/, 0.2 ms:/, ${STUDY_CF_RAKE_T_MS:-0.2} ms:/" "$REPO/bench/study/examples/cf_rake.toml" > "$WORK/cf_rake.toml"
   t0=$SECONDS
   $STUDY run "$WORK/cf_rake.toml" --driver "$DRIVER" --out "$WORK/cf_rake_parallel" --jobs "$CPUS" \
     > "$WORK/cf_rake_parallel.log" 2>&1 || fail "cf x rake, GNU parallel"
