@@ -2,8 +2,9 @@
 """End-to-end benchmark: runs the driver on the orthogonal scene for a list of resolutions, tool
 models and thread counts, and prints a markdown table of particles, steps, particle-steps/s (the
 driver's time-stepping loop), the share of the step spent in the pair loop and in the tool, the
-1 -> 2 thread speedup, and the peak resident memory per particle (GNU time's maximum RSS of the
-whole process, divided by the particle count).
+1 -> 2 thread speedup, and the peak resident memory per particle (the maximum RSS of the driver process
+from the kernel's rusage, as GNU time reports it, divided by the particle count). The runs are the jobs of
+a study (bench/study), run one after the other.
 
     /usr/bin/python3 bench/e2e.py --driver build/drivers/cutcompare [--resolutions 10,20,40]
         [--models fem,sph] [--threads 1,2] [--out-dir /tmp/cc_e2e]
@@ -13,35 +14,31 @@ Run it on an otherwise idle machine: the rates are wall-clock rates. Each run si
 """
 import argparse
 import os
-import subprocess
 import sys
 
-try:
-    import h5py
-except ImportError:
-    sys.exit("bench/e2e.py needs h5py: apt-get install python3-h5py, and run it with /usr/bin/python3")
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "study"))
+import study  # noqa: E402  (bench/study: the runs are the jobs of a study, run one after the other)
+import studylib  # noqa: E402
 
 
-def run_one(driver, out_dir, res, model, threads, t_end_us):
-    tag = f"o{res}_{model}_t{threads}"
-    out = os.path.join(out_dir, tag + ".h5")
-    tool = ["--tool", "sph"] if model == "sph" else ["--tool", "fem", "--cf", "0.17"]
-    cmd = ["/usr/bin/time", "-f", "maxrss_kib %M", driver, "--scene", "orthogonal", *tool,
-           "--resolution", str(res), "--t-end-ms", str(t_end_us / 1000.0), "--frames", "0",
-           "--threads", str(threads), "--out", out, "--overwrite"]
-    if res < 10:
-        cmd += ["--length-mm", "3.2"]
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    if p.returncode != 0:
-        raise SystemExit(f"{' '.join(cmd)} failed ({p.returncode}):\n{p.stdout}\n{p.stderr}")
-    rss = [int(l.split()[1]) for l in p.stderr.splitlines() if l.startswith("maxrss_kib")][-1]
-    with h5py.File(out, "r") as f:
-        a = f.attrs
-        n = int(a["n_particles"])
-        tot = float(a["time_step_total_s"])
-        return dict(res=res, model=model, threads=threads, n=n, steps=int(a["n_steps"]),
-                    psps=float(a["particle_steps_per_s"]), pair=float(a["time_pair_loop_s"]) / tot,
-                    tool=float(a["time_tool_s"]) / tot, rss_kib=rss, cmd=" ".join(cmd[3:]))
+def e2e_study(resolutions, models, threads, t_end_us):
+    """The benchmark's runs as a study: resolution x model x threads, orthogonal, no frames; FE at CF 0.17;
+    per resolution its simulated time (t_end_us(res) [us]) and, below 10, a 3.2 mm workpiece."""
+    grids, sets = [], []
+    for res in resolutions:
+        for model in models:
+            g = {"resolution": [res], "tool": [model], "threads": list(threads)}
+            if model == "fem":
+                g["cf"] = [0.17]
+            grids.append(g)
+        opts = {"t-end-ms": t_end_us(res) / 1000.0}
+        if res < 10:
+            opts["length-mm"] = 3.2
+        sets.append({"when": {"resolution": res}, "options": opts})
+    return studylib.validate({"study": {"name": "e2e", "job-dir": "o{resolution}_{tool}_t{threads}"},
+                              "base": {"scene": "orthogonal", "frames": 0, "quiet": True},
+                              "grid": grids, "set": sets}, "e2e")
 
 
 def main():
@@ -53,16 +50,25 @@ def main():
     ap.add_argument("--t-end-us", type=float, default=None, help="simulated time per run [us]")
     ap.add_argument("--out-dir", default="/tmp/cc_e2e")
     a = ap.parse_args()
-    os.makedirs(a.out_dir, exist_ok=True)
+    st = e2e_study([int(r) for r in a.resolutions.split(",")], a.models.split(","),
+                   [int(t) for t in a.threads.split(",")],
+                   lambda res: a.t_end_us if a.t_end_us else 40.0 * 10.0 / res)
+    # one job at a time (the rates are wall-clock rates); every run is fresh (--force), as --overwrite was
+    jobs, _ = study.run_study(st, a.out_dir, a.driver, jobs=1, force=True)
     rows = []
-    for res in [int(r) for r in a.resolutions.split(",")]:
-        for model in a.models.split(","):
-            for th in [int(t) for t in a.threads.split(",")]:
-                t_end = a.t_end_us if a.t_end_us else 40.0 * 10.0 / res
-                r = run_one(a.driver, a.out_dir, res, model, th, t_end)
-                r["t_end_us"] = t_end
-                rows.append(r)
-                print(f"# {r['cmd']}: {r['psps'] / 1e6:.2f} M particle-steps/s", file=sys.stderr, flush=True)
+    for j in jobs:
+        r = study.read_json(os.path.join(j["dir"], "result.json"))
+        if not r or r.get("rc") != 0:
+            raise SystemExit("%s failed (%s): %s" % (r and r.get("command"), r and r.get("rc"),
+                                                     os.path.join(j["dir"], "driver.log")))
+        at = r["attrs"]
+        n, tot = int(at["n_particles"]), float(at["time_step_total_s"])
+        o = j["options"]
+        rows.append(dict(res=int(o["resolution"]), model=o["tool"], threads=int(o["threads"]), n=n,
+                         steps=int(at["n_steps"]), psps=float(at["particle_steps_per_s"]),
+                         pair=float(at["time_pair_loop_s"]) / tot, tool=float(at["time_tool_s"]) / tot,
+                         rss_kib=r["max_rss_kib"], t_end_us=float(o["t-end-ms"]) * 1000.0))
+        print(f"# {r['command']}: {rows[-1]['psps'] / 1e6:.2f} M particle-steps/s", file=sys.stderr, flush=True)
     print("| resolution | model | particles | simulated [us] | steps | threads | M particle-steps/s | "
           "1->2 speedup | pair loop share | tool share | peak RSS [KiB/particle] |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
