@@ -25,7 +25,8 @@ import study  # noqa: E402
 import studylib as sl  # noqa: E402
 
 FAKE = r'''#!/usr/bin/python3
-# fake cutcompare: --mode ok|unstable|refuse|crash|slow, --cf X, --rake-deg X, --ci on, --sleep S
+# fake cutcompare: --mode ok|unstable|refuse|crash, --cf X, --rake-deg X, --ci on, --sleep S (run time),
+# --stop-s S (time from SIGTERM to exit)
 import os, signal, sys, time
 import h5py, numpy as np
 args = sys.argv[1:]
@@ -67,6 +68,7 @@ stem = out[:-3]
 start = time.time()
 while time.time() - start < sleep:
     if got:
+        time.sleep(float(opt.get("stop-s", 0.0)))  # finishing the step and writing the restart file takes time
         with open(stem + ".restart", "w") as fh:
             fh.write("%r" % (t0 + time.time() - start))
         with h5py.File(out, "w") as f:
@@ -80,11 +82,12 @@ with h5py.File(out, "w") as f:
     f.attrs["scene"] = "orthogonal"; f.attrs["tool"] = opt.get("tool", "fem"); f.attrs["resolution"] = 4
     f.attrs["dx_m"] = 1e-4; f.attrs["n_particles"] = 1234; f.attrs["n_steps"] = 567; f.attrs["wall_s"] = 0.25
     f.attrs["git_commit"] = "abc123"; f.attrs["cutcompare_version"] = "fake"
+    # an unstable run stopped after its steady window still has window means: they must not be counted
+    f.attrs["Fc_mean_N"] = float(fc.mean()); f.attrs["Ff_mean_N"] = float(ff.mean())
     if mode == "unstable":
         f.attrs["status"] = "unstable: health check 'density ratio' failed at step 9 (t = 5e-05 s), particle 1"
     else:
         f.attrs["status"] = "completed"
-        f.attrs["Fc_mean_N"] = float(fc.mean()); f.attrs["Ff_mean_N"] = float(ff.mean())
         f.attrs["chip_thickness_m"] = 0.5e-3 + 1e-4 * cf
         if opt.get("ci") == "on":
             f.attrs["Fc_ci95_N"] = 3.5; f.attrs["Ff_ci95_N"] = 1.25
@@ -301,7 +304,9 @@ class Runner(unittest.TestCase):
             time.sleep(0.05)
 
     def start_wrapper(self, sleep=30):
-        s = self.write_study('[grid]\nsleep = [%d]\n' % sleep)
+        # the fake takes 1.5 s from the signal to its exit, as a large run writing its restart file: a second
+        # SIGTERM (the wrapper forwards after 0.5 s) would end it without one
+        s = self.write_study('[base]\nstop-s = 1.5\n[grid]\nsleep = [%d]\n' % sleep)
         jobs = study.plan(sl.load_study(s), self.out, self.drv)
         study.write_job_files(jobs, self.out)
         log = os.path.join(self.tmp, "signals.log")

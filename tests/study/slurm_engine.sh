@@ -187,26 +187,27 @@ cat > "$WORK/faults.toml" <<'EOF'
 name = "faults"
 [base]
 scene = "orthogonal"
-resolution = 4
 threads = 1
 frames = 1
 quiet = true
 [[grid]]
 tool = ["fem"]
 cf = [0.17]
-t-end-ms = [0.08]
+resolution = [6]
+t-end-ms = [0.1]
 [[grid]]
 tool = ["sph"]
+resolution = [4]
 t-end-ms = [0.01]
 rho-ratio-max = [1.001]
 EOF
-LONG=tool-fem_cf-0.17_t-end-ms-0.08
-UNST=tool-sph_t-end-ms-0.01_rho-ratio-max-1.001
+LONG=tool-fem_cf-0.17_resolution-6_t-end-ms-0.1
+UNST=tool-sph_resolution-4_t-end-ms-0.01_rho-ratio-max-1.001
 $STUDY run "$WORK/faults.toml" --driver "$DRIVER" --out "$WORK/faults_parallel" --jobs 2 > "$WORK/faults_parallel.log" 2>&1 &
 ref_pid=$!
 id=$(submit "$WORK/faults.toml" "$WORK/faults_slurm")
 [ -n "$id" ] || fail "no job id from sbatch"
-# the long task: cancel it once its driver has run for 3 s (it needs about 10 s on an idle core)
+# the long task: cancel it 1.5 s after its driver started (it needs about 10 s on an idle core)
 t0=$SECONDS
 task=""
 while [ -z "$task" ]; do
@@ -219,7 +220,7 @@ while [ -z "$task" ]; do
   sleep 0.3
 done
 for _ in $(seq 100); do grep -q "cutcompare" "$WORK/faults_slurm/$LONG/driver.log" 2>/dev/null && break; sleep 0.1; done
-sleep 3
+sleep 1.5
 [ -e "$WORK/faults_slurm/$LONG/result.json" ] && fail "the long task ended before it could be cancelled"
 scancel "$task"
 wait_job "$id"
