@@ -34,5 +34,4 @@ add_test(NAME study_slurm
 set_tests_properties(study_slurm PROPERTIES
                      LABELS "slurm;study"
                      SKIP_RETURN_CODE 77
-                     RUN_SERIAL TRUE
                      TIMEOUT 900)

@@ -188,6 +188,9 @@ def write_job_list(jobs, path):
 
 # ------------------------------------------------------------------------------------------------ one job
 SIG_BITS = (1 << (signal.SIGINT - 1)) | (1 << (signal.SIGTERM - 1))
+# after a SIGTERM/SIGINT to the wrapper: how long it waits for the driver to show that it caught one itself
+# (Slurm signals every process of the job) before it forwards one [s]
+FORWARD_AFTER_S = 2.0
 
 
 def _caught_mask(pid):
@@ -314,11 +317,15 @@ def _run_job_once(directory):
             if mask is not None and (mask & SIG_BITS) == SIG_BITS:
                 st["armed"] = True  # the driver's handlers are installed
             if deadline is not None and time.time() >= deadline and st["why"] is None:
-                st["why"], st["at"] = "deadline", time.time() - 1.0
-            if st["why"] is not None and not st["forwarded"] and time.time() - st["at"] >= 0.5:
-                st["forwarded"] = True
-                caught = st["armed"] and mask is not None and (mask & SIG_BITS) != SIG_BITS
-                if not caught:
+                st["why"], st["at"] = "deadline", time.time() - FORWARD_AFTER_S
+            if st["why"] is not None and not st["forwarded"]:
+                bits = (mask or 0) & SIG_BITS
+                # the driver caught a signal itself: its handler of that signal is reset (SA_RESETHAND), the
+                # other one still installed -- or both gone after they were seen installed. None more then.
+                if mask is not None and bits != SIG_BITS and (st["armed"] or bits != 0):
+                    st["forwarded"] = True
+                elif time.time() - st["at"] >= FORWARD_AFTER_S:
+                    st["forwarded"] = True
                     try:
                         os.kill(proc.pid, signal.SIGTERM)
                     except ProcessLookupError:
@@ -644,7 +651,6 @@ def build_parser():
     p.add_argument("--time-min", type=int, help="#SBATCH --time per task [min] (default: the partition's)")
     p.add_argument("--sbatch", action="append", default=[], metavar="ARG",
                    help="extra #SBATCH line, e.g. --sbatch=--partition=short (repeatable)")
-    p.add_argument("--force", action="store_true", help="include jobs that already have a result")
     p = sub.add_parser("collect", help="write the table and figures from the results so far (safe while jobs run)")
     common(p)
     p = sub.add_parser("compare", help="compare the deterministic columns of two study.csv tables")
@@ -724,13 +730,12 @@ def _main(a, argv):
     if a.cmd == "slurm":
         if a.time_min is not None and a.time_min < 1:
             raise BadInput("--time-min %d: allowed >= 1" % a.time_min)
-        write_job_files(jobs, out, a.force)
-        todo = [j for j in jobs if a.force or job_state(j) != "done"]
+        write_job_files(jobs, out)
+        todo = [j for j in jobs if job_state(j) != "done"]
         if not todo:
-            print("nothing to run: every job of %s has a final result (--force reruns them)" % study["name"])
+            print("nothing to run: every job of %s has a final result (to rerun one, remove its result.json)"
+                  % study["name"])
             return 0
-        if a.force:
-            raise BadInput("slurm --force: remove the results to rerun them (the array's tasks skip done jobs)")
         sdir = os.path.join(out, "slurm")
         os.makedirs(sdir, exist_ok=True)
         stamp = dt.datetime.now(dt.timezone.utc).strftime("%Y%m%dT%H%M%S") + "-%d" % os.getpid()

@@ -43,8 +43,7 @@ log = os.environ.get("FAKE_SIGNAL_LOG")
 got = []
 def on_term(sig, _):
     got.append(sig)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # like SA_RESETHAND: a second SIGTERM ends the process
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(sig, signal.SIG_DFL)  # like SA_RESETHAND: a second signal of this kind ends the process
     if log:
         with open(log, "a") as fh:
             fh.write("caught %d\n" % sig)
@@ -66,7 +65,7 @@ ff = 100.0 + 50.0 * cf + np.cos(t * 1e5)
 sleep = float(opt.get("sleep", 0.0))
 stem = out[:-3]
 start = time.time()
-while time.time() - start < sleep:
+while time.time() - start < sleep - t0:  # a continued run has the rest to go
     if got:
         time.sleep(float(opt.get("stop-s", 0.0)))  # finishing the step and writing the restart file takes time
         with open(stem + ".restart", "w") as fh:
@@ -304,9 +303,10 @@ class Runner(unittest.TestCase):
             time.sleep(0.05)
 
     def start_wrapper(self, sleep=30):
-        # the fake takes 1.5 s from the signal to its exit, as a large run writing its restart file: a second
-        # SIGTERM (the wrapper forwards after 0.5 s) would end it without one
-        s = self.write_study('[base]\nstop-s = 1.5\n[grid]\nsleep = [%d]\n' % sleep)
+        # the fake takes 4 s from the signal to its exit, as a large run writing its restart file: a second
+        # SIGTERM (a wrapper that forwards one regardless would do so after FORWARD_AFTER_S = 2 s) would end
+        # it without one
+        s = self.write_study('[base]\nstop-s = 4\n[grid]\nsleep = [%d]\n' % sleep)
         jobs = study.plan(sl.load_study(s), self.out, self.drv)
         study.write_job_files(jobs, self.out)
         log = os.path.join(self.tmp, "signals.log")
@@ -348,7 +348,7 @@ class Runner(unittest.TestCase):
         self.assertTrue(os.path.exists(os.path.join(d, "run.restart")))
 
     def test_restart_continues_the_interrupted_job(self):
-        w, drv, d, log = self.start_wrapper(sleep=2)
+        w, drv, d, log = self.start_wrapper(sleep=6)
         os.kill(w.pid, signal.SIGTERM)
         w.wait(timeout=30)
         self.assertEqual(quiet(study.run_job, d)[0], 0)

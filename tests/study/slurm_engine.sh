@@ -58,6 +58,7 @@ trap 'exit 1' INT TERM
 free_port() { /usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])'; }
 NODE=$(hostname -s)
 CPUS=$(nproc)
+MEM_MB=$(awk '/^MemTotal:/ {print int($2 / 1024 * 0.9)}' /proc/meminfo)  # below what slurmd finds
 CTLD_PORT=$(free_port)
 SLURMD_PORT=$(free_port)
 while [ "$SLURMD_PORT" = "$CTLD_PORT" ]; do SLURMD_PORT=$(free_port); done
@@ -104,7 +105,7 @@ ReturnToService=2
 # scancel: SIGTERM, then SIGKILL after KillWait [s]: the driver finishes its step and writes its restart file
 KillWait=30
 MinJobAge=600
-NodeName=$NODE NodeAddr=127.0.0.1 CPUs=$CPUS RealMemory=500 State=UNKNOWN
+NodeName=$NODE NodeAddr=127.0.0.1 CPUs=$CPUS RealMemory=$MEM_MB State=UNKNOWN
 PartitionName=debug Nodes=ALL Default=YES MaxTime=INFINITE State=UP
 EOF
 slurmctld -D -c -f "$SLURM_CONF" > "$T/log/slurmctld.out" 2>&1 &
