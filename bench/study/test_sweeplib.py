@@ -1,7 +1,7 @@
 #!/usr/bin/python3
-"""Unit tests of the sweep arithmetic (bench/sweep/sweeplib.py) on manufactured sequences.
+"""Unit tests of the sweep arithmetic (bench/study/sweeplib.py) on manufactured sequences.
 
-Run: /usr/bin/python3 -m unittest discover -s bench/sweep -p 'test_*.py' -v
+Run: /usr/bin/python3 -m unittest discover -s bench/study -p 'test_*.py' -v
 """
 import math
 import os
