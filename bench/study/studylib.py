@@ -405,7 +405,7 @@ def outcome(result):
     if rc == 3:
         return UNSTABLE, status or "a health check stopped the run"
     if rc == 2:
-        return REFUSED, status or "refused by the driver"
+        return REFUSED, (status[len("refused: "):] if status.startswith("refused: ") else status) or "refused"
     if not result.get("final"):
         return INTERRUPTED, status or "exit %s" % rc
     return "%s (exit %s)" % (FAILED, rc), status
