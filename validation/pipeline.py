@@ -56,6 +56,11 @@ def models_study(name, scene, resolutions, cf="0,0.17", t_end_ms=None, frames=No
     cfs = [_number(c) for c in parse_float_list(cf, "--cf")]
     doc = {"study": {"name": name}, "base": opts,
            "grid": [{"resolution": res, "tool": ["sph"]}, {"resolution": res, "tool": ["fem"], "cf": cfs}]}
+    return _validated(studylib, doc, name, job_dir)
+
+
+def _validated(studylib, doc, name, job_dir):
+    """The study document checked by the runner's own rules (job_dir: where its jobs go)."""
     if job_dir:
         doc["study"]["job-dir"] = job_dir
     try:
@@ -83,12 +88,7 @@ def scenes_study(name, per_scene, cf="0,0.17", frames=None, threads=None, job_di
         if opts:
             sets.append({"when": {"scene": scene}, "options": opts})
     doc = {"study": {"name": name}, "base": base, "grid": grids, "set": sets}
-    if job_dir:
-        doc["study"]["job-dir"] = job_dir
-    try:
-        return studylib.validate(doc, name)
-    except studylib.StudyError as e:
-        raise BadInput(str(e))
+    return _validated(studylib, doc, name, job_dir)
 
 
 def run_study(driver, st, out_dir, jobs=1, force=True):

@@ -515,21 +515,11 @@ def parse_list(s, conv=str):
 
 
 def parse_deadline(s):
-    """'HH:MM' (UTC, today) or an ISO date-time (UTC when no zone) -> epoch seconds."""
-    if s is None:
-        return None
-    now = dt.datetime.now(dt.timezone.utc)
+    """The study runner's --deadline (HH:MM UTC today, or an ISO date-time) -> epoch seconds."""
     try:
-        if len(s) <= 5 and ":" in s:
-            hh, mm = (int(x) for x in s.split(":"))
-            d = now.replace(hour=hh, minute=mm, second=0, microsecond=0)
-        else:
-            d = dt.datetime.fromisoformat(s)
-            if d.tzinfo is None:
-                d = d.replace(tzinfo=dt.timezone.utc)
-    except ValueError:
-        raise SystemExit("sweep: --deadline %r: use HH:MM (UTC) or an ISO date-time" % s)
-    return d.timestamp()
+        return runner.parse_deadline(s)
+    except runner.BadInput as e:
+        raise SystemExit("sweep: %s" % e)
 
 
 def main(argv=None):
