@@ -187,6 +187,20 @@ std::string comparison_text(std::span<const ComparisonRow> rows) {
   return out;
 }
 
+std::string mean_forces_text(const ComparisonRow& r) {
+  const std::string fc = fmt_fixed(r.Fc_mean_N, 1, "n/a"), ff = fmt_fixed(r.Ff_mean_N, 1, "n/a");
+  std::string out = "Fc ";
+  out += fc;
+  if (fc != "n/a") out += " N";
+  out += ", Ff ";
+  out += ff;
+  if (ff != "n/a") out += " N";
+  if (std::isfinite(r.Fc_mean_N) && std::isfinite(r.Ff_mean_N)) return out;
+  out += r.steady_samples == 0 ? " (no force sample in the steady window: the run ended before it starts)"
+                               : " (a non-finite force sample in the steady window)";
+  return out;
+}
+
 void write_comparison_csv(const std::string& path, std::span<const ComparisonRow> rows) {
   write_file(path, comparison_csv(rows));
 }

@@ -42,7 +42,13 @@ struct ComparisonRow {
   double max_penetration_um = nan;
   long n_particles = 0;
   double wall_s = nan;
+  std::size_t steady_samples = 0;  // force samples in the steady window (0: the means are undefined)
 };
+
+// The run's summary of the mean forces for the console, e.g. "Fc 850.1 N, Ff 12.3 N", or, where a
+// mean is undefined, "Fc n/a, Ff n/a (<reason>)": no force sample in the steady window (the run ended
+// before the window starts), or a non-finite force sample in it.
+std::string mean_forces_text(const ComparisonRow& row);
 
 std::string comparison_csv(std::span<const ComparisonRow> rows);
 std::string comparison_markdown(std::span<const ComparisonRow> rows);

@@ -113,9 +113,9 @@ int main(int argc, char** argv) {
       return kExitOutputError;
     }
     rows.push_back(res.row);
-    std::printf("%s %s: %s, %ld steps, dt %.3g s, %.3g particle-steps/s, Fc %.1f N, Ff %.1f N, wall %.1f s -> %s\n",
+    std::printf("%s %s: %s, %ld steps, dt %.3g s, %.3g particle-steps/s, %s, wall %.1f s -> %s\n",
                 to_string(opt.scene), res.row.model.c_str(), res.status.c_str(), res.n_steps, res.dt_s,
-                res.particle_steps_per_s, res.row.Fc_mean_N, res.row.Ff_mean_N, res.row.wall_s,
+                res.particle_steps_per_s, mean_forces_text(res.row).c_str(), res.row.wall_s,
                 res.h5_path.c_str());
     std::fflush(stdout);
     if (res.exit_code != 0) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <stdexcept>
 #include <utility>
 
@@ -67,20 +68,50 @@ void remove_attr_if_exists(H5::Group& g, const std::string& name) {
   if (g.attrExists(name)) g.removeAttr(name);
 }
 
-void write_1d(H5::Group& g, const std::string& name, const double* data, std::size_t n) {
+// String attribute `units` on a dataset (see dataset_units()).
+void set_units(H5::DataSet& ds, const std::string& units) {
+  H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
+  st.setCset(H5T_CSET_UTF8);
+  H5::Attribute a = ds.createAttribute("units", st, H5::DataSpace(H5S_SCALAR));
+  a.write(st, units);
+}
+
+void write_1d(H5::Group& g, const std::string& name, const double* data, std::size_t n,
+              const std::string& units) {
   hsize_t dims[1] = {static_cast<hsize_t>(n)};
   H5::DataSpace sp(1, dims);
   H5::DataSet ds = g.createDataSet(name, H5::PredType::NATIVE_DOUBLE, sp);
   if (n > 0) ds.write(data, H5::PredType::NATIVE_DOUBLE);
+  set_units(ds, units);
 }
 
 void write_2d(H5::Group& g, const std::string& name, const double* data, std::size_t n,
-              std::size_t ncomp) {
+              std::size_t ncomp, const std::string& units) {
   hsize_t dims[2] = {static_cast<hsize_t>(n), static_cast<hsize_t>(ncomp)};
   H5::DataSpace sp(2, dims);
   H5::DataSet ds = g.createDataSet(name, H5::PredType::NATIVE_DOUBLE, sp);
   if (n > 0) ds.write(data, H5::PredType::NATIVE_DOUBLE);
+  set_units(ds, units);
 }
+
+bool ends_with(const std::string& s, const char* suffix) {
+  const std::size_t k = std::strlen(suffix);
+  return s.size() > k && s.compare(s.size() - k, k, suffix) == 0;
+}
+
+}  // namespace
+
+std::string dataset_units(const std::string& name) {
+  // longest suffixes first: "v_m_s" is m/s, not s; "torque_Nm" is N m, not m
+  static const std::pair<const char*, const char*> kSuffix[] = {
+      {"_m_s", "m/s"}, {"_kg_m3", "kg/m^3"}, {"_Pa", "Pa"}, {"_Nm", "N m"}, {"_N", "N"},
+      {"_K", "K"},     {"_s", "s"},          {"_m", "m"}};
+  for (const auto& [suffix, units] : kSuffix)
+    if (ends_with(name, suffix)) return units;
+  return "1";  // dimensionless: eps_p, damage, body, particle indices
+}
+
+namespace {
 
 }  // namespace
 
@@ -173,6 +204,7 @@ RunWriter::RunWriter(const std::string& h5_path, bool overwrite, bool rotational
     write_root_string("build_isa", CUTCOMPARE_SOLVER_ISA[0] ? CUTCOMPARE_SOLVER_ISA : "default");
     write_root_string("git_commit", CUTCOMPARE_GIT_COMMIT);
     write_root_string("status", "running");
+    write_root_string("body_codes", kBodyCodes);
     H5::Group force = file_->createGroup("/force");
     hsize_t dims[1] = {0};
     hsize_t maxdims[1] = {H5S_UNLIMITED};
@@ -181,7 +213,8 @@ RunWriter::RunWriter(const std::string& h5_path, bool overwrite, bool rotational
       H5::DataSpace sp(1, dims, maxdims);
       H5::DSetCreatPropList pl;
       pl.setChunk(1, chunk);
-      force.createDataSet(n, H5::PredType::NATIVE_DOUBLE, sp, pl);
+      H5::DataSet ds = force.createDataSet(n, H5::PredType::NATIVE_DOUBLE, sp, pl);
+      set_units(ds, dataset_units(n));
     }
     file_->createGroup("/frames");
   });
@@ -298,7 +331,8 @@ void RunWriter::flush() {
   guarded(current_.h5, "cannot flush HDF5 file", [&] { file_->flush(H5F_SCOPE_GLOBAL); });
 }
 
-std::size_t RunWriter::write_frame(double t_s, const cc::sph::Particles& P) {
+std::size_t RunWriter::write_frame(double t_s, const cc::sph::Particles& P,
+                                   std::span<const double> tool_outline_m) {
   if (!open_) fail_output(current_.h5, "write_frame() after close()");
   const std::size_t n = P.size();
   const auto check_size = [&](std::size_t s, const char* what) {
@@ -318,6 +352,16 @@ std::size_t RunWriter::write_frame(double t_s, const cc::sph::Particles& P) {
   check_size(P.sxy.size(), "sxy");
   check_size(P.eps_p.size(), "eps_p");
   check_size(P.body.size(), "body");
+  if (tool_outline_m.size() % 2 != 0 || (!tool_outline_m.empty() && tool_outline_m.size() < 6)) {
+    fail_output(current_.h5, "write_frame: the tool outline has " +
+                                 std::to_string(tool_outline_m.size()) +
+                                 " coordinates; expected x, y pairs of at least 3 vertices");
+  }
+  if (n > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max())) {
+    fail_output(current_.h5, "write_frame: more than 2^31 - 1 particles (XDMF int32 connectivity)");
+  }
+  const std::size_t k_tool = tool_outline_m.size() / 2;
+  const std::string ids = "/xdmf/particle_index_" + std::to_string(n);
 
   const std::size_t index = frames_.size();
   char name[32];
@@ -336,18 +380,25 @@ std::size_t RunWriter::write_frame(double t_s, const cc::sph::Particles& P) {
       scratch_[2 * i + 1] = P.y[i];
     }
     note_non_finite(scratch_, group + "/x_m", t_s);
-    write_2d(g, "x_m", scratch_.data(), n, 2);
+    write_2d(g, "x_m", scratch_.data(), n, 2, "m");
     for (std::size_t i = 0; i < n; ++i) {
       scratch_[2 * i] = P.vx[i];
       scratch_[2 * i + 1] = P.vy[i];
     }
     note_non_finite(scratch_, group + "/v_m_s", t_s);
-    write_2d(g, "v_m_s", scratch_.data(), n, 2);
+    write_2d(g, "v_m_s", scratch_.data(), n, 2, "m/s");
+    scratch_.resize(3 * n);  // the same velocity with vz = 0, for the XDMF vector (xdmf.hpp)
+    for (std::size_t i = 0; i < n; ++i) {
+      scratch_[3 * i] = P.vx[i];
+      scratch_[3 * i + 1] = P.vy[i];
+      scratch_[3 * i + 2] = 0.0;
+    }
+    write_2d(g, "v_xyz_m_s", scratch_.data(), n, 3, "m/s");
 
     note_non_finite(P.rho, group + "/rho_kg_m3", t_s);
-    write_1d(g, "rho_kg_m3", P.rho.data(), n);
+    write_1d(g, "rho_kg_m3", P.rho.data(), n, "kg/m^3");
     note_non_finite(P.p, group + "/p_Pa", t_s);
-    write_1d(g, "p_Pa", P.p.data(), n);
+    write_1d(g, "p_Pa", P.p.data(), n, "Pa");
 
     scratch_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
@@ -355,22 +406,40 @@ std::size_t RunWriter::write_frame(double t_s, const cc::sph::Particles& P) {
                                      P.szz[i] * P.szz[i] + 2.0 * P.sxy[i] * P.sxy[i]));
     }
     note_non_finite(scratch_, group + "/von_mises_Pa", t_s);
-    write_1d(g, "von_mises_Pa", scratch_.data(), n);
+    write_1d(g, "von_mises_Pa", scratch_.data(), n, "Pa");
     note_non_finite(P.eps_p, group + "/eps_p", t_s);
-    write_1d(g, "eps_p", P.eps_p.data(), n);
+    write_1d(g, "eps_p", P.eps_p.data(), n, "1");
 
     hsize_t dims[1] = {static_cast<hsize_t>(n)};
     H5::DataSet b = g.createDataSet("body", H5::PredType::NATIVE_UINT8, H5::DataSpace(1, dims));
     if (n > 0) b.write(P.body.data(), H5::PredType::NATIVE_UINT8);
+    set_units(b, "1");
+
+    if (k_tool > 0) {
+      note_non_finite(tool_outline_m, group + "/tool_outline_m", t_s);
+      write_2d(g, "tool_outline_m", tool_outline_m.data(), k_tool, 2, "m");
+    }
+    // XDMF connectivity 0 ... n-1 of the particle grid, one per particle count (written once)
+    if (!file_->nameExists("/xdmf")) file_->createGroup("/xdmf");
+    if (!file_->nameExists(ids)) {
+      std::vector<std::int32_t> idx(n);
+      for (std::size_t i = 0; i < n; ++i) idx[i] = static_cast<std::int32_t>(i);
+      hsize_t d1[1] = {static_cast<hsize_t>(n)};
+      H5::DataSet c = file_->createDataSet(ids, H5::PredType::NATIVE_INT32, H5::DataSpace(1, d1));
+      if (n > 0) c.write(idx.data(), H5::PredType::NATIVE_INT32);
+      set_units(c, "1");
+    }
   });
 
   XdmfFrame f;
   f.group = group;
   f.t_s = t_s;
   f.n_points = n;
-  f.fields = {{"v_m_s", 2, "Float", 8},     {"rho_kg_m3", 1, "Float", 8},
-              {"p_Pa", 1, "Float", 8},      {"von_mises_Pa", 1, "Float", 8},
-              {"eps_p", 1, "Float", 8},     {"body", 1, "UChar", 1}};
+  f.connectivity_dataset = ids;
+  f.n_tool_vertices = k_tool;
+  f.fields = {{"v_m_s", 3, "Float", 8, "v_xyz_m_s"}, {"rho_kg_m3", 1, "Float", 8, ""},
+              {"p_Pa", 1, "Float", 8, ""},      {"von_mises_Pa", 1, "Float", 8, ""},
+              {"eps_p", 1, "Float", 8, ""},     {"body", 1, "UChar", 1, ""}};
   frames_.push_back(std::move(f));
   flush();
   rewrite_xdmf();
@@ -378,7 +447,7 @@ std::size_t RunWriter::write_frame(double t_s, const cc::sph::Particles& P) {
 }
 
 void RunWriter::add_frame_dataset(const std::string& name, std::span<const double> values,
-                                  std::size_t components) {
+                                  std::size_t components, const std::string& units) {
   if (!open_) fail_output(current_.h5, "add_frame_dataset() after close()");
   if (frames_.empty()) fail_output(current_.h5, "add_frame_dataset('" + name + "') before any frame");
   if (components == 0) fail_output(current_.h5, "add_frame_dataset('" + name + "'): 0 components");
@@ -394,16 +463,17 @@ void RunWriter::add_frame_dataset(const std::string& name, std::span<const doubl
     fail_output(current_.h5, "add_frame_dataset: invalid or duplicate name '" + name + "' in " +
                                  f.group);
   }
+  const std::string u = units.empty() ? dataset_units(name) : units;
   guarded(current_.h5, "cannot write frame dataset", [&] {
     H5::Group g = file_->openGroup(f.group);
     if (components == 1) {
-      write_1d(g, name, values.data(), f.n_points);
+      write_1d(g, name, values.data(), f.n_points, u);
     } else {
-      write_2d(g, name, values.data(), f.n_points, components);
+      write_2d(g, name, values.data(), f.n_points, components, u);
     }
   });
   note_non_finite(values, f.group + "/" + name, f.t_s);
-  f.fields.push_back({name, components, "Float", 8});
+  f.fields.push_back({name, components, "Float", 8, ""});
   flush();
   rewrite_xdmf();
 }

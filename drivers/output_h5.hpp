@@ -3,7 +3,7 @@
 //
 // FILE CONTRACT (public; names are fixed, change them only on purpose with README and tests)
 //   <stem>.h5
-//     root attributes   cutcompare_version, build_isa, git_commit, status ("running" while the run is going, then
+//     root attributes   cutcompare_version, build_isa, git_commit, body_codes (kBodyCodes), status ("running" while the run is going, then
 //                       "completed", "interrupted" or "unstable: <reason>"), and everything the
 //                       driver sets with set_attribute(): scene, tool, cf (FE only), resolution, dx_m,
 //                       h_m, dt_s, n_particles, n_tool_particles | n_tool_segments, n_steps, wall_s,
@@ -13,7 +13,11 @@
 //     /frames/NNNN/   (4-digit zero-padded snapshot index, attribute t_s [s])
 //         x_m (N x 2), v_m_s (N x 2), rho_kg_m3, p_Pa, von_mises_Pa, eps_p   double
 //         body (uint8: 0 workpiece, 1 fixed, 2 tool)
+//         v_xyz_m_s (N x 3: v_m_s with vz = 0; what the XDMF attribute "v_m_s" reads)
+//         tool_outline_m (K x 2, when the caller passes the tool outline)
 //         optional extra datasets (add_frame_dataset), e.g. T_K
+//     /xdmf/particle_index_<N>   int32 0 ... N-1, the XDMF Polyvertex connectivity
+//     every dataset has a string attribute "units" (dataset_units(): "m", "m/s", "Pa", "1", ...)
 //       von_mises_Pa = sqrt(1.5 (sxx^2 + syy^2 + szz^2 + 2 sxy^2)) from the deviatoric stress.
 //   <stem>.xmf          temporal collection of the frames (see xdmf.hpp); HDF5 file named by basename
 //   <stem>_force.csv    header "t_s,Fc_N,Ff_N[,Fx_N,Fy_N,torque_Nm]", one row per force sample
@@ -65,6 +69,14 @@
 
 namespace cc::drivers {
 
+// Root attribute body_codes: what the values of the per-particle dataset "body" mean.
+inline constexpr const char* kBodyCodes = "0 workpiece, 1 fixed (clamped boundary), 2 tool (SPH tool particles)";
+
+// The units attribute of a dataset from the unit suffix of its name (the file's naming rule):
+// "_m_s" m/s, "_kg_m3" kg/m^3, "_Pa" Pa, "_Nm" N m, "_N" N, "_K" K, "_s" s, "_m" m; any other
+// name is dimensionless, "1" (eps_p, damage, body, particle indices).
+std::string dataset_units(const std::string& name);
+
 class RunWriter {
  public:
   static constexpr std::size_t kForceChunk = 1024;         // chunk length of /force/* [samples]
@@ -109,13 +121,17 @@ class RunWriter {
 
   // Writes snapshot /frames/NNNN of all particles at time t_s, flushes, rewrites the XDMF.
   // Returns the frame index NNNN.
-  std::size_t write_frame(double t_s, const cc::sph::Particles& particles);
+  // tool_outline_m: the tool's outline polygon at t_s (sph::Tool::outline_m(), world [m], x0, y0,
+  // x1, y1, ...), stored as tool_outline_m (K x 2) and drawn as the XDMF "tool" grid; empty: none.
+  std::size_t write_frame(double t_s, const cc::sph::Particles& particles,
+                          std::span<const double> tool_outline_m = {});
 
   // Adds a per-particle dataset `name` (values.size() == n_points * components) to the frame
   // written last (e.g. "T_K"), flushes and rewrites the XDMF. Throws if there is no frame yet, the
   // size does not match or the name exists in that frame.
+  // `units` becomes the dataset's units attribute; empty: dataset_units(name).
   void add_frame_dataset(const std::string& name, std::span<const double> values,
-                         std::size_t components = 1);
+                         std::size_t components = 1, const std::string& units = "");
 
   // Writes buffered force samples to HDF5 and CSV, H5Fflush, flushes the CSV stream.
   void flush();

@@ -199,9 +199,15 @@ RunResult run_simulation(const Options& opt, const PlannedRun& plan) {
 
   const std::string label = scene.name + " " + (fem ? "fem cf=" + format_cf(plan.cf) : std::string("sph"));
   Progress progress(!opt.quiet, label, scene.t_end_s);
+  // Frames: the start state at t = 0, then --frames N evenly spread up to t_end (N = 0: none at all).
   std::vector<double> frame_times;
   for (int k = 1; k <= opt.frames; ++k) frame_times.push_back(scene.t_end_s * k / opt.frames);
   std::size_t next_frame = 0;
+  const auto write_frame = [&] {
+    out.write_frame(solver.time(), p, tb.tool->outline_m());
+    if (p.has_temperature()) out.add_frame_dataset("T_K", p.T);  // JC runs only
+    if (p.has_damage()) out.add_frame_dataset("damage", p.damage);
+  };
 
   std::vector<double> ts, fcs, ffs, fxs, fys, mzs;  // every force sample written (also for checkpoints)
   double max_pen = 0.0;
@@ -222,6 +228,8 @@ RunResult run_simulation(const Options& opt, const PlannedRun& plan) {
     while (next_frame < frame_times.size() && frame_times[next_frame] <= t0 + te) ++next_frame;
     if (ckpt_s > 0) next_ckpt = ckpt_s * (std::floor(t0 / ckpt_s) + 1.0);
   }
+  // the t = 0 frame: a fresh run (or one restarted before its first step); output only, no state changes
+  if (opt.frames > 0 && solver.step_count() == 0) write_frame();
   std::string status = "completed";
   int code = kExitCompleted;
   const double b = scene.width_m;
@@ -279,9 +287,7 @@ RunResult run_simulation(const Options& opt, const PlannedRun& plan) {
       }
       if (next_frame < frame_times.size() && (t >= frame_times[next_frame] - t_eps || last)) {
         solver.check_health();  // never write a snapshot that a health check would reject
-        out.write_frame(t, p);
-        if (p.has_temperature()) out.add_frame_dataset("T_K", p.T);  // JC runs only
-        if (p.has_damage()) out.add_frame_dataset("damage", p.damage);
+        write_frame();
         while (next_frame < frame_times.size() && frame_times[next_frame] <= t + t_eps) ++next_frame;
       }
       if (t >= next_ckpt - t_eps && !last) {
@@ -345,6 +351,7 @@ RunResult run_simulation(const Options& opt, const PlannedRun& plan) {
   row.Fc_std_N = sc.stddev;
   row.Ff_mean_N = sf.mean;
   row.Ff_std_N = sf.stddev;
+  row.steady_samples = sc.n;
   row.max_penetration_um = max_pen * 1e6;
   row.n_particles = static_cast<long>(p.size());
   row.wall_s = wall;

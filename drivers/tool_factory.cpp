@@ -50,6 +50,14 @@ ToolBuild make_tool(const Options& opt, const PlannedRun& plan, const SceneSetup
     auto t = std::make_unique<cc::sph::SphTool>(X, Y, scene.motion, mat.rho0 * scene.dx_m * scene.dx_m,
                                                 mat.rho0, scene.dx_m, scene.h_m, p);
     if (!scene.rotational()) t->set_torque_reference(placed.tool_x0_m, placed.tool_y0_m);
+    std::vector<double> outline;  // the profile the particles fill, placed like them
+    for (const auto& q : prof.vertices()) {
+      double x, y;
+      placed.tool_to_world0(q.x, q.y, x, y);
+      outline.push_back(x);
+      outline.push_back(y);
+    }
+    t->set_outline(std::move(outline));
     tb.n_tool_elements = X.size();
     tb.tool = std::move(t);
   } else {

@@ -58,23 +58,52 @@ std::string xdmf_document(const std::string& h5_basename, std::span<const XdmfFr
   out += "<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n";
   out += "<Xdmf Version=\"3.0\" xmlns:xi=\"http://www.w3.org/2001/XInclude\">\n";
   out += "  <Domain>\n";
-  out += "    <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  out += "    <Grid Name=\"run\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   for (const XdmfFrame& f : frames) {
     const std::string name = f.group.substr(f.group.find_last_of('/') + 1);
-    out += "      <Grid Name=\"frame_" + escape_xml(name) + "\" GridType=\"Uniform\">\n";
+    out += "      <Grid Name=\"frame_" + escape_xml(name) +
+           "\" GridType=\"Collection\" CollectionType=\"Spatial\">\n";
     out += "        <Time Value=\"" + fmt_double(f.t_s) + "\"/>\n";
-    out += "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" +
-           std::to_string(f.n_points) + "\" NodesPerElement=\"1\"/>\n";
-    out += "        <Geometry GeometryType=\"XY\">\n";
-    append_data_item(out, "          ", f.n_points, 2, "Float", 8, h5_basename,
+    out += "        <Grid Name=\"particles\" GridType=\"Uniform\">\n";
+    out += "          <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" +
+           std::to_string(f.n_points) + "\" NodesPerElement=\"1\"";
+    if (f.connectivity_dataset.empty()) {
+      out += "/>\n";
+    } else {
+      out += ">\n";
+      append_data_item(out, "            ", f.n_points, 1, "Int", 4, h5_basename,
+                       f.connectivity_dataset);
+      out += "          </Topology>\n";
+    }
+    out += "          <Geometry GeometryType=\"XY\">\n";
+    append_data_item(out, "            ", f.n_points, 2, "Float", 8, h5_basename,
                      f.group + "/" + f.geometry_dataset);
-    out += "        </Geometry>\n";
+    out += "          </Geometry>\n";
     for (const XdmfField& a : f.fields) {
-      out += "        <Attribute Name=\"" + escape_xml(a.name) + "\" AttributeType=\"" +
+      out += "          <Attribute Name=\"" + escape_xml(a.name) + "\" AttributeType=\"" +
              attribute_type(a.components) + "\" Center=\"Node\">\n";
-      append_data_item(out, "          ", f.n_points, a.components, a.number_type, a.precision,
-                       h5_basename, f.group + "/" + a.name);
-      out += "        </Attribute>\n";
+      append_data_item(out, "            ", f.n_points, a.components, a.number_type, a.precision,
+                       h5_basename, f.group + "/" + (a.dataset.empty() ? a.name : a.dataset));
+      out += "          </Attribute>\n";
+    }
+    out += "        </Grid>\n";
+    if (f.n_tool_vertices > 0) {
+      const std::size_t k = f.n_tool_vertices;
+      out += "        <Grid Name=\"tool\" GridType=\"Uniform\">\n";
+      out += "          <Topology TopologyType=\"Polyline\" NumberOfElements=\"1\" NodesPerElement=\"" +
+             std::to_string(k + 1) + "\">\n";
+      out += "            <DataItem Dimensions=\"" + std::to_string(k + 1) +
+             "\" NumberType=\"Int\" Precision=\"4\" Format=\"XML\">";
+      for (std::size_t i = 0; i <= k; ++i) {
+        if (i) out += ' ';
+        out += std::to_string(i % k);
+      }
+      out += "</DataItem>\n";
+      out += "          </Topology>\n";
+      out += "          <Geometry GeometryType=\"XY\">\n";
+      append_data_item(out, "            ", k, 2, "Float", 8, h5_basename, f.group + "/" + f.tool_dataset);
+      out += "          </Geometry>\n";
+      out += "        </Grid>\n";
     }
     out += "      </Grid>\n";
   }

@@ -1,9 +1,20 @@
 #pragma once
 // XDMF (version 3) companion file for a cutcompare HDF5 run file.
 //
-// The document is a temporal collection of uniform grids, one per snapshot group /frames/NNNN of the
-// HDF5 file: Polyvertex topology (one vertex per particle, implicit connectivity), geometry "XY" from
-// /frames/NNNN/x_m, and one node-centred attribute per per-particle dataset of the frame.
+// The document is a temporal collection with one entry per snapshot group /frames/NNNN of the HDF5
+// file. Each entry is a spatial collection of up to two uniform grids:
+//   "particles": Polyvertex topology with EXPLICIT connectivity 0 ... N-1 (an int32 dataset of the
+//     HDF5 file, XdmfFrame::connectivity_dataset), so every ParaView reader (XDMFReader, Xdmf3ReaderS,
+//     Xdmf3ReaderT) builds one vertex cell per particle (with implicit connectivity the Xdmf3 readers
+//     build none and draw nothing); geometry "XY" from /frames/NNNN/x_m; one node-centred attribute
+//     per per-particle dataset of the frame. A field may name a different dataset than its attribute
+//     name (XdmfField::dataset): the 2-D velocity is shown as the 3-component "v_m_s" (vz = 0) read
+//     from a padded dataset, because the Xdmf3 readers keep a 2-component vector as 2 components,
+//     which Calculator and Glyph do not take as a vector.
+//   "tool" (only when XdmfFrame::n_tool_vertices > 0): the tool outline as one closed Polyline cell
+//     (K + 1 nodes, the first repeated; connectivity inline), geometry "XY" from the K x 2 dataset
+//     XdmfFrame::tool_dataset of the frame.
+// Time is the frame's t_s on the spatial collection.
 // DataItems name the HDF5 file by its BASENAME only ("run.h5:/frames/0000/x_m"), so the .h5/.xmf pair
 // can be moved together to another directory. ParaView opens it with its XDMF readers.
 //
@@ -19,10 +30,11 @@ namespace cc::drivers {
 
 // One per-particle dataset of a frame as the XDMF document describes it.
 struct XdmfField {
-  std::string name;                 // dataset name inside the frame group, e.g. "p_Pa"
+  std::string name;                 // attribute name, and dataset name inside the frame group, e.g. "p_Pa"
   std::size_t components = 1;       // 1: Scalar, 2 or 3: Vector, other: Matrix
   std::string number_type = "Float";  // XDMF NumberType: "Float", "UChar", "Int", ...
   int precision = 8;                // bytes per value (8 for double, 1 for uint8)
+  std::string dataset;              // dataset inside the frame group if it differs from name
 };
 
 // One snapshot group of the HDF5 file.
@@ -32,6 +44,9 @@ struct XdmfFrame {
   std::size_t n_points = 0;         // number of particles in the frame
   std::string geometry_dataset = "x_m";  // N x 2 positions [m] inside the group
   std::vector<XdmfField> fields;    // attributes (geometry dataset excluded)
+  std::string connectivity_dataset;  // absolute path of the int32 0 ... N-1 dataset; empty: implicit
+  std::size_t n_tool_vertices = 0;   // K vertices of the tool outline; 0: no tool grid
+  std::string tool_dataset = "tool_outline_m";  // K x 2 outline [m] inside the group
 };
 
 // The complete XDMF document for `frames` stored in the HDF5 file whose basename is `h5_basename`.

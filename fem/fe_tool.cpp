@@ -82,6 +82,18 @@ void FeTool::velocity_at(double x, double y, double& vx, double& vy) const {
   motion_.velocity(t_, x, y, vx, vy);
 }
 
+std::vector<double> FeTool::outline_m() const {
+  const auto& v = profile_.polygon().vertices();
+  std::vector<double> out;
+  out.reserve(2 * v.size());
+  for (const Vec2& xl : v) {
+    const Vec2 w = pose_.to_world(xl);
+    out.push_back(w.x);
+    out.push_back(w.y);
+  }
+  return out;
+}
+
 Vec2 FeTool::torque_centre() const {
   if (motion_.is_rotation()) return {motion_.center_x(), motion_.center_y()};
   return pose_.t;

@@ -71,6 +71,8 @@ class FeTool : public sph::Tool {
   double interface_power() const override { return iface_power_; }
   void velocity_at(double x, double y, double& vx, double& vy) const override;
   sph::ToolDiagnostics diagnostics() const override { return diag_; }
+  // The profile polygon's vertices at the current pose (world) [m], x0, y0, x1, y1, ...
+  std::vector<double> outline_m() const override;
   // Restart state: the per-particle friction history (tool frame).
   StateArrays save_state() const override;
   void load_state(const StateArrays& s, std::size_t n_particles) override;

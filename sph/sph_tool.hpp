@@ -9,6 +9,7 @@
 // same pair term over j's non-tool neighbours, i.e. minus the sum of the tool-workpiece pair forces on
 // the workpiece (Newton's third law; equal to round-off because the pair term is antisymmetric).
 #include <cstddef>
+#include <utility>
 #include <vector>
 
 #include "sph/rigid_motion.hpp"
@@ -46,6 +47,15 @@ class SphTool : public Tool {
   // Torque reference point at time t: the rotation centre, or the moving image of the first
   // reference point given to set_torque_reference (translation).
   void set_torque_reference(double X, double Y) { refX_ = X; refY_ = Y; }
+  // The geometric surface the particles fill (the profile polygon), as reference world positions at
+  // t = 0 [m] flattened x0, y0, x1, y1, ...; outline_m() places it rigidly at the current time.
+  void set_outline(std::vector<double> XY) { outline_ref_ = std::move(XY); }
+  std::vector<double> outline_m() const override {
+    std::vector<double> out(outline_ref_.size());
+    for (std::size_t k = 0; k + 1 < out.size(); k += 2)
+      motion_.place(t_, outline_ref_[k], outline_ref_[k + 1], out[k], out[k + 1]);
+    return out;
+  }
 
  private:
   void build_reference_grid();
@@ -63,6 +73,7 @@ class SphTool : public Tool {
   int gnx_ = 0, gny_ = 0;
   std::vector<std::size_t> gstart_, gidx_;
   double bxmin_ = 0, bxmax_ = 0, bymin_ = 0, bymax_ = 0;  // world AABB of the tool particles
+  std::vector<double> outline_ref_;  // profile polygon at t = 0, world [m] (set_outline)
 };
 
 }  // namespace cc::sph

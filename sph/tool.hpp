@@ -51,6 +51,11 @@ class Tool {
 
   virtual ToolDiagnostics diagnostics() const = 0;
 
+  // The tool's surface outline at the current pose, for output and pictures only: the vertices of
+  // the closed profile polygon (counter-clockwise, first vertex not repeated) in world coordinates
+  // [m], flattened as x0, y0, x1, y1, ... Default: none (empty).
+  virtual std::vector<double> outline_m() const { return {}; }
+
   // Restart (drivers/checkpoint.*): the state the tool carries from one step to the next besides
   // its kinematics (which follow from the time), as named per-particle arrays. Default: none.
   // load_state() takes what save_state() gave (after the solver's particles are restored) and

@@ -1,0 +1,9 @@
+# issue 15: the output opened by the real client. pvpython (Debian paraview + python3-paraview) reads one
+# orthogonal FE, one orthogonal SPH.NO.F and one rotational output with XDMFReader, Xdmf3ReaderS,
+# Xdmf3ReaderT and OpenDataFile's choice; the values are compared with h5py's. Without pvpython the
+# script exits 77 and CTest reports the test as skipped (never as passed).
+add_test(NAME paraview_readers
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/paraview/test_paraview_readers.py
+                 --driver $<TARGET_FILE:cutcompare>)
+set_tests_properties(paraview_readers PROPERTIES LABELS "paraview" TIMEOUT 600 PROCESSORS 2
+                     SKIP_RETURN_CODE 77)
