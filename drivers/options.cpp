@@ -367,8 +367,10 @@ const std::vector<Spec>& specs() {
       t.push_back(std::move(s));
     }
     flag("overwrite", &Options::overwrite, "replace existing output files", G_OUT);
-    integer("frames", &Options::frames, "particle snapshots written, the last state always included; 0 = none", "10",
-            closed(0, 100000), G_OUT);
+    integer("frames", &Options::frames,
+            "particle snapshots after the t = 0 frame (also written), evenly spread, the last state "
+            "included; 0 = none at all",
+            "10", closed(0, 100000), G_OUT);
 
     real("cfl", &Options::cfl, "-", "Courant number of the time step (values past the stable limit are accepted)",
          "0.3", open_lo(0, 2), G_SOLVER);

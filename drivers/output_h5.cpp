@@ -578,6 +578,26 @@ double RunReader::object_attribute_double(const std::string& object_path,
   return v;
 }
 
+std::string RunReader::object_attribute_string(const std::string& object_path,
+                                              const std::string& name) const {
+  return guarded(path_, ("attribute '" + name + "' of '" + object_path + "'").c_str(), [&] {
+    H5::Attribute a = file_->openDataSet(object_path).openAttribute(name);
+    std::string s;
+    a.read(a.getDataType(), s);
+    return s;
+  });
+}
+
+std::vector<std::int32_t> RunReader::read_i32(const std::string& dataset_path) const {
+  return guarded(path_, ("dataset '" + dataset_path + "'").c_str(), [&] {
+    H5::DataSet ds = file_->openDataSet(dataset_path);
+    const hssize_t n = ds.getSpace().getSimpleExtentNpoints();
+    std::vector<std::int32_t> v(static_cast<std::size_t>(n));
+    if (n > 0) ds.read(v.data(), H5::PredType::NATIVE_INT32);
+    return v;
+  });
+}
+
 bool RunReader::exists(const std::string& path) const {
   if (path.empty() || path[0] != '/') return false;
   if (path == "/") return true;

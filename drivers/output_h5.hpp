@@ -184,7 +184,9 @@ class RunReader {
   std::string attribute_string(const std::string& name) const;
   // Attribute of an object (group or dataset) at an absolute path.
   double object_attribute_double(const std::string& object_path, const std::string& name) const;
+  std::string object_attribute_string(const std::string& object_path, const std::string& name) const;
   bool exists(const std::string& path) const;  // group or dataset, e.g. "/frames/0000/x_m"
+  std::vector<std::int32_t> read_i32(const std::string& dataset_path) const;
   std::vector<unsigned long long> shape(const std::string& dataset_path) const;
   std::vector<unsigned long long> max_shape(const std::string& dataset_path) const;
   bool chunked(const std::string& dataset_path) const;

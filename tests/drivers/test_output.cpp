@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <cstdint>
@@ -17,6 +18,7 @@
 #include <map>
 #include <regex>
 #include <set>
+#include <span>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -28,6 +30,8 @@
 namespace fs = std::filesystem;
 using cc::drivers::RunReader;
 using cc::drivers::RunWriter;
+using cc::drivers::dataset_units;
+using cc::drivers::kBodyCodes;
 using cc::sph::Body;
 using cc::sph::Particles;
 
@@ -97,6 +101,9 @@ double von_mises(const Particles& P, std::size_t i) {
   return std::sqrt(1.5 * (P.sxx[i] * P.sxx[i] + P.syy[i] * P.syy[i] + P.szz[i] * P.szz[i] +
                           2.0 * P.sxy[i] * P.sxy[i]));
 }
+
+// A tool outline of 4 vertices (x0, y0, ...) [m].
+const std::array<double, 8> kOutline = {-1e-4, 0.0, 0.0, 0.0, 0.0, 2e-4, -1e-4, 2e-4};
 
 // ---- minimal XML checker for the XDMF file: balanced tags, DataItem texts and attributes ----
 struct XmlElement {
@@ -178,7 +185,7 @@ TEST(OutputH5, LayoutRoundTrip) {
     w.set_attribute("cutting_speed_m_s", 13.333);
     for (int i = 0; i < 10; ++i) w.append_force(1e-6 * i, 100.0 + i, -20.0 - i);
     EXPECT_EQ(w.write_frame(0.0, P0), 0u);
-    EXPECT_EQ(w.write_frame(5e-5, P1), 1u);
+    EXPECT_EQ(w.write_frame(5e-5, P1, kOutline), 1u);
     w.add_frame_dataset("T_K", T);
     EXPECT_EQ(w.close("completed"), "completed");
     EXPECT_EQ(w.final_h5_path(), h5);
@@ -188,7 +195,7 @@ TEST(OutputH5, LayoutRoundTrip) {
       "cutcompare_version", "build_isa", "git_commit", "scene",          "tool",       "cf",
       "resolution",         "dx_m",           "h_m",        "dt_s",
       "n_particles",        "n_tool_segments", "n_steps",   "wall_s",
-      "particle_steps_per_s", "status",       "command_line", "cutting_speed_m_s"};
+      "particle_steps_per_s", "status",       "command_line", "cutting_speed_m_s", "body_codes"};
   const auto names = r.attribute_names();
   EXPECT_EQ(std::set<std::string>(names.begin(), names.end()), want);
   EXPECT_EQ(r.attribute_string("cutcompare_version"), CUTCOMPARE_VERSION);
@@ -196,6 +203,7 @@ TEST(OutputH5, LayoutRoundTrip) {
   EXPECT_TRUE(std::regex_match(r.attribute_string("git_commit"), std::regex("[0-9a-f]{40}(-dirty)?|unknown")))
       << r.attribute_string("git_commit");
   EXPECT_EQ(r.attribute_string("status"), "completed");
+  EXPECT_EQ(r.attribute_string("body_codes"), kBodyCodes);
   EXPECT_EQ(r.attribute_string("scene"), "orthogonal");
   EXPECT_EQ(r.attribute_string("tool"), "fe");
   EXPECT_EQ(r.attribute_string("command_line"), "cutcompare --scene orthogonal --tool fe --cf 0.17");
@@ -258,6 +266,43 @@ TEST(OutputH5, LayoutRoundTrip) {
   }
   EXPECT_FALSE(r.exists("/frames/0000/T_K"));
   EXPECT_EQ(r.read_doubles("/frames/0001/T_K"), T);
+
+  // The XDMF companions: the padded velocity, the tool outline where one was given, the connectivity.
+  for (int f = 0; f < 2; ++f) {
+    const Particles& P = *frames[f];
+    const std::string g = f == 0 ? "/frames/0000/" : "/frames/0001/";
+    EXPECT_EQ(r.shape(g + "v_xyz_m_s"), (std::vector<unsigned long long>{7, 3}));
+    const auto v3 = r.read_doubles(g + "v_xyz_m_s");
+    for (std::size_t i = 0; i < 7; ++i) {
+      EXPECT_EQ(v3[3 * i], P.vx[i]);
+      EXPECT_EQ(v3[3 * i + 1], P.vy[i]);
+      EXPECT_EQ(v3[3 * i + 2], 0.0);
+    }
+  }
+  EXPECT_FALSE(r.exists("/frames/0000/tool_outline_m"));
+  EXPECT_EQ(r.shape("/frames/0001/tool_outline_m"), (std::vector<unsigned long long>{4, 2}));
+  EXPECT_EQ(r.read_doubles("/frames/0001/tool_outline_m"), std::vector<double>(kOutline.begin(), kOutline.end()));
+  EXPECT_EQ(r.read_i32("/xdmf/particle_index_7"), (std::vector<std::int32_t>{0, 1, 2, 3, 4, 5, 6}));
+
+  // Every dataset carries its units (issue 15), the unit its name ends with.
+  const std::map<std::string, std::string> units = {
+      {"/force/t_s", "s"}, {"/force/Fc_N", "N"}, {"/force/Ff_N", "N"},
+      {"/frames/0000/x_m", "m"}, {"/frames/0000/v_m_s", "m/s"}, {"/frames/0000/v_xyz_m_s", "m/s"},
+      {"/frames/0000/rho_kg_m3", "kg/m^3"}, {"/frames/0000/p_Pa", "Pa"},
+      {"/frames/0000/von_mises_Pa", "Pa"}, {"/frames/0000/eps_p", "1"}, {"/frames/0000/body", "1"},
+      {"/frames/0001/tool_outline_m", "m"}, {"/frames/0001/T_K", "K"}, {"/xdmf/particle_index_7", "1"}};
+  for (const auto& [ds, u] : units) EXPECT_EQ(r.object_attribute_string(ds, "units"), u) << ds;
+}
+
+TEST(OutputH5, UnitsFromNames) {
+  EXPECT_EQ(dataset_units("torque_Nm"), "N m");
+  EXPECT_EQ(dataset_units("Fx_N"), "N");
+  EXPECT_EQ(dataset_units("v_m_s"), "m/s");
+  EXPECT_EQ(dataset_units("t_s"), "s");
+  EXPECT_EQ(dataset_units("rho_kg_m3"), "kg/m^3");
+  EXPECT_EQ(dataset_units("T_K"), "K");
+  EXPECT_EQ(dataset_units("damage"), "1");
+  EXPECT_EQ(dataset_units("eps_p"), "1");
 }
 
 TEST(OutputH5, VonMisesOfKnownStressStates) {
@@ -596,13 +641,15 @@ TEST(OutputXdmf, WellFormedAndEveryDataItemResolves) {
     RunWriter w(h5, false, false);
     for (int f = 0; f < 3; ++f) {
       const Particles P = make_particles(4 + f);
-      w.write_frame(times[f], P);
+      // frame 0 without a tool outline, frames 1 and 2 with one
+      w.write_frame(times[f], P, f == 0 ? std::span<const double>() : std::span<const double>(kOutline));
       if (f == 2) w.add_frame_dataset("T_K", std::vector<double>(6, 300.0));
-      // The XDMF on disk is complete after every frame.
+      // The XDMF on disk is complete after every frame: one spatial collection per frame.
       const auto partial = parse_xml(slurp(dir / "movie.xmf"));
-      int grids = 0;
-      for (const auto& e : partial) grids += (e.name == "Grid" && e.attr.at("GridType") == "Uniform");
-      EXPECT_EQ(grids, f + 1);
+      int frames = 0;
+      for (const auto& e : partial)
+        frames += (e.name == "Grid" && e.attr.count("CollectionType") && e.attr.at("CollectionType") == "Spatial");
+      EXPECT_EQ(frames, f + 1);
     }
     w.close("completed");
   }
@@ -617,26 +664,45 @@ TEST(OutputXdmf, WellFormedAndEveryDataItemResolves) {
   RunReader r((moved / "movie.h5").string());
 
   std::vector<double> grid_times;
-  std::size_t n_items = 0, n_geom = 0;
-  bool seen_T = false, in_temporal = false;
-  std::string last_topology_n;
+  std::size_t n_hdf = 0, n_geom = 0, n_tool = 0, n_conn = 0;
+  bool seen_T = false, temporal = false;
+  std::string grid, topology_n, attribute;  // the uniform grid, its node count, the attribute we are in
   for (std::size_t k = 0; k < xml.size(); ++k) {
     const XmlElement& e = xml[k];
-    if (e.name == "Grid" && e.attr.count("CollectionType")) {
-      in_temporal = e.attr.at("CollectionType") == "Temporal" && e.attr.at("GridType") == "Collection";
-    }
+    if (e.name == "Grid" && e.attr.at("GridType") == "Collection" && e.attr.at("CollectionType") == "Temporal")
+      temporal = true;
+    if (e.name == "Grid" && e.attr.at("GridType") == "Uniform") grid = e.attr.at("Name"), attribute.clear();
     if (e.name == "Time") grid_times.push_back(std::stod(e.attr.at("Value")));
     if (e.name == "Topology") {
-      EXPECT_EQ(e.attr.at("TopologyType"), "Polyvertex");
-      last_topology_n = e.attr.at("NumberOfElements");
+      if (grid == "particles") {
+        EXPECT_EQ(e.attr.at("TopologyType"), "Polyvertex");
+        EXPECT_EQ(e.attr.at("NodesPerElement"), "1");
+        topology_n = e.attr.at("NumberOfElements");
+      } else {
+        EXPECT_EQ(grid, "tool");
+        EXPECT_EQ(e.attr.at("TopologyType"), "Polyline");
+        EXPECT_EQ(e.attr.at("NumberOfElements"), "1");
+        EXPECT_EQ(e.attr.at("NodesPerElement"), "5");  // 4 vertices, the first repeated: closed
+        topology_n = "4";
+        ++n_tool;
+      }
     }
     if (e.name == "Geometry") {
       EXPECT_EQ(e.attr.at("GeometryType"), "XY");
       ++n_geom;
     }
-    if (e.name == "Attribute" && e.attr.at("Name") == "T_K") seen_T = true;
+    if (e.name == "Attribute") {
+      attribute = e.attr.at("Name");
+      if (attribute == "T_K") seen_T = true;
+      EXPECT_EQ(e.attr.at("AttributeType"), attribute == "v_m_s" ? "Vector" : "Scalar") << attribute;
+    }
     if (e.name != "DataItem") continue;
-    ++n_items;
+    if (e.attr.at("Format") == "XML") {  // the tool's connectivity, inline
+      EXPECT_EQ(xml[k - 1].name, "Topology");
+      EXPECT_EQ(e.text, "0 1 2 3 0");
+      continue;
+    }
+    ++n_hdf;
     EXPECT_EQ(e.attr.at("Format"), "HDF");
     const std::size_t colon = e.text.find(':');
     ASSERT_NE(colon, std::string::npos) << e.text;
@@ -644,21 +710,33 @@ TEST(OutputXdmf, WellFormedAndEveryDataItemResolves) {
     EXPECT_EQ(file, "movie.h5") << "must be the basename, relative to the .xmf";
     EXPECT_TRUE(fs::exists(moved / file));
     ASSERT_TRUE(r.exists(ds)) << ds;
-    // Dimensions attribute equals the dataset shape; first dimension equals the topology size.
+    // Dimensions attribute equals the dataset shape; first dimension equals the grid's node count.
     std::string dims;
     for (auto d : r.shape(ds)) {
       if (!dims.empty()) dims += ' ';
       dims += std::to_string(d);
     }
     EXPECT_EQ(e.attr.at("Dimensions"), dims) << ds;
-    EXPECT_EQ(std::to_string(r.shape(ds)[0]), last_topology_n) << ds;
+    EXPECT_EQ(std::to_string(r.shape(ds)[0]), topology_n) << ds;
+    if (xml[k - 1].name == "Topology") {  // explicit connectivity 0 ... N-1: every reader makes N cells
+      ++n_conn;
+      EXPECT_EQ(ds, "/xdmf/particle_index_" + topology_n);
+      const auto ids = r.read_i32(ds);
+      for (std::size_t i = 0; i < ids.size(); ++i) EXPECT_EQ(ids[i], static_cast<std::int32_t>(i));
+    }
     if (xml[k - 1].name == "Geometry") {
-      EXPECT_EQ(ds.substr(ds.size() - 4), "/x_m");
+      EXPECT_EQ(ds.substr(ds.find_last_of('/')), grid == "tool" ? "/tool_outline_m" : "/x_m");
+    }
+    if (attribute == "v_m_s") {  // the 3-component copy: Calculator and Glyph take it as a vector
+      EXPECT_EQ(ds.substr(ds.find_last_of('/')), "/v_xyz_m_s");
+      EXPECT_EQ(r.shape(ds)[1], 3u);
     }
   }
-  EXPECT_TRUE(in_temporal);
+  EXPECT_TRUE(temporal);
   EXPECT_EQ(grid_times, (std::vector<double>{times[0], times[1], times[2]}));
-  EXPECT_EQ(n_geom, 3u);
-  EXPECT_EQ(n_items, 3u * 7u + 1u);  // per frame: x_m + 6 attributes; T_K once
+  EXPECT_EQ(n_geom, 3u + 2u);  // particles in every frame, the tool in frames 1 and 2
+  EXPECT_EQ(n_tool, 2u);
+  EXPECT_EQ(n_conn, 3u);
+  EXPECT_EQ(n_hdf, 3u * 8u + 2u + 1u);  // per frame: connectivity, x_m, 6 attributes; tool x 2; T_K once
   EXPECT_TRUE(seen_T);
 }

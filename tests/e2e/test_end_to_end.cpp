@@ -68,7 +68,50 @@ TEST_P(EndToEnd, CompletesWithFinitePositiveCuttingForce) {
   if (c.scene == "rotational") {
     EXPECT_TRUE(r.exists("/force/Fx_N") && r.exists("/force/Fy_N") && r.exists("/force/torque_Nm"));
   }
-  EXPECT_EQ(r.frame_groups().size(), 2u);
+  // --frames 2: the start state at t = 0 and two more; the tool outline in every frame (issue 15)
+  const auto frames = r.frame_groups();
+  ASSERT_EQ(frames.size(), 3u);
+  EXPECT_EQ(r.object_attribute_double("/frames/" + frames[0], "t_s"), 0.0);
+  const auto o0 = r.read_doubles("/frames/" + frames[0] + "/tool_outline_m");
+  ASSERT_GE(o0.size(), 6u);
+  const std::size_t K = o0.size() / 2;
+  const auto edge = [&](const std::vector<double>& o, std::size_t k) {
+    const std::size_t j = (k + 1) % K;
+    return std::hypot(o[2 * j] - o[2 * k], o[2 * j + 1] - o[2 * k + 1]);
+  };
+  for (const auto& f : frames) {
+    const std::string g = "/frames/" + f + "/";
+    const auto o = r.read_doubles(g + "tool_outline_m");
+    ASSERT_EQ(o.size(), o0.size()) << f;
+    // rigid: every edge keeps its length (round-off of the pose only)
+    for (std::size_t k = 0; k < K; ++k) EXPECT_NEAR(edge(o, k), edge(o0, k), 1e-12) << f << " edge " << k;
+    if (c.tool == "sph") {  // the SPH tool particles (body 2) lie inside the outline they fill
+      const auto x = r.read_doubles(g + "x_m");
+      const auto body = r.read_u8(g + "body");
+      for (std::size_t i = 0; i < body.size(); ++i) {
+        if (body[i] != 2) continue;
+        bool inside = false;  // crossing-number test
+        for (std::size_t k = 0, j = K - 1; k < K; j = k++) {
+          const double yk = o[2 * k + 1], yj = o[2 * j + 1];
+          if ((yk > x[2 * i + 1]) != (yj > x[2 * i + 1]) &&
+              x[2 * i] < o[2 * k] + (x[2 * i + 1] - yk) * (o[2 * j] - o[2 * k]) / (yj - yk))
+            inside = !inside;
+        }
+        ASSERT_TRUE(inside) << f << ": tool particle " << i << " outside the outline";
+      }
+    }
+  }
+  if (c.scene == "orthogonal") {  // the outline travels with the tool: V (t - ramp/2) after the C1 ramp
+    const std::string last = "/frames/" + frames.back();
+    const auto o = r.read_doubles(last + "/tool_outline_m");
+    const double tl = r.object_attribute_double(last, "t_s");
+    const double V = r.attribute_double("speed_m_min") / 60.0, ramp = r.attribute_double("ramp_us") * 1e-6;
+    ASSERT_GT(tl, ramp);
+    for (std::size_t k = 0; k < K; ++k) {
+      EXPECT_NEAR(o[2 * k] - o0[2 * k], V * (tl - 0.5 * ramp), 1e-12) << "vertex " << k;
+      EXPECT_EQ(o[2 * k + 1], o0[2 * k + 1]) << "vertex " << k;
+    }
+  }
   EXPECT_TRUE(fs::exists(dir / "run.xmf"));
   EXPECT_TRUE(fs::exists(dir / "run_force.csv"));
 }

@@ -331,7 +331,7 @@ TEST(JohnsonCookEndToEnd, CoarseOrthogonalRunWritesTemperature) {
   EXPECT_EQ(r.attribute_string("damage"), "jc");
   EXPECT_EQ(r.attribute_double("jc_A_Pa"), 352e6);
   const auto frames = r.frame_groups();
-  ASSERT_EQ(frames.size(), 2u);
+  ASSERT_EQ(frames.size(), 3u);  // the t = 0 frame and --frames 2
   double tmax = 0;
   for (const auto& f : frames) {
     const auto T = r.read_doubles("/frames/" + f + "/T_K");

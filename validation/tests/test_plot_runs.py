@@ -1,0 +1,90 @@
+#!/usr/bin/python3
+"""Tests of the comparison figure (validation/plot_runs.py): the moving average and the table mean on known
+answers, and the PNG / GIF written from synthetic run files.
+Run:  /usr/bin/python3 -m unittest discover -s validation/tests -p 'test_plot_runs.py' -v
+"""
+import os
+import shutil
+import sys
+import tempfile
+import unittest
+
+VALIDATION = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+if VALIDATION not in sys.path:
+    sys.path.insert(0, VALIDATION)
+import deps  # noqa: E402
+
+deps.require()
+
+import h5py  # noqa: E402
+import numpy as np  # noqa: E402
+
+import plot_runs  # noqa: E402
+import synth  # noqa: E402
+from h5io import Run  # noqa: E402
+
+
+class MovingAverageTest(unittest.TestCase):
+    def test_trailing_window_known_answer(self):
+        # samples y_i = i every 1 us; a 3 us trailing window (t - 3 us, t] holds samples i-2 .. i: mean i - 1
+        t = np.arange(10) * 1e-6
+        y = np.arange(10, dtype=float)
+        m = plot_runs.moving_average(t, y, 3e-6 - 1e-12)
+        self.assertEqual(m[0], 0.0)
+        self.assertEqual(m[1], 0.5)
+        np.testing.assert_allclose(m[2:], y[2:] - 1.0, rtol=0, atol=1e-12)
+
+    def test_constant_stays_constant(self):
+        t = np.sort(np.random.default_rng(1).uniform(0, 1e-4, 200))
+        m = plot_runs.moving_average(t, np.full(200, 7.25), 1e-5)
+        np.testing.assert_allclose(m, 7.25, rtol=1e-15)
+
+
+class FigureTest(unittest.TestCase):
+    def setUp(self):
+        self.dir = tempfile.mkdtemp(prefix="cc_plot_runs_")
+        self.paths = synth.write_orthogonal(self.dir, frame_times=[0.0, 0.1e-3, 0.2e-3])
+        # the driver's attributes the figure uses: steady window and, in one file, the tool outline
+        with h5py.File(self.paths[0], "a") as f:
+            f.attrs["steady_window_start_s"] = 0.1e-3
+            f.attrs["steady_window_end_s"] = 0.2e-3
+            for name in f["frames"]:
+                t = float(f["frames"][name].attrs["t_s"])
+                f["frames"][name]["tool_outline_m"] = np.array(
+                    [[0.0, 0.0], [-1e-3, 0.3e-3], [-1e-3, 1.2e-3], [-0.4e-3, 1.2e-3]]) + [13.33 * t, 0.0]
+
+    def tearDown(self):
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+    def test_table_mean_is_the_inclusive_window_mean(self):
+        r = Run(self.paths[0])
+        mean, t0, t1 = plot_runs.steady_mean(r, "Fc_N")
+        t = r.force["t_s"]
+        m = (t >= 0.1e-3) & (t <= 0.2e-3)
+        self.assertEqual((t0, t1), (0.1e-3, 0.2e-3))
+        self.assertAlmostEqual(mean, float(np.mean(r.force["Fc_N"][m])), places=9)
+        # without the window attributes: no bar (None), never a made-up window
+        self.assertEqual(plot_runs.steady_mean(Run(self.paths[1]), "Fc_N"), (None, None, None))
+
+    def test_png_and_gif_from_a_directory(self):
+        self.assertEqual(plot_runs.main([self.dir, "--gif", "--fps", "2"]), 0)
+        png = os.path.join(self.dir, "orthogonal_comparison.png")
+        gif = os.path.join(self.dir, "orthogonal_comparison.gif")
+        self.assertGreater(os.path.getsize(png), 20000)  # a drawn figure, not an empty canvas
+        from PIL import Image
+        with Image.open(png) as im:
+            self.assertEqual(im.size, (int(max(4.2 * 3, 9.0) * 110), int(8.4 * 110)))
+        with Image.open(gif) as im:
+            self.assertEqual(im.n_frames, 3)  # one picture per frame time
+
+    def test_bad_input_exits_2(self):
+        with self.assertRaises(SystemExit) as cm:
+            plot_runs.main([os.path.join(self.dir, "missing.h5")])
+        self.assertEqual(cm.exception.code, 2)
+        with self.assertRaises(SystemExit) as cm:
+            plot_runs.main([self.dir, "--ma-us", "0"])
+        self.assertEqual(cm.exception.code, 2)
+
+
+if __name__ == "__main__":
+    unittest.main()
