@@ -174,3 +174,25 @@ TEST(ComparisonTable, WritesFiles) {
   EXPECT_THROW(cc::drivers::write_comparison_csv((dir / "missing" / "t.csv").string(), rows),
                std::runtime_error);
 }
+
+// The console summary of a run: numbers with their unit, or "n/a" with the reason, never "nan" (issue 15).
+TEST(ComparisonTable, MeanForcesTextSaysNaWithTheReason) {
+  ComparisonRow r;
+  r.Fc_mean_N = 850.06;
+  r.Ff_mean_N = -12.34;
+  r.steady_samples = 40;
+  EXPECT_EQ(cc::drivers::mean_forces_text(r), "Fc 850.1 N, Ff -12.3 N");
+  // a run shorter than the start of its steady window: no sample, both means undefined
+  const std::vector<double> t = {1e-6, 2e-6}, y = {1.0, 2.0};
+  const auto s = steady_stats(t, y, 1e-4, 2e-4);
+  ComparisonRow e;
+  e.Fc_mean_N = e.Ff_mean_N = s.mean;
+  e.steady_samples = s.n;
+  const std::string none = cc::drivers::mean_forces_text(e);
+  EXPECT_EQ(none.find("nan"), std::string::npos) << none;
+  EXPECT_EQ(none, "Fc n/a, Ff n/a (no force sample in the steady window: the run ended before it starts)");
+  // samples in the window but a non-finite one among them
+  ComparisonRow b = r;
+  b.Ff_mean_N = ComparisonRow::nan;
+  EXPECT_EQ(cc::drivers::mean_forces_text(b), "Fc 850.1 N, Ff n/a (a non-finite force sample in the steady window)");
+}

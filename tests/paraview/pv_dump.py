@@ -6,7 +6,7 @@ OUT.npz holds, per time step k (in the reader's TimestepValues order):
   times                       the reader's time values
   k/<block>/points            point coordinates (n x 3)
   k/<block>/n_cells, k/<block>/cell_types, k/<block>/cell_sizes (points per cell)
-  k/<block>/array/<name>      point-data arrays (n x components)
+  k/<block>/array/<name>      point-data arrays (n x components), with "speed_m_s" = Calculator mag(v_m_s)
 with <block> "particles" (the leaf that carries the "body" array) or "tool" (a leaf without point data).
 """
 import sys
@@ -37,10 +37,12 @@ def main():
     else:
         r = getattr(simple, reader_name)(FileName=path)
     times = list(r.TimestepValues) if r.TimestepValues else [0.0]
+    # Calculator on the vector: fails ("Undefined symbol") unless the reader made v_m_s a 3-vector
+    calc = simple.Calculator(Input=r, Function="mag(v_m_s)", ResultArrayName="speed_m_s")
     d = {"times": np.asarray(times, float), "reader_class": np.asarray(r.GetXMLName())}
     for k, t in enumerate(times):
-        r.UpdatePipeline(t)
-        obj = sm.Fetch(r)
+        calc.UpdatePipeline(t)
+        obj = sm.Fetch(calc)
         tools = 0
         for leaf in leaves(obj):
             pd = leaf.GetPointData()

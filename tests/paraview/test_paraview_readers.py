@@ -9,7 +9,8 @@ against h5py:
   * the particle block has cells = points = N, each cell one vertex (VTK_VERTEX or a one-point
     VTK_POLY_VERTEX), at the x_m positions (z = 0);
   * every array is present with its number of components (v_m_s 3 with vz = 0, the scalars 1) and holds
-    exactly the HDF5 values (the readers pass the doubles through; uint8 body as integers);
+    exactly the HDF5 values (the readers pass the doubles through; uint8 body as integers); a Calculator
+    mag(v_m_s) on the reader gives |v| (it fails with a 2-component v_m_s);
   * the tool block is present in every frame: one closed polyline cell over the K tool_outline_m vertices.
 Exit code 77 (CTest SKIP_RETURN_CODE) with the reason when pvpython is not installed: the test is then
 reported as skipped, never as passed.
@@ -77,6 +78,10 @@ def check_reader(tag, reader, d, frames):
         check(v.shape == (n, 3), "%s: v_m_s has shape %s, expected (%d, 3)" % (where, v.shape, n))
         check(np.array_equal(v[:, :2], fr["v_m_s"]) and np.all(v[:, 2] == 0.0),
               "%s: v_m_s differs from the HDF5 velocity" % where)
+        sp = d.get(pre + "array/speed_m_s")
+        check(sp is not None, "%s: Calculator mag(v_m_s) gave no result" % where)
+        check(np.allclose(sp[:, 0], np.hypot(fr["v_m_s"][:, 0], fr["v_m_s"][:, 1]), rtol=1e-14, atol=0),
+              "%s: Calculator mag(v_m_s) differs from |v|" % where)
         for s in SCALARS:
             a = d.get(pre + "array/" + s)
             check(a is not None, "%s: no %s array" % (where, s))
