@@ -172,6 +172,11 @@ TEST_P(Restart, SignalsThenRestartOfRestartIsBitIdentical) {
   ASSERT_FALSE(fo.empty());
   expect_bitwise_equal(out.read_doubles("/frames/" + fo.back() + "/x_m"),
                        ref.read_doubles("/frames/" + fr.back() + "/x_m"), "final positions");
+  expect_bitwise_equal(out.read_doubles("/frames/" + fo.back() + "/tool_outline_m"),
+                       ref.read_doubles("/frames/" + fr.back() + "/tool_outline_m"), "final tool outline");
+  // the t = 0 frame is the uninterrupted run's first; a file continued after step 0 starts later
+  EXPECT_EQ(ref.object_attribute_double("/frames/" + fr.front(), "t_s"), 0.0);
+  EXPECT_GT(out.object_attribute_double("/frames/" + fo.front(), "t_s"), 0.0);
   // the CSV too (it prints %.17g: equal text means equal doubles)
   EXPECT_EQ(slurp(d / "c_force.csv"), slurp(d / "ref_force.csv"));
 }
