@@ -11,6 +11,10 @@ rounds), and prints for each build the medians of the particle-steps/s (the driv
 apart, so the host's slow drift cancels in the ratio) with its range, and of the pair-loop, tool and total
 cost per particle-step [ns] from the driver's `time_*_s` attributes. On a shared or drifting host, compare
 only the two builds of one invocation.
+
+A and B may be the same executable with different environments (--a-env, --b-env: VAR=VALUE,...; e.g.
+--a-env GOMP_SPINCOUNT=300000 gives libgomp's default spin with the driver's own wait policy off, see
+drivers/wait_policy.hpp). --load runs everything with one competing CPU-bound process (bench/e2e.py).
 """
 import argparse
 import os
@@ -19,19 +23,21 @@ import subprocess
 import sys
 import tempfile
 
+from e2e import competing_load
+
 try:
     import h5py
 except ImportError:
     sys.exit("bench/ab_e2e.py needs h5py: apt-get install python3-h5py, and run it with /usr/bin/python3")
 
 
-def run(binary, res, model, t_end_ms, threads, out):
+def run(binary, res, model, t_end_ms, threads, out, env=None):
     tool = ["--tool", "fem", "--cf", "0.17"] if model == "fem" else ["--tool", "sph"]
     cmd = [binary, "--scene", "orthogonal", *tool, "--resolution", str(res), "--t-end-ms", str(t_end_ms),
            "--frames", "0", "--threads", str(threads), "--out", out, "--overwrite", "--quiet"]
     if res < 10:
         cmd += ["--length-mm", "3.2"]
-    p = subprocess.run(cmd, capture_output=True, text=True)
+    p = subprocess.run(cmd, capture_output=True, text=True, env=env)
     if p.returncode != 0:
         sys.exit(f"{' '.join(cmd)} failed ({p.returncode}):\n{p.stdout}\n{p.stderr}")
     with h5py.File(out, "r") as f:
@@ -59,22 +65,38 @@ def main(argv=None):
     ap.add_argument("--rounds", type=int, default=6, help="alternations (default 6)")
     ap.add_argument("--cases", type=parse_cases, default=parse_cases("10:fem:0.02,20:fem:0.01"),
                     help="RESOLUTION:fem|sph:T_END_MS,... (default 10:fem:0.02,20:fem:0.01)")
+    ap.add_argument("--a-env", default="", help="VAR=VALUE,... added to A's environment")
+    ap.add_argument("--b-env", default="", help="VAR=VALUE,... added to B's environment")
+    ap.add_argument("--load", action="store_true", help="one competing CPU-bound process throughout")
     a = ap.parse_args(argv)
     if a.rounds < 1:
         sys.stderr.write("error: --rounds must be >= 1\n")
         return 2
+    envs = {}
+    for name, text in (("A", a.a_env), ("B", a.b_env)):
+        env = dict(os.environ)
+        for item in filter(None, text.split(",")):
+            if "=" not in item:
+                sys.stderr.write(f"error: --{name.lower()}-env '{item}': expected VAR=VALUE\n")
+                return 2
+            k, v = item.split("=", 1)
+            env[k] = v
+        envs[name] = env
     bins = [("A", a.a), ("B", a.b)]
     samples = {}
-    with tempfile.TemporaryDirectory() as tmp:
+    with tempfile.TemporaryDirectory() as tmp, competing_load(a.load):
         out = os.path.join(tmp, "run.h5")
         for r in range(a.rounds):
             for (res, model, t_end) in a.cases:
                 for name, binary in (bins if r % 2 == 0 else bins[::-1]):
                     for th in ((1, 2) if r % 2 == 0 else (2, 1)):
-                        samples.setdefault((res, model, name, th), []).append(run(binary, res, model, t_end, th, out))
+                        samples.setdefault((res, model, name, th), []).append(
+                            run(binary, res, model, t_end, th, out, envs[name]))
             print(f"# round {r + 1} of {a.rounds} done", file=sys.stderr, flush=True)
     for name, binary in bins:
-        print(f"# {name} = {binary}")
+        print(f"# {name} = {binary} {getattr(a, name.lower() + '_env')}")
+    if a.load:
+        print("# with one competing CPU-bound process (yes > /dev/null)")
     print("| case | build | 1 thread [M/s] | 2 threads [M/s] | 1->2 per round: median (min-max) | "
           "pair loop [ns] 1/2 thr | tool [ns] 1/2 thr | total [ns] 1/2 thr |")
     print("|---|---|---|---|---|---|---|---|")

@@ -6,13 +6,18 @@ driver's time-stepping loop), the share of the step spent in the pair loop and i
 whole process, divided by the particle count).
 
     /usr/bin/python3 bench/e2e.py --driver build/drivers/cutcompare [--resolutions 10,20,40]
-        [--models fem,sph] [--threads 1,2] [--out-dir /tmp/cc_e2e]
+        [--models fem,sph] [--threads 1,2] [--out-dir /tmp/cc_e2e] [--load]
 
 Run it on an otherwise idle machine: the rates are wall-clock rates. Each run simulates
 --t-end-us microseconds (default: 40 us x 10 / resolution, so that every run costs about the same).
+--load starts one competing CPU-bound process (`yes > /dev/null`) from this process before the first
+run and stops it after the last one, whatever happens (error, Ctrl-C, SIGTERM): the rates then show
+how the driver behaves on a machine that is not idle (issue 18).
 """
 import argparse
+import contextlib
 import os
+import signal
 import subprocess
 import sys
 
@@ -20,6 +25,23 @@ try:
     import h5py
 except ImportError:
     sys.exit("bench/e2e.py needs h5py: apt-get install python3-h5py, and run it with /usr/bin/python3")
+
+
+@contextlib.contextmanager
+def competing_load(active=True):
+    """One CPU-bound competitor (`yes` writing to /dev/null) for the duration of the block; stopped in
+    every case. SIGTERM is turned into SystemExit while it runs so that the block's exit still stops it."""
+    if not active:
+        yield None
+        return
+    old = signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
+    p = subprocess.Popen(["yes"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        yield p
+    finally:
+        p.kill()
+        p.wait()
+        signal.signal(signal.SIGTERM, old)
 
 
 def run_one(driver, out_dir, res, model, threads, t_end_us):
@@ -52,17 +74,22 @@ def main():
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--t-end-us", type=float, default=None, help="simulated time per run [us]")
     ap.add_argument("--out-dir", default="/tmp/cc_e2e")
+    ap.add_argument("--load", action="store_true",
+                    help="run with one competing CPU-bound process (yes > /dev/null), started and stopped here")
     a = ap.parse_args()
     os.makedirs(a.out_dir, exist_ok=True)
     rows = []
-    for res in [int(r) for r in a.resolutions.split(",")]:
-        for model in a.models.split(","):
-            for th in [int(t) for t in a.threads.split(",")]:
-                t_end = a.t_end_us if a.t_end_us else 40.0 * 10.0 / res
-                r = run_one(a.driver, a.out_dir, res, model, th, t_end)
-                r["t_end_us"] = t_end
-                rows.append(r)
-                print(f"# {r['cmd']}: {r['psps'] / 1e6:.2f} M particle-steps/s", file=sys.stderr, flush=True)
+    with competing_load(a.load):
+        for res in [int(r) for r in a.resolutions.split(",")]:
+            for model in a.models.split(","):
+                for th in [int(t) for t in a.threads.split(",")]:
+                    t_end = a.t_end_us if a.t_end_us else 40.0 * 10.0 / res
+                    r = run_one(a.driver, a.out_dir, res, model, th, t_end)
+                    r["t_end_us"] = t_end
+                    rows.append(r)
+                    print(f"# {r['cmd']}: {r['psps'] / 1e6:.2f} M particle-steps/s", file=sys.stderr, flush=True)
+    if a.load:
+        print("(with one competing CPU-bound process: yes > /dev/null)")
     print("| resolution | model | particles | simulated [us] | steps | threads | M particle-steps/s | "
           "1->2 speedup | pair loop share | tool share | peak RSS [KiB/particle] |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")

@@ -21,6 +21,7 @@
 #include "drivers/options.hpp"
 #include "drivers/output_h5.hpp"
 #include "drivers/run.hpp"
+#include "drivers/wait_policy.hpp"
 
 namespace {
 extern "C" void on_signal(int sig) { cc::drivers::interrupt_signal().store(sig); }
@@ -63,6 +64,8 @@ int main(int argc, char** argv) {
     return pr.exit_code;
   }
   const Options& opt = pr.options;
+  // several threads: a barrier wait that yields the core under load (re-executes once, see wait_policy.hpp)
+  if (opt.threads > 1) apply_wait_policy(argv);
   if (!opt.quiet)
     for (const auto& w : pr.warnings) std::cerr << "warning: " << w << "\n";
   omp_set_num_threads(opt.threads);
