@@ -90,6 +90,74 @@ void NeighbourList::build(const NeighbourGrid& grid, const double* x, const doub
   ++builds_;
 }
 
+// Fixed blocks of a half list (j > i) for a deterministic scatter (issue 18). The particles are cut
+// into count() contiguous blocks of equal work; the count depends on the particle number only
+// (a power of two, at least kParticlesPerBlock particles each, at least 2 from 256 particles on, at
+// most 16), never on the thread count. Few, tall blocks keep the share of pairs that cross a block
+// boundary (and so need a slot: 11 doubles) small: with blocks of 1 024 particles the 100 k block
+// needed 1.1 KiB per particle. For every list entry k (particle i in block b, neighbour j = list entry):
+// dest(k) = j if j lies in block b (the block scatters there itself), else n + s with s a slot of its
+// own (numbered in entry order). in_slot() lists, for each particle, its slots in increasing order.
+class PairBlocks {
+ public:
+  static constexpr std::size_t kParticlesPerBlock = 8192;
+  static constexpr std::size_t kMaxBlocks = 16;
+
+  void build(const NeighbourList& nl, std::uint32_t per_particle) {
+    const std::size_t n = nl.size();
+    std::size_t nb = 1;
+    if (n >= 256) {
+      nb = 2;
+      while (2 * nb * kParticlesPerBlock <= n && nb < kMaxBlocks) nb *= 2;
+    }
+    begin_.resize(nb + 1);
+    for (std::size_t b = 0; b <= nb; ++b) begin_[b] = static_cast<std::uint32_t>(nl.balanced_split(b, nb, per_particle));
+    dest_.resize(nl.total());
+    in_off_.assign(n + 1, 0);
+    std::uint32_t slot = 0;
+    const std::uint32_t* base = n ? nl.list(0) : nullptr;
+    for (std::size_t b = 0; b < nb; ++b) {
+      const std::uint32_t end = begin_[b + 1];
+      for (std::size_t i = begin_[b]; i < end; ++i) {
+        const std::uint32_t* l = nl.list(i);
+        std::uint32_t* d = dest_.data() + (l - base);
+        for (std::uint32_t k = 0, c = nl.count(i); k < c; ++k) {
+          if (l[k] < end) {
+            d[k] = l[k];
+          } else {
+            d[k] = static_cast<std::uint32_t>(n) + slot++;
+            ++in_off_[l[k] + 1];
+          }
+        }
+      }
+    }
+    slots_ = slot;
+    for (std::size_t i = 0; i < n; ++i) in_off_[i + 1] += in_off_[i];
+    in_slot_.resize(slots_);
+    std::vector<std::uint32_t> fill(in_off_.begin(), in_off_.end() - 1);
+    for (std::size_t e = 0; e < dest_.size(); ++e)  // entries in order, so slots in increasing order
+      if (dest_[e] >= n) in_slot_[fill[nl_target(nl, e)]++] = dest_[e] - static_cast<std::uint32_t>(n);
+    n_ = n;
+  }
+
+  std::size_t count() const { return begin_.empty() ? 0 : begin_.size() - 1; }
+  std::size_t begin(std::size_t b) const { return begin_[b]; }
+  const std::uint32_t* dest() const { return dest_.data(); }
+  const std::uint32_t* in_offset() const { return in_off_.data(); }
+  const std::uint32_t* in_slot() const { return in_slot_.data(); }
+  std::size_t slots() const { return slots_; }
+  // accumulator length per quantity: the n particles, then the slots (rounded up to 8 doubles)
+  std::size_t stride() const { return (n_ + slots_ + 7) / 8 * 8; }
+  std::size_t bytes() const {
+    return (begin_.capacity() + dest_.capacity() + in_off_.capacity() + in_slot_.capacity()) * sizeof(std::uint32_t);
+  }
+
+ private:
+  static std::uint32_t nl_target(const NeighbourList& nl, std::size_t entry) { return nl.list(0)[entry]; }
+  std::size_t n_ = 0, slots_ = 0;
+  std::vector<std::uint32_t> begin_, dest_, in_off_, in_slot_;
+};
+
 inline std::size_t NeighbourList::balanced_split(std::size_t part, std::size_t parts,
                                                  std::uint32_t per_particle) const {
   if (part == 0 || n_ == 0) return 0;

@@ -18,6 +18,7 @@ constexpr std::uint32_t kPairLoopParticleCost = 8;
 constexpr std::uint8_t kWp = static_cast<std::uint8_t>(Body::Workpiece);
 constexpr std::uint8_t kFixed = static_cast<std::uint8_t>(Body::Fixed);
 constexpr std::uint8_t kTool = static_cast<std::uint8_t>(Body::Tool);
+constexpr long kBudgetBlock = 2048;  // particles per block of the budget sums
 
 // Artificial stress tensor R from the full in-plane stress (Gray, Monaghan & Swift 2001), numerics §3.2:
 // R = sum_k r_k n_k n_k^T over the principal directions, r_k = -eps s_k / rho^2 where s_k > 0, else 0.
@@ -108,6 +109,9 @@ void Solver::initialize() {
     p_.ax[i] = p_.ay[i] = p_.drho[i] = p_.de[i] = 0.0;
     dxdt_[i] = dydt_[i] = 0.0;  // XSPH correction of the previous evaluation
   }
+  fixed_idx_.clear();
+  for (std::size_t i = 0; i < n; ++i)
+    if (p_.body[i] == kFixed) fixed_idx_.push_back(static_cast<std::uint32_t>(i));
   w_dx_ = kernel_W(cfg_.kernel, h_, dx_);
   dt_ = cfg_.dt_override > 0 ? cfg_.dt_override : cfl_dt();
   t_ = 0.0;
@@ -126,34 +130,33 @@ void Solver::initialize() {
 
 // Kinetic and internal energy and momentum of the workpiece. Summed in fixed blocks of
 // kBudgetBlock particles, in parallel, and the block sums added in block order: the result depends
-// on the particle order only, not on the thread count.
-void Solver::update_budgets() {
-  constexpr long kBudgetBlock = 2048;
-  const long n = static_cast<long>(p_.size());
-  const long nb = (n + kBudgetBlock - 1) / kBudgetBlock;
-  budget_blocks_.resize(static_cast<std::size_t>(4 * nb));
+// on the particle order only, not on the thread count. step() computes the same block sums inside the
+// corrector's pass (corrector_impl), in the same order, so both give the same bits.
+void Solver::budget_block_sum(long k, long n) {
+  const long end = std::min(n, (k + 1) * kBudgetBlock);
   const std::uint8_t* __restrict B = p_.body.data();
   const double* __restrict M = p_.m.data();
   const double* __restrict VX = p_.vx.data();
   const double* __restrict VY = p_.vy.data();
   const double* __restrict E = p_.e.data();
-  double* __restrict S = budget_blocks_.data();
-#pragma omp parallel for schedule(static)
-  for (long k = 0; k < nb; ++k) {
-    double ke = 0, ie = 0, px = 0, py = 0;
-    const long end = std::min(n, (k + 1) * kBudgetBlock);
-    for (long i = k * kBudgetBlock; i < end; ++i) {
-      const double w = B[i] == kWp ? M[i] : 0.0;
-      ke += 0.5 * w * (VX[i] * VX[i] + VY[i] * VY[i]);
-      ie += w * E[i];
-      px += w * VX[i];
-      py += w * VY[i];
-    }
-    S[4 * k] = ke;
-    S[4 * k + 1] = ie;
-    S[4 * k + 2] = px;
-    S[4 * k + 3] = py;
+  double ke = 0, ie = 0, px = 0, py = 0;
+  for (long i = k * kBudgetBlock; i < end; ++i) {
+    const double w = B[i] == kWp ? M[i] : 0.0;
+    ke += 0.5 * w * (VX[i] * VX[i] + VY[i] * VY[i]);
+    ie += w * E[i];
+    px += w * VX[i];
+    py += w * VY[i];
   }
+  double* S = budget_blocks_.data() + 4 * k;
+  S[0] = ke;
+  S[1] = ie;
+  S[2] = px;
+  S[3] = py;
+}
+
+void Solver::add_budget_blocks() {
+  const long nb = static_cast<long>(budget_blocks_.size() / 4);
+  const double* S = budget_blocks_.data();
   double ke = 0, ie = 0, px = 0, py = 0;
   for (long k = 0; k < nb; ++k) {
     ke += S[4 * k];
@@ -165,6 +168,15 @@ void Solver::update_budgets() {
   budgets_.internal = ie;
   budgets_.px = px;
   budgets_.py = py;
+}
+
+void Solver::update_budgets() {
+  const long n = static_cast<long>(p_.size());
+  const long nb = (n + kBudgetBlock - 1) / kBudgetBlock;
+  budget_blocks_.resize(static_cast<std::size_t>(4 * nb));
+#pragma omp parallel for schedule(static)
+  for (long k = 0; k < nb; ++k) budget_block_sum(k, n);
+  add_budget_blocks();
 }
 
 void Solver::per_particle_prepare() {
@@ -369,10 +381,262 @@ void Solver::pair_loop(const K& kern) {
   }
 }
 
+// Each pair once (issue 18): the half list holds j > i only; the pair term is evaluated once and
+// applied to both particles (Newton's third law: +m_j f to i, -m_i f to j; the symmetric terms with
+// V_i, m_i for j). Deterministic for any thread count: the particles are cut into pair_blocks_.count()
+// fixed blocks of equal work (a function of the list, not of the thread count); a block's pairs run in
+// index order on one thread, scattering into its own range directly and into a slot per list entry
+// where j lies beyond the block; the merge adds each particle's incoming slots in slot order. So every
+// sum is formed in one order whatever the number of threads. The inner loop is branch-free and
+// vectorises (the scatter targets of one particle are distinct).
+template <class K, bool AsN4, bool Corr>
+void Solver::pair_loop_half(const K& kern) {
+  if (nlist_.size() != p_.size()) throw std::logic_error("Solver::pair_loop: neighbour list out of date");
+  const double h = h_, supp2 = 4.0 * h_ * h_, tiny2 = 1e-24 * supp2;
+  const double av = cfg_.artificial_viscosity ? 1.0 : 0.0;
+  const double alpha = cfg_.av_alpha, beta = cfg_.av_beta, eta2h2 = cfg_.av_eta * cfg_.av_eta * h * h;
+  const double as = cfg_.artificial_stress ? 1.0 : 0.0;
+  const double as_n = cfg_.as_n, inv_wdx = 1.0 / w_dx_;
+  const double xe = cfg_.xsph_eps;
+  const bool mass_form = cfg_.continuity == ContinuityForm::Mass;
+  const double* __restrict X = p_.x.data();
+  const double* __restrict Y = p_.y.data();
+  const double* __restrict VX = p_.vx.data();
+  const double* __restrict VY = p_.vy.data();
+  const double* __restrict RHO = p_.rho.data();
+  const double* __restrict M = p_.m.data();
+  const double* __restrict VOL = vol_.data();
+  const double* __restrict SEXX = sexx_.data();
+  const double* __restrict SEYY = seyy_.data();
+  const double* __restrict SXY = p_.sxy.data();
+  const double* __restrict C = c_.data();
+  const double* __restrict RXX = rxx_.data();
+  const double* __restrict RYY = ryy_.data();
+  const double* __restrict RXY = rxy_.data();
+  const double* __restrict WP = wp_.data();
+  const std::uint8_t* __restrict B = p_.body.data();
+  double* __restrict DRHO = p_.drho.data();
+  double* __restrict AX = p_.ax.data();
+  double* __restrict AY = p_.ay.data();
+  double* __restrict DE = p_.de.data();
+  double* __restrict XSX = dxdt_.data();
+  double* __restrict XSY = dydt_.data();
+  const double* __restrict SXX = p_.sxx.data();
+  const double* __restrict SYY = p_.syy.data();
+  double* __restrict DSXX = dsxx_.data();
+  double* __restrict DSYY = dsyy_.data();
+  double* __restrict DSXY = dsxy_.data();
+  double* __restrict DSZZ = dszz_.data();
+  const double G = mat_.G();
+  int* __restrict NNB = nnb_.data();
+  const NeighbourList& nl = nlist_;
+  const PairBlocks& pb = pair_blocks_;
+  const std::size_t n = p_.size();
+  const std::uint32_t* __restrict DEST = pb.dest();
+  const std::size_t st = pb.stride();
+  double* __restrict A = pair_acc_.data();
+  double* __restrict ALXX = A + 0 * st;
+  double* __restrict ALXY = A + 1 * st;
+  double* __restrict ALYX = A + 2 * st;
+  double* __restrict ALYY = A + 3 * st;
+  double* __restrict AAX = A + 4 * st;
+  double* __restrict AAY = A + 5 * st;
+  double* __restrict ADE = A + 6 * st;
+  double* __restrict AXS = A + 7 * st;
+  double* __restrict AYS = A + 8 * st;
+  double* __restrict ADR = A + 9 * st;
+  double* __restrict ACN = A + 10 * st;
+  double* __restrict ANXX = A + (Corr ? 11 : 0) * st;
+  double* __restrict ANXY = A + (Corr ? 12 : 0) * st;
+  double* __restrict ANYX = A + (Corr ? 13 : 0) * st;
+  double* __restrict ANYY = A + (Corr ? 14 : 0) * st;
+  const std::size_t nq = Corr ? 15 : 11;
+  const long nblk = static_cast<long>(pb.count());
+
+#pragma omp parallel
+  {
+    // 1. pairs, block by block (static: contiguous blocks of equal work per thread)
+#pragma omp for schedule(static)
+    for (long b = 0; b < nblk; ++b) {
+      const std::size_t i0 = pb.begin(static_cast<std::size_t>(b)), i1 = pb.begin(static_cast<std::size_t>(b) + 1);
+      for (std::size_t q = 0; q < nq; ++q) std::fill(A + q * st + i0, A + q * st + i1, 0.0);
+      for (std::size_t i = i0; i < i1; ++i) {
+        const double xi = X[i], yi = Y[i], vxi = VX[i], vyi = VY[i], rhoi = RHO[i], ci = C[i];
+        const double mi = M[i], voli = VOL[i];
+        const double sxi = SEXX[i], syi = SEYY[i], sxyi = SXY[i];
+        const double rxxi = RXX[i], ryyi = RYY[i], rxyi = RXY[i], wpi = WP[i];
+        const double inv_rhoi = 1.0 / rhoi;
+        double lxx = 0, lxy = 0, lyx = 0, lyy = 0;
+        double nxx = 0, nxy = 0, nyx = 0, nyy = 0;
+        double ax = 0, ay = 0, de = 0, xsx = 0, xsy = 0, drho_mass = 0, cnt = 0;
+        const std::uint32_t* __restrict nb = nl.list(i);
+        const std::uint32_t* __restrict ds = DEST + (nb - nl.list(0));
+        const int nc = static_cast<int>(nl.count(i));
+#pragma omp simd reduction(+ : lxx, lxy, lyx, lyy, nxx, nxy, nyx, nyy, ax, ay, de, xsx, xsy, drho_mass, cnt)
+        for (int k = 0; k < nc; ++k) {
+          const std::uint32_t j = nb[k], d = ds[k];
+          const double dx = xi - X[j], dy = yi - Y[j];
+          const double r2 = dx * dx + dy * dy;
+          // inside the support and not coincident (coincident particles have no defined direction)
+          const double mk = (r2 < supp2 && r2 > tiny2) ? 1.0 : 0.0;
+          const double r = std::sqrt(r2 > tiny2 ? r2 : tiny2);
+          const double dw = mk * kern.dWdr(r) / r;
+          const double gx = dw * dx, gy = dw * dy;  // grad_i W_ij = -grad_j W_ji
+          const double mj = M[j], rhoj = RHO[j], vj = VOL[j];
+          const double dvx = VX[j] - vxi, dvy = VY[j] - vyi;  // v_j - v_i
+          // velocity gradient L_i = sum_j V_j (v_j - v_i) (x) grad_i W_ij, paper Eq. (16); the same
+          // product with V_i for j ((v_i - v_j) (x) grad_j W_ji = (v_j - v_i) (x) grad_i W_ij)
+          const double txx = dvx * gx, txy = dvx * gy, tyx = dvy * gx, tyy = dvy * gy;
+          lxx += vj * txx;
+          lxy += vj * txy;
+          lyx += vj * tyx;
+          lyy += vj * tyy;
+          ALXX[d] += voli * txx;
+          ALXY[d] += voli * txy;
+          ALYX[d] += voli * tyx;
+          ALYY[d] += voli * tyy;
+          if constexpr (Corr) {  // N_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij, numerics §2.1 (same for j)
+            const double uxx = dx * gx, uxy = dx * gy, uyx = dy * gx, uyy = dy * gy;
+            nxx -= vj * uxx;
+            nxy -= vj * uxy;
+            nyx -= vj * uyx;
+            nyy -= vj * uyy;
+            ANXX[d] -= voli * uxx;
+            ANXY[d] -= voli * uxy;
+            ANYX[d] -= voli * uyx;
+            ANYY[d] -= voli * uyy;
+          }
+          // continuity, paper Eq. (10) (used if mass form): -m_j (v_j - v_i).grad_i W_ij, and m_i for j
+          const double dvg = dvx * gx + dvy * gy;
+          drho_mass -= mj * dvg;
+          ADR[d] -= mi * dvg;
+          // momentum pair term A_ij, paper Eq. (14) + AV + artificial stress (numerics §2.3), symmetric
+          // in i and j; 1 / (rho_i rho_j) from V_j = m_j / rho_j (precomputed) and 1 / rho_i (hoisted)
+          const double inv_rr = vj * inv_rhoi / mj;
+          double axx = (sxi + SEXX[j]) * inv_rr;
+          double ayy = (syi + SEYY[j]) * inv_rr;
+          double axy = (sxyi + SXY[j]) * inv_rr;
+          const double wr = kern.W(r) * inv_wdx;
+          double f;  // f_ij^n of the artificial stress
+          if constexpr (AsN4) f = (wr * wr) * (wr * wr);
+          else f = std::pow(wr, as_n);
+          f *= as;
+          axx += f * (rxxi + RXX[j]);
+          ayy += f * (ryyi + RYY[j]);
+          axy += f * (rxyi + RXY[j]);
+          const double vr = -(dvx * dx + dvy * dy);  // v_ij . r_ij
+          const double pi = av * artificial_viscosity(vr, r2, h, eta2h2, alpha, beta, 0.5 * (ci + C[j]),
+                                                      0.5 * (rhoi + rhoj));
+          axx -= pi;
+          ayy -= pi;
+          const double fx = axx * gx + axy * gy, fy = axy * gx + ayy * gy;  // A_ij grad_i W_ij
+          ax += mj * fx;  // a_i += m_j A_ij grad_i W_ij; a_j += m_i A_ij grad_j W_ji = -m_i (fx, fy)
+          ay += mj * fy;
+          AAX[d] -= mi * fx;
+          AAY[d] -= mi * fy;
+          // conjugate energy rate, numerics §7.1 (workpiece particles only): half the pair work between
+          // workpiece particles, the full pair work where the other is rigid and stores no energy;
+          // (v_i - v_j).(A grad_j W_ji) = (v_j - v_i).(A grad_i W_ij), so both sides share it
+          const double wpj = WP[j];
+          const double pw = dvx * fx + dvy * fy;
+          de += wpi * (1.0 - 0.5 * wpj) * mj * pw;
+          ADE[d] += wpj * (1.0 - 0.5 * wpi) * mi * pw;
+          // XSPH over workpiece neighbours of workpiece particles only, numerics §3.3
+          const double wk = mk * kern.W(r) / (0.5 * (rhoi + rhoj));
+          xsx += wpj * mj * wk * dvx;
+          xsy += wpj * mj * wk * dvy;
+          AXS[d] -= wpi * mi * wk * dvx;
+          AYS[d] -= wpi * mi * wk * dvy;
+          cnt += mk;
+          ACN[d] += mk;
+        }
+        ALXX[i] += lxx;
+        ALXY[i] += lxy;
+        ALYX[i] += lyx;
+        ALYY[i] += lyy;
+        if constexpr (Corr) {
+          ANXX[i] += nxx;
+          ANXY[i] += nxy;
+          ANYX[i] += nyx;
+          ANYY[i] += nyy;
+        }
+        AAX[i] += ax;
+        AAY[i] += ay;
+        ADE[i] += de;
+        AXS[i] += xsx;
+        AYS[i] += xsy;
+        ADR[i] += drho_mass;
+        ACN[i] += cnt;
+      }
+    }
+    // 2. merge (each particle adds its incoming slots in slot order, and clears them) and the
+    // per-particle rates; any split gives the same sums (particle i is finished by one thread)
+    const std::uint32_t* __restrict IOFF = pb.in_offset();
+    const std::uint32_t* __restrict ISLOT = pb.in_slot();
+#pragma omp for schedule(static)
+    for (long ii = 0; ii < static_cast<long>(n); ++ii) {
+      const std::size_t i = static_cast<std::size_t>(ii);
+      double lxx = ALXX[i], lxy = ALXY[i], lyx = ALYX[i], lyy = ALYY[i];
+      double nxx = 0, nxy = 0, nyx = 0, nyy = 0;
+      if constexpr (Corr) {
+        nxx = ANXX[i];
+        nxy = ANXY[i];
+        nyx = ANYX[i];
+        nyy = ANYY[i];
+      }
+      double ax = AAX[i], ay = AAY[i], de = ADE[i], xsx = AXS[i], xsy = AYS[i], drho_mass = ADR[i];
+      double cnt = ACN[i];
+      for (std::uint32_t q = IOFF[i]; q < IOFF[i + 1]; ++q) {
+        const std::size_t s = n + ISLOT[q];
+        lxx += ALXX[s]; lxy += ALXY[s]; lyx += ALYX[s]; lyy += ALYY[s];
+        if constexpr (Corr) {
+          nxx += ANXX[s]; nxy += ANXY[s]; nyx += ANYX[s]; nyy += ANYY[s];
+          ANXX[s] = ANXY[s] = ANYX[s] = ANYY[s] = 0.0;
+        }
+        ax += AAX[s]; ay += AAY[s]; de += ADE[s]; xsx += AXS[s]; xsy += AYS[s]; drho_mass += ADR[s];
+        cnt += ACN[s];
+        ALXX[s] = ALXY[s] = ALYX[s] = ALYY[s] = AAX[s] = AAY[s] = ADE[s] = AXS[s] = AYS[s] = ADR[s] = ACN[s] = 0.0;
+      }
+      const bool tool_i = B[i] == kTool;
+      if (Corr && !tool_i) {
+        const double det = nxx * nyy - nxy * nyx;
+        if (det > 0.1) {  // guard: near-singular N at isolated particles, numerics §2.1
+          const double ixx = nyy / det, ixy = -nxy / det, iyx = -nyx / det, iyy = nxx / det;
+          const double l0 = lxx * ixx + lxy * iyx, l1 = lxx * ixy + lxy * iyy;
+          const double l2 = lyx * ixx + lyy * iyx, l3 = lyx * ixy + lyy * iyy;
+          lxx = l0; lxy = l1; lyx = l2; lyy = l3;
+        }
+      }
+      // Jaumann stress rate, numerics §2.5; tool particles carry no deviatoric stress
+      const StressRate sr = jaumann_rate(G, lxx, lxy, lyx, lyy, SXX[i], SYY[i], SXY[i]);
+      DSXX[i] = tool_i ? 0.0 : sr.xx;
+      DSYY[i] = tool_i ? 0.0 : sr.yy;
+      DSXY[i] = tool_i ? 0.0 : sr.xy;
+      DSZZ[i] = tool_i ? 0.0 : sr.zz;
+      NNB[i] = static_cast<int>(cnt);
+      // continuity: volume form -rho_i tr(L_i) (numerics §2.2, default) or mass form (paper Eq. (10))
+      DRHO[i] = mass_form ? drho_mass : -RHO[i] * (lxx + lyy);
+      AX[i] = ax;
+      AY[i] = ay;
+      DE[i] = de;
+      const double wpi = WP[i];
+      XSX[i] = xe * wpi * xsx;  // XSPH velocity correction, numerics §3.3
+      XSY[i] = xe * wpi * xsy;
+    }
+  }
+}
+
 void Solver::dispatch_pair_loop() {
   const bool n4 = cfg_.as_n == 4.0, corr = cfg_.gradient_correction;
   auto run = [&](const auto& kern) {
     using Kern = std::decay_t<decltype(kern)>;
+    if (cfg_.pair_list == PairList::Half) {
+      if (n4 && !corr) pair_loop_half<Kern, true, false>(kern);
+      else if (n4 && corr) pair_loop_half<Kern, true, true>(kern);
+      else if (!n4 && !corr) pair_loop_half<Kern, false, false>(kern);
+      else pair_loop_half<Kern, false, true>(kern);
+      return;
+    }
     if (n4 && !corr) pair_loop<Kern, true, false>(kern);
     else if (n4 && corr) pair_loop<Kern, true, true>(kern);
     else if (!n4 && !corr) pair_loop<Kern, false, false>(kern);
@@ -418,16 +682,23 @@ void Solver::build_neighbour_list_at_saved_positions() {
   }
   const std::uint8_t* B = p_.body.data();
   const double radius = (2.0 + std::max(0.0, cfg_.neighbour_skin)) * h_;
-  nlist_.build(grid_, xb_.data(), yb_.data(), p_.size(), radius,
-               [B](std::size_t i, std::size_t j) { return B[i] == kTool && B[j] == kTool; });
+  if (cfg_.pair_list == PairList::Half) {
+    nlist_.build(grid_, xb_.data(), yb_.data(), p_.size(), radius,
+                 [B](std::size_t i, std::size_t j) { return j < i || (B[i] == kTool && B[j] == kTool); });
+    pair_blocks_.build(nlist_, kPairLoopParticleCost);
+    const std::size_t nq = cfg_.gradient_correction ? 15 : 11;
+    pair_acc_.assign(nq * pair_blocks_.stride(), 0.0);  // slots must start at 0 (the merge clears them)
+  } else {
+    nlist_.build(grid_, xb_.data(), yb_.data(), p_.size(), radius,
+                 [B](std::size_t i, std::size_t j) { return B[i] == kTool && B[j] == kTool; });
+  }
 }
 
 void Solver::apply_tools_and_supports(double t_half) {
   for (auto* tool : tools_) tool->add_contribution(p_, t_half, dt_);
   // Fixed particles: record the unconstrained acceleration (support reaction), then hold them.
   double sx = 0, sy = 0;
-  for (std::size_t i = 0; i < p_.size(); ++i) {
-    if (p_.body[i] != kFixed) continue;
+  for (const std::uint32_t i : fixed_idx_) {  // index order
     sx -= p_.m[i] * p_.ax[i];
     sy -= p_.m[i] * p_.ay[i];
     p_.ax[i] = p_.ay[i] = 0.0;
@@ -516,8 +787,15 @@ void Solver::corrector_impl(const Return& plastic_return) {
   const double* __restrict DE = p_.de.data();
   const double* __restrict XSX = dxdt_.data();
   const double* __restrict XSY = dydt_.data();
-#pragma omp parallel for simd schedule(static)
-  for (long ii = 0; ii < n; ++ii) {
+  const long nb = (n + kBudgetBlock - 1) / kBudgetBlock;
+  budget_blocks_.resize(static_cast<std::size_t>(4 * nb));
+  // blocks of kBudgetBlock particles: the corrector over a block, then the block's budget sums while
+  // its velocities and energies are still in cache (fused since issue 18: one pass less per step)
+#pragma omp parallel for schedule(static)
+  for (long k = 0; k < nb; ++k) {
+  const long end = std::min(n, (k + 1) * kBudgetBlock);
+#pragma omp simd
+  for (long ii = k * kBudgetBlock; ii < end; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     const std::uint8_t b = B[i];
     const bool tool = b == kTool, wp = b == kWp;  // tool: moved by the tool, no constitutive update
@@ -541,6 +819,9 @@ void Solver::corrector_impl(const Return& plastic_return) {
     SXY[i] = sxy;
     SZZ[i] = szz;
   }
+  budget_block_sum(k, n);
+  }
+  add_budget_blocks();
 }
 
 // Saves y^n and predicts y^{n+1/2} = y^n + dt/2 f^{n-1/2}: one vectorised pass, selects by body.
@@ -626,9 +907,10 @@ void Solver::step() {
   lap(phase_.predictor);
   update_neighbour_list(false);
   lap(phase_.neighbours);
-  // 4. EOS + artificial stress; 5. fused pair loop with the Jaumann rate
+  // 4. EOS + artificial stress
   per_particle_prepare();
   lap(phase_.prepare);
+  // 5. fused pair loop with the Jaumann rate
   dispatch_pair_loop();
   lap(phase_.pair_loop);
   // 7. tool contributions and support reactions at t + dt/2
@@ -641,18 +923,18 @@ void Solver::step() {
     p_int += tool->interface_power();
   }
   lap(phase_.tools);
-  // 8. corrector y^{n+1} = y^n + dt f^{n+1/2}, radial return; tools to t + dt
+  // 8. corrector y^{n+1} = y^n + dt f^{n+1/2}, radial return and the budget sums (one pass; the
+  // budgets cover the workpiece only, which the tools' move_to does not touch); tools to t + dt
   corrector();
   t_ += dt;
   ++step_;
   for (auto* tool : tools_) tool->move_to(t_, p_);
   lap(phase_.corrector);
-  // 9. budgets (serial sums in index order: deterministic)
+  // 9. budgets (block sums in block order: deterministic), health checks
   budgets_.impulse_x += dt * (-fx_tool + supp_x_);
   budgets_.impulse_y += dt * (-fy_tool + supp_y_);
   budgets_.tool_work += dt * p_tool;
   budgets_.interface += dt * p_int;
-  update_budgets();
   if (cfg_.health_every > 0 && step_ % cfg_.health_every == 0) check_health();
   lap(phase_.budgets_health);
 }
@@ -741,6 +1023,7 @@ std::size_t Solver::memory_bytes() const {
                         &p_.epsdot_p, &p_.damage})
     b += v->capacity() * sizeof(double);
   b += p_.body.capacity() + nnb_.capacity() * sizeof(int) + grid_.bytes() + nlist_.bytes();
+  b += pair_acc_.capacity() * sizeof(double) + pair_blocks_.bytes();
   return b;
 }
 

@@ -36,6 +36,10 @@ enum class ContinuityForm {
   Mass     // drho_i/dt = sum_j m_j (v_i - v_j).grad_i W_ij (paper Eq. (10))
 };
 
+// How the pair loop visits the pairs (issue 18): Half = each pair once from a list of j > i, applied to
+// both particles (Newton's third law); Full = every pair from both sides (the gather loop).
+enum class PairList { Half, Full };
+
 struct SolverConfig {
   KernelType kernel = KernelType::CubicSpline;
   double h_over_dx = 1.5;          // smoothing length / initial spacing [-]
@@ -51,6 +55,7 @@ struct SolverConfig {
   // Verlet-list skin as a fraction of h [-]: the list holds pairs closer than 2h + skin h and is
   // rebuilt once a particle has moved more than skin h / 2 since the last build; 0 = every step.
   double neighbour_skin = 0.2;
+  PairList pair_list = PairList::Half;
   int health_every = 10;           // steps between health checks
   double rho_ratio_min = 0.9;      // density ratio bounds of the health check [-]
   double rho_ratio_max = 1.1;
@@ -108,6 +113,7 @@ struct DensityExtremes {
 };
 
 struct PhaseTimes {
+  // corrector includes the energy/momentum budget sums (fused, issue 18)
   double predictor = 0, neighbours = 0, prepare = 0, pair_loop = 0, tools = 0, corrector = 0,
          budgets_health = 0;
   double total() const {
@@ -179,14 +185,17 @@ class Solver {
 
  private:
   template <class K, bool AsN4, bool Corr> void pair_loop(const K& kern);
+  template <class K, bool AsN4, bool Corr> void pair_loop_half(const K& kern);
   void dispatch_pair_loop();
   // Rebuilds the grid and the Verlet list at the current positions if a particle moved more than
   // skin/2 since the last build (or `force`). Throws UnstableError for a particle off the grid.
   void update_neighbour_list(bool force);
   void build_neighbour_list_at_saved_positions();
   void per_particle_prepare();
-  void apply_tools_and_supports(double t_half);
   void predictor();
+  void apply_tools_and_supports(double t_half);
+  void budget_block_sum(long block, long n);
+  void add_budget_blocks();
   void corrector();
   template <class Return> void corrector_impl(const Return& plastic_return);
 
@@ -197,8 +206,11 @@ class Solver {
   Particles p_;
   NeighbourGrid grid_;
   NeighbourList nlist_;
+  PairBlocks pair_blocks_;           // fixed blocks and scatter slots of the half list
+  std::vector<double> pair_acc_;     // per-quantity accumulators of the half-list pair loop (+ slots)
   std::vector<double> xb_, yb_;  // positions at the last list build (restart state)
   std::vector<Tool*> tools_;
+  std::vector<std::uint32_t> fixed_idx_;  // fixed particles, index order
 
   // state at t^n (y^n) and rates f^{n-1/2}
   std::vector<double> x0_, y0_, vx0_, vy0_, rho0_, sxx0_, syy0_, sxy0_, szz0_, e0_;

@@ -92,10 +92,12 @@ struct PushRun {
 
 // 20 x 12 block, 3 fixed columns at its right end, a 3-column SphTool wall at its left moving +x at
 // 2 m/s (ramp 200 ns); XSPH off.
-PushRun run_push(int steps) {
+PushRun run_push(int steps, PairList pairs = PairList::Half, double xsph = 0.0, bool corr = false) {
   const ElasticPlastic mat;
   SolverConfig cfg;
-  cfg.xsph_eps = 0.0;
+  cfg.xsph_eps = xsph;
+  cfg.pair_list = pairs;
+  cfg.gradient_correction = corr;
   const double h = cfg.h_over_dx * kDx;
   Solver s(cfg, mat, kDx, -20 * kDx, 40 * kDx, -20 * kDx, 40 * kDx);
   auto& p = s.particles();
@@ -151,8 +153,8 @@ TEST(Conservation, PushedBlockBudgets) {
   EXPECT_LT(r.supp_x, 0.0) << "the fixed columns must push back (-x) on the block";
 }
 
-// The same push with 1 and 2 OpenMP threads gives bit-identical tool force series (gather loop,
-// serial reductions in index order).
+// The same push with 1 and 2 OpenMP threads gives bit-identical tool force series (half list in fixed
+// blocks with slots merged in a fixed order, serial reductions in index order).
 TEST(Conservation, ThreadCountDeterminism) {
   const int saved = omp_get_max_threads();
   omp_set_num_threads(1);
@@ -166,4 +168,26 @@ TEST(Conservation, ThreadCountDeterminism) {
     ASSERT_EQ(a.fy[k], b.fy[k]) << "step " << k;
   }
   EXPECT_NE(a.fx.back(), 0.0);
+}
+
+// Each pair once (half list, Newton's third law) and every pair from both sides (gather) are the same
+// sums in another order: the tool force series agree to round-off. 1e-9 relative: the two orders differ
+// by a few ulp per step, amplified over 200 steps of an elastic-plastic push to ~1e-12 here (measured);
+// a term missing on one side of the pair (e.g. the j-side of the energy or XSPH sum) gives > 1e-3.
+// With XSPH and the gradient correction on, so that every scattered quantity is used.
+TEST(Conservation, HalfListEqualsGather) {
+  for (const bool corr : {false, true}) {
+    const PushRun a = run_push(200, PairList::Half, 0.5, corr);
+    const PushRun b = run_push(200, PairList::Full, 0.5, corr);
+    ASSERT_EQ(a.fx.size(), b.fx.size());
+    double scale = 0, worst = 0;
+    for (std::size_t k = 0; k < a.fx.size(); ++k) scale = std::max({scale, std::abs(b.fx[k]), std::abs(b.fy[k])});
+    for (std::size_t k = 0; k < a.fx.size(); ++k)
+      worst = std::max({worst, std::abs(a.fx[k] - b.fx[k]), std::abs(a.fy[k] - b.fy[k])});
+    std::printf("half vs gather (correction %d): max |dF| / max |F| = %.3g, momentum residual %.3g / %.3g\n",
+                int(corr), worst / scale, a.worst_momentum, b.worst_momentum);
+    EXPECT_GT(scale, 0.0);
+    EXPECT_LT(worst, 1e-9 * scale);
+    EXPECT_LT(a.worst_momentum, 1e-10);
+  }
 }
