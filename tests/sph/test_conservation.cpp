@@ -153,8 +153,8 @@ TEST(Conservation, PushedBlockBudgets) {
   EXPECT_LT(r.supp_x, 0.0) << "the fixed columns must push back (-x) on the block";
 }
 
-// The same push with 1 and 2 OpenMP threads gives bit-identical tool force series (half list in fixed
-// blocks with slots merged in a fixed order, serial reductions in index order).
+// The same push with 1 and 2 OpenMP threads gives bit-identical tool force series (gather loop,
+// serial reductions in index order).
 TEST(Conservation, ThreadCountDeterminism) {
   const int saved = omp_get_max_threads();
   omp_set_num_threads(1);
@@ -189,5 +189,17 @@ TEST(Conservation, HalfListEqualsGather) {
     EXPECT_GT(scale, 0.0);
     EXPECT_LT(worst, 1e-9 * scale);
     EXPECT_LT(a.worst_momentum, 1e-10);
+  }
+  // and the half list is bit-identical for 1 and 2 threads (fixed blocks, slots merged in slot order)
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const PushRun one = run_push(200, PairList::Half, 0.5, false);
+  omp_set_num_threads(2);
+  const PushRun two = run_push(200, PairList::Half, 0.5, false);
+  omp_set_num_threads(saved);
+  ASSERT_EQ(one.fx.size(), two.fx.size());
+  for (std::size_t k = 0; k < one.fx.size(); ++k) {
+    ASSERT_EQ(one.fx[k], two.fx[k]) << "step " << k;
+    ASSERT_EQ(one.fy[k], two.fy[k]) << "step " << k;
   }
 }
