@@ -7,19 +7,42 @@ from the kernel's rusage, as GNU time reports it, divided by the particle count)
 a study (bench/study), run one after the other.
 
     /usr/bin/python3 bench/e2e.py --driver build/drivers/cutcompare [--resolutions 10,20,40]
-        [--models fem,sph] [--threads 1,2] [--out-dir /tmp/cc_e2e]
+        [--models fem,sph] [--threads 1,2] [--out-dir /tmp/cc_e2e] [--load]
 
 Run it on an otherwise idle machine: the rates are wall-clock rates. Each run simulates
 --t-end-us microseconds (default: 40 us x 10 / resolution, so that every run costs about the same).
+--load starts one competing CPU-bound process (`yes > /dev/null`) from this process before the first
+run and stops it after the last one, whatever happens (error, Ctrl-C, SIGTERM): the rates then show
+how the driver behaves on a machine that is not idle (issue 18).
 """
 import argparse
+import contextlib
 import os
+import signal
+import subprocess
 import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "study"))
 import study  # noqa: E402  (bench/study: the runs are the jobs of a study, run one after the other)
 import studylib  # noqa: E402
+
+
+@contextlib.contextmanager
+def competing_load(active=True):
+    """One CPU-bound competitor (`yes` writing to /dev/null) for the duration of the block; stopped in
+    every case. SIGTERM is turned into SystemExit while it runs so that the block's exit still stops it."""
+    if not active:
+        yield None
+        return
+    old = signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
+    p = subprocess.Popen(["yes"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        yield p
+    finally:
+        p.kill()
+        p.wait()
+        signal.signal(signal.SIGTERM, old)
 
 
 def e2e_study(resolutions, models, threads, t_end_us):
@@ -49,12 +72,15 @@ def main():
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--t-end-us", type=float, default=None, help="simulated time per run [us]")
     ap.add_argument("--out-dir", default="/tmp/cc_e2e")
+    ap.add_argument("--load", action="store_true",
+                    help="run with one competing CPU-bound process (yes > /dev/null), started and stopped here")
     a = ap.parse_args()
     st = e2e_study([int(r) for r in a.resolutions.split(",")], a.models.split(","),
                    [int(t) for t in a.threads.split(",")],
                    lambda res: a.t_end_us if a.t_end_us else 40.0 * 10.0 / res)
     # one job at a time (the rates are wall-clock rates); every run is fresh (--force), as --overwrite was
-    jobs, _ = study.run_study(st, a.out_dir, a.driver, jobs=1, force=True)
+    with competing_load(a.load):
+        jobs, _ = study.run_study(st, a.out_dir, a.driver, jobs=1, force=True)
     rows = []
     for j in jobs:
         r = study.read_json(os.path.join(j["dir"], "result.json"))
@@ -69,6 +95,8 @@ def main():
                          pair=float(at["time_pair_loop_s"]) / tot, tool=float(at["time_tool_s"]) / tot,
                          rss_kib=r["max_rss_kib"], t_end_us=float(o["t-end-ms"]) * 1000.0))
         print(f"# {r['command']}: {rows[-1]['psps'] / 1e6:.2f} M particle-steps/s", file=sys.stderr, flush=True)
+    if a.load:
+        print("(with one competing CPU-bound process: yes > /dev/null)")
     print("| resolution | model | particles | simulated [us] | steps | threads | M particle-steps/s | "
           "1->2 speedup | pair loop share | tool share | peak RSS [KiB/particle] |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
