@@ -1052,10 +1052,13 @@ ParseResult parse_impl(int argc, const char* const* argv) {
         if (format_cf(o.cf_list[i]) == format_cf(o.cf_list[j]))
           fail(where + ": --cf lists " + format_cf(o.cf_list[i]) + " twice");
   }
-  if (!o.threads_given) {
-    const unsigned hc = std::thread::hardware_concurrency();
-    o.threads = static_cast<int>(std::clamp(hc == 0 ? 1u : hc, 1u, 256u));
-  }
+  const unsigned hw_threads = std::thread::hardware_concurrency();  // 0 when unknown
+  if (!o.threads_given) o.threads = static_cast<int>(std::clamp(hw_threads == 0 ? 1u : hw_threads, 1u, 256u));
+  if (hw_threads > 0 && static_cast<unsigned>(o.threads) > hw_threads)
+    result.warnings.push_back("--threads " + std::to_string(o.threads) + " exceeds the " +
+                              std::to_string(hw_threads) + " hardware threads of this machine: the threads then "
+                              "share cores and every step waits for the ones the system has set aside, so the run "
+                              "is much slower (the results are the same)");
   if (!o.out_given) {
     switch (o.tool) {
       case ToolChoice::Sph: o.out_path = std::string("runs/") + to_string(o.scene) + "_sph.h5"; break;

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cutcompare_version.hpp"
@@ -274,6 +275,19 @@ TEST_F(OptionsTest, OrthogonalDefaultsMatchScenesMd) {
   EXPECT_TRUE(o.explicit_options.empty());
   EXPECT_DOUBLE_EQ(o.dx_mm(), 0.04);  // 0.4 mm / 10 particles
   EXPECT_TRUE(r.warnings.empty());
+}
+
+// More threads than the machine runs at once is legal (same results) but much slower: the parser says
+// so (a run with --threads 256 on 2 cores was about 100 x slower without a word). No warning at or below
+// the hardware thread count.
+TEST_F(OptionsTest, ThreadsAboveTheHardwareAreWarnedAbout) {
+  const unsigned hw = std::thread::hardware_concurrency();
+  if (hw == 0 || hw >= 256) GTEST_SKIP() << "hardware thread count " << hw << " unknown or >= 256";
+  const auto over = parse({"--threads", std::to_string(hw + 1)});
+  ASSERT_EQ(over.warnings.size(), 1u);
+  EXPECT_NE(over.warnings[0].find("exceeds the " + std::to_string(hw) + " hardware threads"), std::string::npos)
+      << over.warnings[0];
+  EXPECT_TRUE(parse({"--threads", std::to_string(hw)}).warnings.empty());
 }
 
 TEST_F(OptionsTest, RotationalDefaultsMatchScenesMd) {
