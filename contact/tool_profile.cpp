@@ -21,9 +21,10 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 }
 
 void validate(const ToolProfileParams& p) {
-  if (!(p.rake_deg > -45.0 && p.rake_deg < 60.0)) bad("rake_deg", p.rake_deg, "(-45, 60) deg");
-  if (!(p.clearance_deg > 0.0 && p.clearance_deg < 30.0))
-    bad("clearance_deg", p.clearance_deg, "(0, 30) deg");
+  // the same ranges as the driver's --rake-deg / --clearance-deg; the wedge check below bounds the sum
+  if (!(p.rake_deg > -45.0 && p.rake_deg < 90.0)) bad("rake_deg", p.rake_deg, "(-45, 90) deg");
+  if (!(p.clearance_deg > 0.0 && p.clearance_deg <= 45.0))
+    bad("clearance_deg", p.clearance_deg, "(0, 45] deg");
   const double wedge = 90.0 - p.rake_deg - p.clearance_deg;
   if (!(wedge > 5.0)) {
     std::ostringstream s;

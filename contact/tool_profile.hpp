@@ -29,8 +29,8 @@
 namespace cc::contact {
 
 struct ToolProfileParams {
-  double rake_deg = 17.5;        // rake angle alpha [deg], allowed (-45, 60)
-  double clearance_deg = 7.0;    // clearance angle gamma [deg], allowed (0, 30)
+  double rake_deg = 17.5;        // rake angle alpha [deg], allowed (-45, 90), wedge > 5 deg
+  double clearance_deg = 7.0;    // clearance angle gamma [deg], allowed (0, 45], wedge > 5 deg
   double edge_radius = 0.0;      // cutting-edge radius r [m], >= 0; tangent length < face lengths
   double rake_length = 1e-3;     // rake face length from the sharp-tip reference point [m], > 0
   double flank_length = 1e-3;    // flank face length from the sharp-tip reference point [m], > 0

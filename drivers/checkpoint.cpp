@@ -158,7 +158,7 @@ void write_checkpoint(const std::string& path, const RunCheckpoint& c) {
   for (double v : {c.acc_fc, c.acc_ff, c.acc_fx, c.acc_fy, c.acc_mz}) o.pod(v);
   o.pod<std::int64_t>(c.acc_n);
   for (double v : {c.next_sample_s, c.next_checkpoint_s, c.max_penetration_m, c.wall_s, c.loop_s}) o.pod(v);
-  for (const auto* v : {&c.t_s, &c.Fc_N, &c.Ff_N, &c.Fx_N, &c.Fy_N, &c.torque_Nm}) o.vec(*v);
+  for (const auto* v : {&c.t_s, &c.Fc_N, &c.Ff_N, &c.Fx_N, &c.Fy_N, &c.torque_Nm, &c.depth_of_cut_m}) o.vec(*v);
   o.pod(fnv1a(o.buf.data(), o.buf.size()));
 
   const std::string tmp = path + ".tmp";
@@ -236,7 +236,7 @@ RunCheckpoint read_checkpoint(const std::string& path) {
   c.acc_n = static_cast<long>(body.pod<std::int64_t>());
   for (double* v : {&c.next_sample_s, &c.next_checkpoint_s, &c.max_penetration_m, &c.wall_s, &c.loop_s})
     *v = body.pod<double>();
-  for (auto* v : {&c.t_s, &c.Fc_N, &c.Ff_N, &c.Fx_N, &c.Fy_N, &c.torque_Nm}) *v = body.vec<double>();
+  for (auto* v : {&c.t_s, &c.Fc_N, &c.Ff_N, &c.Fx_N, &c.Fy_N, &c.torque_Nm, &c.depth_of_cut_m}) *v = body.vec<double>();
   if (!body.at_end()) body.corrupt();
   return c;
 }

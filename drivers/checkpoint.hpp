@@ -9,12 +9,12 @@
 //   Each write replaces the previous one atomically (<stem>.restart.tmp, fsync, rename): after a
 //   crash the file is the previous complete checkpoint, never a torn one.
 //
-// WHAT (format 1, native byte order; a byte-order mark refuses a file from another architecture)
+// WHAT (format 2, native byte order; a byte-order mark refuses a file from another architecture)
 //   magic, format, cutcompare version, run fingerprint, then: solver time, step, dt, support
 //   reactions and budgets; every array of Solver::state_arrays() (particle state and lagged rates,
 //   by name); the body flags; the tool's save_state() arrays (FE tool: friction history); the run
 //   loop's force accumulator, next sample and checkpoint times, max penetration, wall and loop time;
-//   every force sample written so far. A 64-bit FNV-1a checksum of all of it ends the file.
+//   every force sample written so far and its depth-of-cut sample. A 64-bit FNV-1a checksum of all of it ends the file.
 //
 // RESTART (--restart FILE)
 //   The run is rebuilt from the options, then the file is checked: magic/format/checksum (not a
@@ -37,7 +37,7 @@
 
 namespace cc::drivers {
 
-inline constexpr std::uint32_t kCheckpointFormat = 1;
+inline constexpr std::uint32_t kCheckpointFormat = 2;
 
 struct RunCheckpoint {
   std::string version;      // cutcompare version that wrote it
@@ -52,6 +52,7 @@ struct RunCheckpoint {
   double next_sample_s = 0, next_checkpoint_s = 0, max_penetration_m = 0, wall_s = 0, loop_s = 0;
   // every force sample written so far
   std::vector<double> t_s, Fc_N, Ff_N, Fx_N, Fy_N, torque_Nm;
+  std::vector<double> depth_of_cut_m;  // per force sample (format 2; NaN where not measured)
 };
 
 // <stem>.restart for the HDF5 path <stem>.h5.

@@ -42,8 +42,34 @@ ChipMetrics compute_chip_metrics(std::span<const double> x, std::span<const doub
   const double dx = f.dx;
   const double y_min = f.y_surface + 0.5 * dx;
   const double d_min = -dx;
-  const double d_contact = 1.5 * dx;
   const double r2max = options.max_distance_m * options.max_distance_m;
+
+  // Rake stand-off: 2 dx bins along r of the workpiece particles facing the rake face.
+  ChipMetrics m;
+  {
+    std::map<long, double> gap;  // bin -> min (d + dx/2)
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      if (body[i] != static_cast<std::uint8_t>(cc::sph::Body::Workpiece)) continue;
+      const double ex = x[i] - f.tip_x, ey = y[i] - f.tip_y;
+      const double s = ex * f.r_x + ey * f.r_y, g = ex * f.n_x + ey * f.n_y + 0.5 * dx;
+      if (!(s >= 0.0 && s <= options.rake_length_m && g > -dx && g < 6.0 * dx)) continue;
+      const long k = static_cast<long>(std::floor(s / (2.0 * dx)));
+      auto [it, inserted] = gap.try_emplace(k, g);
+      if (!inserted) it->second = std::min(it->second, g);
+    }
+    m.n_standoff_bins = gap.size();
+    if (!gap.empty()) {
+      std::vector<double> w;
+      for (const auto& [k, g] : gap) w.push_back(g);
+      std::sort(w.begin(), w.end());
+      const std::size_t h = w.size() / 2;
+      m.rake_standoff_m = (w.size() % 2 == 1) ? w[h] : 0.5 * (w[h - 1] + w[h]);
+      m.contact_standoff_m = w[(w.size() - 1) / 4];  // lower quartile
+    }
+  }
+  // contact: within one spacing of the contact stand-off (1 dx, touching lattices, if unmeasured)
+  const double standoff = std::isfinite(m.contact_standoff_m) ? m.contact_standoff_m : dx;
+  const double d_contact = standoff + dx - 0.5 * dx;
 
   std::vector<std::pair<double, double>> sd;  // (s, d) of chip particles
   for (std::size_t i = 0; i < x.size(); ++i) {
@@ -56,7 +82,6 @@ ChipMetrics compute_chip_metrics(std::span<const double> x, std::span<const doub
     sd.emplace_back(ex * f.r_x + ey * f.r_y, d);
   }
 
-  ChipMetrics m;
   m.n_chip_particles = sd.size();
   if (sd.empty()) return m;
 

@@ -29,9 +29,22 @@
 //     counts the half cells at both ends, so a band of k particle columns has length k dx). This
 //     is the straight extent along the rake face, not the arc length: it under-reports a chip
 //     that has curled away from the rake face. 0 if there is no chip particle.
-//   Tool-chip contact length l_c [m]: the largest s of a chip particle with d <= 1.5 dx and s >= 0,
-//     i.e. how far up the rake face, measured from the tip, the chip still touches it (particle
-//     centres of a touching layer sit at d ~ dx/2). 0 if there is none.
+//   Rake stand-off g [m] (both tool models; as validation/cutlib.py rake_standoff measures it): the
+//     gap between the chip and the tool's contact surface, measured from the line d = -dx/2 (the
+//     SPH.NO.F tool's outer particle layer, dx/2 inside the rake face), so a chip whose particle
+//     centres sit dx/2 off the rake face (touching lattices; the FE tool's contact offset r_c = dx/2)
+//     has g = 1 dx. Workpiece particles (all, not only chip particles) with 0 <= s <= rake_length and
+//     -dx < d + dx/2 < 6 dx are binned along r in 2 dx bins from s = 0; each bin's gap is its
+//     min d + dx/2; g = median over the non-empty bins. NaN if no particle faces the rake face.
+//     The contact stand-off g_c is the lower quartile of the same bin gaps (element (n-1)/4 of the
+//     sorted gaps): the gap where the chip presses on the face, which the median misses once the
+//     chip has lifted off over more than half of the face.
+//   Tool-chip contact length l_c [m]: the largest s >= 0 of a chip particle with
+//     d + dx/2 <= g_c + 1 dx, i.e. how far up the rake face, measured from the tip, the chip stays
+//     within one spacing of the model's own contact surface (its measured contact stand-off; 1 dx
+//     where none is measured). For a touching chip (g_c = 1 dx) this is d <= 1.5 dx, the definition
+//     before issue 15; the SPH.NO.F tool, which holds the chip ~2 dx off with rule A1, is measured
+//     against its own stand-off instead of getting 0. 0 if there is none.
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -56,6 +69,7 @@ ChipFrame orthogonal_chip_frame(double tip_x, double tip_y, double rake_angle_ra
 
 struct ChipMetricOptions {
   double max_distance_m = std::numeric_limits<double>::infinity();  // window radius around the tip
+  double rake_length_m = std::numeric_limits<double>::infinity();   // rake face length (stand-off bins)
 };
 
 struct ChipMetrics {
@@ -63,6 +77,9 @@ struct ChipMetrics {
   double thickness_m = std::numeric_limits<double>::quiet_NaN();
   double length_m = 0.0;
   double contact_length_m = 0.0;
+  double rake_standoff_m = std::numeric_limits<double>::quiet_NaN();     // median bin gap g
+  double contact_standoff_m = std::numeric_limits<double>::quiet_NaN();  // lower-quartile bin gap g_c
+  std::size_t n_standoff_bins = 0;
   std::size_t n_bins = 0;       // non-empty thickness bins
   std::size_t n_bins_used = 0;  // bins entering the median (n_bins - 2, or 0)
   double s_min_m = std::numeric_limits<double>::quiet_NaN();  // rake-coordinate range of the chip

@@ -53,8 +53,14 @@ constexpr Column kColumns[] = {
     {"max_penetration_um", "max penetration [um]", 2},
     {"n_particles", "particles", 0},
     {"wall_s", "wall [s]", 1},
+    {"Fc_ci95_N", "Fc 95% CI +- [N]", 1},
+    {"Ff_ci95_N", "Ff 95% CI +- [N]", 1},
+    {"ci_block_samples", "CI block [samples]", 0},
+    {"depth_of_cut_error_um", "depth-of-cut error [um]", 1},
+    {"rake_standoff_dx", "rake stand-off [dx]", 2},
 };
 constexpr std::size_t kNumericColumns = std::size(kColumns) - 1;
+constexpr std::size_t kParticlesColumn = 9;  // index of n_particles among the numeric columns
 
 std::vector<double> numeric_values(const ComparisonRow& r) {
   return {r.cf,
@@ -67,7 +73,12 @@ std::vector<double> numeric_values(const ComparisonRow& r) {
           r.contact_length_mm,
           r.max_penetration_um,
           static_cast<double>(r.n_particles),
-          r.wall_s};
+          r.wall_s,
+          r.Fc_ci95_N,
+          r.Ff_ci95_N,
+          static_cast<double>(std::max(r.Fc_block_samples, r.Ff_block_samples)),
+          r.depth_of_cut_error_um,
+          r.rake_standoff_dx};
 }
 
 std::string fmt_fixed(double v, int precision, const char* nan_text) {
@@ -128,7 +139,7 @@ std::string comparison_csv(std::span<const ComparisonRow> rows) {
     out += csv_quote(r.model);
     const std::vector<double> v = numeric_values(r);
     for (std::size_t i = 0; i < kNumericColumns; ++i) {
-      if (i == kNumericColumns - 2) {  // n_particles: integer
+      if (i == kParticlesColumn) {  // n_particles: integer
         std::snprintf(buf, sizeof buf, ",%ld", r.n_particles);
       } else {
         std::snprintf(buf, sizeof buf, ",%.10g", v[i]);

@@ -9,7 +9,9 @@
 //
 // Table formats (units in the column names):
 //   CSV       header: model,cf,Fc_mean_N,Fc_std_N,Ff_mean_N,Ff_std_N,chip_thickness_mm,
-//             chip_length_mm,contact_length_mm,max_penetration_um,n_particles,wall_s
+//             chip_length_mm,contact_length_mm,max_penetration_um,n_particles,wall_s,Fc_ci95_N,Ff_ci95_N,
+//             ci_block_samples,depth_of_cut_error_um,rake_standoff_dx (ci95: mean +- this is the 95 %
+//             confidence interval; ci_block_samples: the larger of the Fc and Ff block lengths)
 //             NaN is written as "nan" (cf of the SPH tool, metrics not measured).
 //   Markdown  "| model | CF | Fc mean [N] | Fc std [N] | ... |", NaN shown as "n/a".
 //   text      fixed-width columns for stdout, NaN shown as "-".
@@ -42,6 +44,12 @@ struct ComparisonRow {
   double max_penetration_um = nan;
   long n_particles = 0;
   double wall_s = nan;
+  // 95 % confidence half-widths of the window means (block averaging, drivers/block_stats.hpp) and
+  // the block length [samples]; depth-of-cut error [um] and rake stand-off [dx] (orthogonal)
+  double Fc_ci95_N = nan, Ff_ci95_N = nan;
+  long Fc_block_samples = 0, Ff_block_samples = 0;
+  double depth_of_cut_error_um = nan;
+  double rake_standoff_dx = nan;
 };
 
 std::string comparison_csv(std::span<const ComparisonRow> rows);

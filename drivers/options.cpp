@@ -29,7 +29,9 @@
 #include <CLI/CLI.hpp>
 #include <toml++/toml.h>
 
+#include "contact/tool_profile.hpp"
 #include "cutcompare_version.hpp"
+#include "drivers/scene.hpp"
 
 namespace cc::drivers {
 
@@ -45,6 +47,8 @@ const char* to_string(ToolChoice t) {
 const char* to_string(Continuity c) { return c == Continuity::Volume ? "volume" : "mass"; }
 const char* to_string(MaterialChoice m) { return m == MaterialChoice::Jc ? "jc" : "epp"; }
 const char* to_string(DamageChoice d) { return d == DamageChoice::Jc ? "jc" : "none"; }
+const char* to_string(Support s) { return s == Support::Right ? "right" : "right-bottom"; }
+const char* to_string(SphToolState s) { return s == SphToolState::Evolved ? "evolved" : "extrapolated"; }
 
 double Options::dx_mm() const {
   return (scene == Scene::Orthogonal ? feed_mm : radial_depth_mm) / static_cast<double>(resolution);
@@ -157,7 +161,7 @@ std::string toml_real(double v) {
 // ---------------------------------------------------------------------------------------------------------------
 
 enum class Kind { Real, Integer, Choice, Flag, CfList, Path };
-enum class Use { Both, Orthogonal, Rotational, FeTool, CliOnly, Jc, JcDamage };
+enum class Use { Both, Orthogonal, Rotational, FeTool, SphTool, CliOnly, Jc, JcDamage };
 
 // Allowed interval; open ends are excluded. Integers use the same notation, e.g. [4, 200].
 struct Range {
@@ -274,6 +278,7 @@ const std::vector<Spec>& specs() {
     const std::string G_SCENE = "Scene and tool";
     const std::string G_ORTHO = "Orthogonal scene (--scene orthogonal)";
     const std::string G_PROF = "Tool profile and width (both scenes)";
+    const std::string G_SPHTOOL = "SPH.NO.F tool (--tool sph or all)";
     const std::string G_ROT = "Rotational scene (--scene rotational)";
     const std::string G_OUT = "Output";
     const std::string G_SOLVER = "Solver (accuracy / speed / stability studies)";
@@ -327,10 +332,23 @@ const std::vector<Spec>& specs() {
          Use::Orthogonal);
     real("feed-mm", &Options::feed_mm, "mm", "feed = uncut chip thickness", "0.4", open_lo(0, 10), G_ORTHO,
          Use::Orthogonal);
-    real("length-mm", &Options::length_mm, "mm", "workpiece length L (assumption)", "3", open_lo(0, 1000), G_ORTHO,
-         Use::Orthogonal);
+    real("length-mm", &Options::length_mm, "mm",
+         "workpiece length L (assumption); the default follows the cut: tool travel + 2.5 feed (the depth-of-cut "
+         "band ahead of the tool) + 3 h + 3 dx, rounded up to 0.1 mm (4.0 at the defaults)",
+         "follows the cut", open_lo(0, 1000), G_ORTHO, Use::Orthogonal);
+    t.back().set = [](Options& o, const Value& v) {
+      o.length_mm = std::get<double>(v);
+      o.length_given = true;
+    };
     real("height-mm", &Options::height_mm, "mm", "workpiece height H (assumption)", "1", open_lo(0, 1000), G_ORTHO,
          Use::Orthogonal);
+    choice("support", {"right", "right-bottom"},
+           "workpiece clamp (3 fixed particle layers each): right = the right end only (the paper's condition; the "
+           "free end swings), right-bottom = the right end and the bottom",
+           "right-bottom", G_ORTHO,
+           [](Options& o, const std::string& v) { o.support = v == "right" ? Support::Right : Support::RightBottom; },
+           [](const Options& o) { return std::string(to_string(o.support)); });
+    t.back().use = Use::Orthogonal;
 
     real("rake-deg", &Options::rake_deg, "deg", "rake angle", "17.5", open_both(-45, 90), G_PROF);
     real("clearance-deg", &Options::clearance_deg, "deg", "clearance angle (assumption)", "7", open_lo(0, 45),
@@ -343,6 +361,23 @@ const std::vector<Spec>& specs() {
       o.width_mm = std::get<double>(v);
       o.width_given = true;
     };
+
+    choice("sph-tool-state", {"evolved", "extrapolated"},
+           "SPH.NO.F wall state: evolved = tool density from the continuity equation, p = max(0, K(rho/rho0 - 1)) "
+           "(rule A1); extrapolated = p from the workpiece neighbours plus the acceleration term (Adami, Hu & "
+           "Adams 2012), p >= 0, density from the EOS inverse, p = 0 without workpiece neighbours",
+           "evolved", G_SPHTOOL,
+           [](Options& o, const std::string& v) {
+             o.sph_tool_state = v == "evolved" ? SphToolState::Evolved : SphToolState::Extrapolated;
+           },
+           [](const Options& o) { return std::string(to_string(o.sph_tool_state)); });
+    t.back().use = Use::SphTool;
+    choice("sph-tool-viscosity", {"on", "off"},
+           "SPH.NO.F: artificial viscosity on tool-workpiece particle pairs (workpiece pairs keep it either way)",
+           "on", G_SPHTOOL,
+           [](Options& o, const std::string& v) { o.sph_tool_viscosity = v == "on"; },
+           [](const Options& o) { return std::string(o.sph_tool_viscosity ? "on" : "off"); });
+    t.back().use = Use::SphTool;
 
     real("tip-speed-m-s", &Options::tip_speed_m_s, "m/s", "tangential speed of the tool tip", "19.89",
          open_lo(0, 1000), G_ROT, Use::Rotational);
@@ -801,6 +836,21 @@ void check_geometry(const Options& o, std::vector<std::string>& warnings) {
     fail("--edge-radius-um " + num(o.edge_radius_um) + " (" + num(edge_mm) + " mm) must be smaller than " +
          depth_name + " " + num(depth_mm));
   const double dx = o.dx_mm(), h = o.h_mm();
+  // Whatever else contact::ToolProfile cannot build (e.g. an edge radius whose tangent length
+  // r / tan(wedge / 2) exceeds a face) is refused here, naming the option.
+  try {
+    const cc::contact::ToolProfile prof(tool_profile_params(o));
+    (void)prof;
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    const std::string opt = what.find("edge_radius") != std::string::npos     ? "--edge-radius-um " + num(o.edge_radius_um)
+                            : what.find("rake_deg/") != std::string::npos     ? "--rake-deg " + num(o.rake_deg) +
+                                                                                " and --clearance-deg " + num(o.clearance_deg)
+                            : what.find("clearance_deg") != std::string::npos ? "--clearance-deg " + num(o.clearance_deg)
+                            : what.find("rake_deg") != std::string::npos      ? "--rake-deg " + num(o.rake_deg)
+                                                                              : "--rake-deg, --clearance-deg, --edge-radius-um";
+    fail(opt + ": the tool profile cannot be built (" + what + ")");
+  }
   if (edge_mm > 0 && edge_mm < dx)
     warnings.push_back("--edge-radius-um " + num(o.edge_radius_um) + " is smaller than the particle spacing dx = " +
                        approx(dx * 1e3) + " um; raise --resolution to resolve the edge");
@@ -817,6 +867,7 @@ void check_geometry(const Options& o, std::vector<std::string>& warnings) {
            " (the uncut chip must lie inside the workpiece)");
     // Material below the cut line: at least 4 particle layers and 2 smoothing lengths.
     const double below = o.height_mm - o.feed_mm;
+    // (with --support right-bottom the 3 fixed bottom rows count: they are particles of the sums too)
     const double need_below = std::max(4.0 * dx, 2.0 * h);
     if (below < need_below - 1e-9 * dx)
       fail("--height-mm " + num(o.height_mm) + " leaves " + approx(below) + " mm of material below the cut at --feed-mm " +
@@ -918,7 +969,7 @@ ParseResult parse_impl(int argc, const char* const* argv) {
                "(orthogonal and rotational scenes)",
                "cutcompare"};
   app.set_help_flag("-h,--help", "print this help and exit [flag]");
-  app.get_formatter()->column_width(34);
+  app.get_formatter()->column_width(42);
   app.footer(
       "Every option can also be set in the --config TOML file under its name without dashes, e.g.\n"
       "  resolution = 12\n  t-end-ms = 0.1\n  cf = [0, 0.17]\n"
@@ -1008,6 +1059,8 @@ ParseResult parse_impl(int argc, const char* const* argv) {
     else if (s.use == Use::FeTool && o.tool == ToolChoice::Sph)
       unused = "sets the Coulomb friction coefficient of the FE tool; it cannot be combined with --tool sph "
                "(the SPH.NO.F tool has no friction coefficient; use --tool fem or --tool all)";
+    else if (s.use == Use::SphTool && o.tool == ToolChoice::Fem)
+      unused = "applies only to the SPH.NO.F tool (--tool sph or all; the tool is fem)";
     else if (s.use == Use::Jc && o.material != MaterialChoice::Jc)
       unused = "applies only to --material jc (the material is epp)";
     else if (s.use == Use::JcDamage && o.damage != DamageChoice::Jc)
@@ -1028,6 +1081,7 @@ ParseResult parse_impl(int argc, const char* const* argv) {
     fail("--jc-tmelt-c " + num(o.jc_tmelt_c) + " must exceed --jc-troom-c " + num(o.jc_troom_c));
 
   // Scene- and tool-dependent defaults.
+  if (o.scene == Scene::Orthogonal && !o.length_given) o.length_mm = default_length_mm(o);
   if (o.scene == Scene::Rotational) {
     if (!o.width_given) o.width_mm = 0.1;
     if (!o.t_end_given) o.t_end_ms = std::numeric_limits<double>::quiet_NaN();
@@ -1123,6 +1177,13 @@ std::vector<PlannedRun> planned_runs(const Options& o) {
   return runs;
 }
 
+double default_length_mm(const Options& o) {
+  const double dx = o.dx_mm(), h = o.h_mm();
+  const double travel_mm = o.speed_m_min / 60.0 * std::max(0.0, o.t_end_ms - 0.5 * o.ramp_us * 1e-3);
+  const double need = travel_mm - dx + 2.5 * o.feed_mm + 3.0 * h + 3.0 * dx;
+  return std::max(0.1, std::ceil(need / 0.1 - 1e-9) * 0.1);
+}
+
 double rotational_engagement_ms(const Options& o) {
   const double R = o.tool_radius_mm, a = o.radial_depth_mm;
   if (!(R > a) || !(o.tip_speed_m_s > 0)) return std::numeric_limits<double>::quiet_NaN();
@@ -1157,6 +1218,7 @@ std::string options_to_toml(const Options& o) {
     if (s.use == Use::Orthogonal && o.scene != Scene::Orthogonal) note = "not used by scene rotational";
     if (s.use == Use::Rotational && o.scene != Scene::Rotational) note = "not used by scene orthogonal";
     if (s.use == Use::FeTool && o.tool == ToolChoice::Sph) note = "not used by tool sph";
+    if (s.use == Use::SphTool && o.tool == ToolChoice::Fem) note = "not used by tool fem";
     if (s.use == Use::Jc && o.material != MaterialChoice::Jc) note = "not used by material epp";
     if (s.use == Use::JcDamage && o.damage != DamageChoice::Jc) note = "not used by damage none";
     if (s.name == "t-end-ms" && !std::isfinite(o.t_end_ms)) {

@@ -37,12 +37,16 @@ enum class ToolChoice { Sph, Fem, All };            // which tool model(s) to ru
 enum class Continuity { Volume, Mass };              // density-rate form of the SPH solver (see sph/solver.hpp)
 enum class MaterialChoice { Epp, Jc };               // workpiece plasticity (sph/material_jc.hpp)
 enum class DamageChoice { None, Jc };                // workpiece failure model (JC only)
+enum class Support { Right, RightBottom };           // orthogonal workpiece clamp: 3 fixed layers each
+enum class SphToolState { Evolved, Extrapolated };   // SPH.NO.F wall state (sph/wall_state.hpp)
 
 const char* to_string(Scene s);
 const char* to_string(ToolChoice t);
 const char* to_string(Continuity c);
 const char* to_string(MaterialChoice m);
 const char* to_string(DamageChoice d);
+const char* to_string(Support s);
+const char* to_string(SphToolState s);
 
 // Every field carries its unit in the name (or in the comment where it is a count or dimensionless).
 // Defaults marked (assumption) are values the paper does not give (shared/reference/scenes.md).
@@ -62,8 +66,11 @@ struct Options {
   // --- orthogonal scene ---------------------------------------------------------------------------------------
   double speed_m_min = 800.0;             // --speed-m-min cutting speed [m/min], (0, 10000]
   double feed_mm = 0.4;                   // --feed-mm feed = uncut chip thickness [mm], (0, 10]
-  double length_mm = 3.0;                 // --length-mm workpiece length L [mm], (0, 1000] (assumption)
+  double length_mm = 3.0;                 // --length-mm workpiece length L [mm], (0, 1000] (assumption); default
+                                          //   follows the cut: default_length_mm() (set by parse_options)
+  bool length_given = false;
   double height_mm = 1.0;                 // --height-mm workpiece height H [mm], (0, 1000] (assumption)
+  Support support = Support::RightBottom; // --support right|right-bottom (right = the paper's condition)
 
   // --- tool profile (both scenes) -----------------------------------------------------------------------------
   double rake_deg = 17.5;                 // --rake-deg rake angle [deg], (-45, 90)
@@ -72,6 +79,10 @@ struct Options {
   double width_mm = 4.0;                  // --width-mm out-of-plane width b (depth of cut) [mm], (0, 1000];
                                           //   default 4 orthogonal, 0.1 rotational
   bool width_given = false;
+
+  // --- SPH.NO.F tool ------------------------------------------------------------------------------------------
+  SphToolState sph_tool_state = SphToolState::Evolved;  // --sph-tool-state evolved|extrapolated
+  bool sph_tool_viscosity = true;         // --sph-tool-viscosity on|off: artificial viscosity on tool-workpiece pairs
 
   // --- rotational scene ---------------------------------------------------------------------------------------
   double tip_speed_m_s = 19.89;           // --tip-speed-m-s tangential speed of the tool tip [m/s], (0, 1000]
@@ -171,6 +182,10 @@ std::vector<PlannedRun> planned_runs(const Options&);
 //   orthogonal: (L/dx + 6) (H/dx + 3) + tool;  rotational: ((arc + 4a)/dx + 6) (2a/dx + 3) + tool,
 //   arc = 2 sqrt(2 R a - a^2) the engaged chord; tool = (3 * resolution + 3)^2 particles.
 double estimate_particles(const Options&);
+// Orthogonal default workpiece length [mm]: the tool tip's end position (travel v (t_end - ramp/2) from
+// 1 dx left of the workpiece) + the depth-of-cut band 2.5 feed ahead of it + 3 h + 3 dx (fixed columns),
+// rounded up to 0.1 mm.
+double default_length_mm(const Options&);
 // Duration of the rotational engagement, tip below the surface [ms]: R * 2 acos((R - a)/R) / v_tip.
 double rotational_engagement_ms(const Options&);
 // Shortest decimal text for a coefficient, as used in file names: 0 -> "0", 0.17 -> "0.17".

@@ -14,6 +14,7 @@
 #include "contact/lattice.hpp"
 #include "contact/tool_profile.hpp"
 #include "cutcompare_version.hpp"
+#include "drivers/block_stats.hpp"
 #include "drivers/checkpoint.hpp"
 #include "drivers/chip_metrics.hpp"
 #include "drivers/output_h5.hpp"
@@ -48,6 +49,9 @@ cc::sph::SolverConfig solver_config(const Options& o, const SceneSetup& s) {
   c.rho_ratio_min = o.rho_ratio_min;
   c.rho_ratio_max = o.rho_ratio_max;
   c.v_ref = s.v_ref_m_s;
+  c.tool_state = o.sph_tool_state == SphToolState::Extrapolated ? cc::sph::ToolWallState::Extrapolated
+                                                                 : cc::sph::ToolWallState::Evolved;
+  c.tool_viscosity = o.sph_tool_viscosity;
   // Workpiece material (sph/material_jc.hpp); constants in SI / kelvin.
   if (o.material == MaterialChoice::Jc) {
     c.material = cc::sph::MaterialModel::JohnsonCook;
@@ -183,7 +187,9 @@ RunResult run_simulation(const Options& opt, const PlannedRun& plan) {
     out.set_attribute("c_p_J_per_kg_K", jc.c_p);
     out.set_attribute("taylor_quinney", jc.chi);
   }
-  if (!fem) out.set_attribute("sph_tool_state", "a1");
+  if (!fem) out.set_attribute("sph_tool_state", to_string(opt.sph_tool_state));
+  if (!fem) out.set_attribute("sph_tool_viscosity", opt.sph_tool_viscosity ? "on" : "off");
+  if (!rot) out.set_attribute("support", to_string(opt.support));
   if (fem) out.set_attribute("contact_query", opt.contact_fcl ? "fcl" : "exact");
   if (fem) out.set_attribute("penalty_alpha", opt.penalty_alpha);
   out.set_attribute("config_toml", options_to_toml(opt));
@@ -204,6 +210,34 @@ RunResult run_simulation(const Options& opt, const PlannedRun& plan) {
   std::size_t next_frame = 0;
 
   std::vector<double> ts, fcs, ffs, fxs, fys, mzs;  // every force sample written (also for checkpoints)
+  // Depth-of-cut error (orthogonal), one value per force sample: mean vertical displacement of the
+  // top-row workpiece particles whose initial x lies 1.5 to 2.5 feeds ahead of the tool tip (ahead of
+  // the primary shear zone, which meets the surface ~1.3 feeds ahead at a 38 deg shear angle); NaN
+  // where that band is not wholly on free workpiece particles. Workpiece particles come first in p
+  // in the scene's order, so scene.x/y are their initial positions.
+  std::vector<double> docs;
+  std::vector<std::size_t> top_row;
+  if (!rot)
+    for (std::size_t i = 0; i < scene.x.size(); ++i)
+      if (scene.y[i] > scene.y_surface_m - scene.dx_m) top_row.push_back(i);
+  const auto depth_of_cut_sample = [&](double t) {
+    if (rot) return std::numeric_limits<double>::quiet_NaN();
+    double tx, ty;
+    scene.tip(t, tx, ty);
+    const double a = tx + 1.5 * scene.feed_m, bnd = tx + 2.5 * scene.feed_m;
+    double sum = 0;
+    long n = 0;
+    for (std::size_t i : top_row) {
+      if (scene.x[i] < a || scene.x[i] > bnd) continue;
+      if (p.body[i] != static_cast<std::uint8_t>(cc::sph::Body::Workpiece))
+        return std::numeric_limits<double>::quiet_NaN();  // the band reaches a clamp
+      sum += p.y[i] - scene.y[i];
+      ++n;
+    }
+    // the band must lie wholly on the workpiece: its far end within the last column
+    if (n == 0 || bnd > scene.x[top_row.back()]) return std::numeric_limits<double>::quiet_NaN();
+    return sum / static_cast<double>(n);
+  };
   double max_pen = 0.0;
   SampleAccumulator acc;
   double next_sample = sample_s;
@@ -212,6 +246,7 @@ RunResult run_simulation(const Options& opt, const PlannedRun& plan) {
   double wall_before = 0.0, loop_before = 0.0;  // of the runs this one continues
   if (restarted) {
     ts = ck.t_s, fcs = ck.Fc_N, ffs = ck.Ff_N, fxs = ck.Fx_N, fys = ck.Fy_N, mzs = ck.torque_Nm;
+    docs = ck.depth_of_cut_m;
     acc = SampleAccumulator{ck.acc_fc, ck.acc_ff, ck.acc_fx, ck.acc_fy, ck.acc_mz, ck.acc_n};
     next_sample = ck.next_sample_s;
     max_pen = ck.max_penetration_m;
@@ -244,6 +279,7 @@ RunResult run_simulation(const Options& opt, const PlannedRun& plan) {
     c.wall_s = wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     c.loop_s = loop_s;
     c.t_s = ts, c.Fc_N = fcs, c.Ff_N = ffs, c.Fx_N = fxs, c.Fy_N = fys, c.torque_Nm = mzs;
+    c.depth_of_cut_m = docs;
     write_checkpoint(ckpt_path, c);
   };
   try {
@@ -274,6 +310,7 @@ RunResult run_simulation(const Options& opt, const PlannedRun& plan) {
         fxs.push_back(acc.fx / n);
         fys.push_back(acc.fy / n);
         mzs.push_back(acc.mz / n);
+        docs.push_back(depth_of_cut_sample(t));
         acc = SampleAccumulator{};
         next_sample += sample_s;
       }
@@ -345,6 +382,27 @@ RunResult run_simulation(const Options& opt, const PlannedRun& plan) {
   row.Fc_std_N = sc.stddev;
   row.Ff_mean_N = sf.mean;
   row.Ff_std_N = sf.stddev;
+  // 95 % confidence intervals of the window means by block averaging (drivers/block_stats.hpp)
+  const MeanInterval ic = block_mean_interval(ts, fcs, scene.t_window0_s, scene.t_window1_s);
+  const MeanInterval jf = block_mean_interval(ts, ffs, scene.t_window0_s, scene.t_window1_s);
+  row.Fc_ci95_N = ic.half_width;
+  row.Ff_ci95_N = jf.half_width;
+  row.Fc_block_samples = static_cast<long>(ic.block_length);
+  row.Ff_block_samples = static_cast<long>(jf.block_length);
+  set_if_finite(out, "Fc_ci95_N", ic.half_width);
+  set_if_finite(out, "Ff_ci95_N", jf.half_width);
+  if (ic.block_length > 0) out.set_attribute("Fc_ci95_block_samples", static_cast<long>(ic.block_length));
+  if (jf.block_length > 0) out.set_attribute("Ff_ci95_block_samples", static_cast<long>(jf.block_length));
+  if (!rot) {
+    double sum = 0;
+    long n = 0;
+    for (std::size_t k = 0; k < ts.size() && k < docs.size(); ++k)
+      if (ts[k] >= scene.t_window0_s && ts[k] <= scene.t_window1_s && std::isfinite(docs[k])) sum += docs[k], ++n;
+    const double doc = n > 0 ? sum / static_cast<double>(n) : std::numeric_limits<double>::quiet_NaN();
+    row.depth_of_cut_error_um = doc * 1e6;
+    set_if_finite(out, "depth_of_cut_error_m", doc);
+    out.set_attribute("depth_of_cut_samples", n);
+  }
   row.max_penetration_um = max_pen * 1e6;
   row.n_particles = static_cast<long>(p.size());
   row.wall_s = wall;
@@ -353,7 +411,9 @@ RunResult run_simulation(const Options& opt, const PlannedRun& plan) {
     scene.tip(solver.time(), tx, ty);
     const ChipFrame frame = orthogonal_chip_frame(tx, ty, scene.rake_deg * std::numbers::pi / 180.0,
                                                   scene.y_surface_m, scene.dx_m);
-    const ChipMetrics cm = compute_chip_metrics(p, frame);
+    ChipMetricOptions cmo;
+    cmo.rake_length_m = scene.rake_length_m;
+    const ChipMetrics cm = compute_chip_metrics(p, frame, cmo);
     row.chip_thickness_mm = cm.thickness_m * 1e3;
     row.chip_length_mm = cm.length_m * 1e3;
     row.contact_length_mm = cm.contact_length_m * 1e3;
@@ -362,6 +422,8 @@ RunResult run_simulation(const Options& opt, const PlannedRun& plan) {
     set_if_finite(out, "chip_thickness_m", cm.thickness_m);
     set_if_finite(out, "chip_length_m", cm.length_m);
     set_if_finite(out, "contact_length_m", cm.contact_length_m);
+    set_if_finite(out, "rake_standoff_m", cm.rake_standoff_m);
+    row.rake_standoff_dx = cm.rake_standoff_m / scene.dx_m;
   }
   // Absent when the steady window holds no sample (a run shorter than the window's start).
   set_if_finite(out, "Fc_mean_N", row.Fc_mean_N);

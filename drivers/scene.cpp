@@ -1,7 +1,10 @@
 #include "drivers/scene.hpp"
 
+#include "contact/tool_profile.hpp"
+
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
@@ -23,14 +26,91 @@ void fill_block(SceneSetup& s, double x0, double y0, int nx, int ny, Fixed fixed
     }
 }
 
-void tool_dimensions(SceneSetup& s, const Options& o, double depth_m) {
-  s.rake_deg = o.rake_deg;
-  s.clearance_deg = o.clearance_deg;
-  s.edge_radius_m = o.edge_radius_um * 1e-6;
-  // Only the tip region is modelled: rake face ~3 chip thicknesses, flank ~1.5.
-  s.rake_length_m = std::max(3.0 * depth_m, 12.0 * s.dx_m) + 2.0 * s.edge_radius_m;
-  s.flank_length_m = std::max(1.5 * depth_m, 8.0 * s.dx_m) + 2.0 * s.edge_radius_m;
+void tool_dimensions(SceneSetup& s, const Options& o, double) {
+  const cc::contact::ToolProfileParams pp = tool_profile_params(o);
+  s.rake_deg = pp.rake_deg;
+  s.clearance_deg = pp.clearance_deg;
+  s.edge_radius_m = pp.edge_radius;
+  s.rake_length_m = pp.rake_length;
+  s.flank_length_m = pp.flank_length;
 }
+
+// Distance between segment ab and segment cd [m]; 0 when they cross.
+double segment_distance(cc::contact::Vec2 a, cc::contact::Vec2 b, cc::contact::Vec2 c, cc::contact::Vec2 d) {
+  using cc::contact::Vec2;
+  const auto cross = [](Vec2 u, Vec2 v) { return u.x * v.y - u.y * v.x; };
+  const auto orient = [&](Vec2 p, Vec2 q, Vec2 r) { return cross(q - p, r - p); };
+  const double o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a), o4 = orient(c, d, b);
+  if (((o1 > 0 && o2 < 0) || (o1 < 0 && o2 > 0)) && ((o3 > 0 && o4 < 0) || (o3 < 0 && o4 > 0))) return 0.0;
+  const auto point_seg = [](Vec2 p, Vec2 u, Vec2 v) {
+    const Vec2 e = v - u;
+    const double L2 = e.x * e.x + e.y * e.y;
+    const double t = L2 > 0 ? std::clamp(((p.x - u.x) * e.x + (p.y - u.y) * e.y) / L2, 0.0, 1.0) : 0.0;
+    return std::hypot(p.x - u.x - t * e.x, p.y - u.y - t * e.y);
+  };
+  return std::min({point_seg(a, c, d), point_seg(b, c, d), point_seg(c, a, b), point_seg(d, a, b)});
+}
+
+}  // namespace
+
+double profile_box_distance(const std::vector<cc::contact::Vec2>& poly, double x0, double x1, double y0,
+                            double y1) {
+  using cc::contact::Vec2;
+  // a vertex inside the box, or a box corner inside the polygon (even-odd rule): they overlap
+  for (const Vec2& q : poly)
+    if (q.x >= x0 && q.x <= x1 && q.y >= y0 && q.y <= y1) return 0.0;
+  const Vec2 box[4] = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+  for (const Vec2& c : box) {
+    bool in = false;
+    for (std::size_t k = 0, j = poly.size() - 1; k < poly.size(); j = k++)
+      if ((poly[k].y > c.y) != (poly[j].y > c.y) &&
+          c.x < (poly[j].x - poly[k].x) * (c.y - poly[k].y) / (poly[j].y - poly[k].y) + poly[k].x)
+        in = !in;
+    if (in) return 0.0;
+  }
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < poly.size(); ++k)
+    for (int e = 0; e < 4; ++e)
+      best = std::min(best, segment_distance(poly[k], poly[(k + 1) % poly.size()], box[e], box[(e + 1) % 4]));
+  return best;
+}
+
+cc::contact::ToolProfileParams tool_profile_params(const Options& o) {
+  const double depth_m = (o.scene == Scene::Orthogonal ? o.feed_mm : o.radial_depth_mm) * 1e-3;
+  const double dx = depth_m / o.resolution;
+  cc::contact::ToolProfileParams pp;
+  pp.rake_deg = o.rake_deg;
+  pp.clearance_deg = o.clearance_deg;
+  pp.edge_radius = o.edge_radius_um * 1e-6;
+  // Only the tip region is modelled: rake face ~3 chip thicknesses, flank ~1.5.
+  pp.rake_length = std::max(3.0 * depth_m, 12.0 * dx) + 2.0 * pp.edge_radius;
+  pp.flank_length = std::max(1.5 * depth_m, 8.0 * dx) + 2.0 * pp.edge_radius;
+  return pp;
+}
+
+double orthogonal_tool_start_x(const cc::contact::ToolProfile& prof, double dx, double length, double height,
+                               double tip_y) {
+  // Today's placement (tip 1 dx left of the workpiece, an edge radius further) is kept where it is
+  // clear already; otherwise the tool moves left until the whole profile is >= 1 dx clear.
+  const double lift = prof.bbox_min().y;
+  const auto distance_at = [&](double x0) {
+    std::vector<cc::contact::Vec2> w;
+    for (const auto& v : prof.vertices()) w.push_back({x0 + v.x, tip_y - lift + v.y});
+    return profile_box_distance(w, 0.0, length, 0.0, height);
+  };
+  double hi = -dx - prof.params().edge_radius;
+  if (distance_at(hi) >= dx * (1.0 - 1e-9)) return hi;  // round-off of the sharp tip at exactly dx
+  // lo: the whole bounding box 2 dx left of the workpiece, clear; hi: not clear. distance_at is
+  // non-increasing in x0 (moving a point left never brings it closer to a box on its right or below).
+  double lo = -2.0 * dx - prof.bbox_max().x;
+  for (int it = 0; it < 200 && hi - lo > 1e-9 * dx; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (distance_at(mid) >= dx ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+namespace {
 
 SceneSetup orthogonal(const Options& o) {
   SceneSetup s;
@@ -48,11 +128,15 @@ SceneSetup orthogonal(const Options& o) {
   const int nx = static_cast<int>(std::lround(L / s.dx_m)), ny = static_cast<int>(std::lround(H / s.dx_m));
   if (ny < static_cast<int>(std::ceil(f / s.dx_m)) + 4)
     throw std::invalid_argument("--height-mm: the workpiece must be at least the feed plus 4 particles high");
-  fill_block(s, 0.0, 0.0, nx, ny, [nx](int i, int) { return i >= nx - 3; });
-  // tool tip 1 dx left of the workpiece, at depth f below the surface
+  // clamp: the last 3 columns (the paper's right boundary), with --support right-bottom also the 3 bottom rows
+  const bool bottom = o.support == Support::RightBottom;
+  fill_block(s, 0.0, 0.0, nx, ny, [nx, bottom](int i, int j) { return i >= nx - 3 || (bottom && j < 3); });
+  // tool at depth f below the surface, its whole profile >= 1 dx clear of the workpiece (for a
+  // positive rake: the tip 1 dx left of it; a negative rake face leans forward and moves it back)
   s.tool_angle0_rad = 0.0;
-  s.tool_x0_m = -s.dx_m - s.edge_radius_m;
   s.tool_y0_m = H - f;
+  s.tool_x0_m = orthogonal_tool_start_x(cc::contact::ToolProfile(tool_profile_params(o)), s.dx_m, nx * s.dx_m,
+                                        ny * s.dx_m, s.tool_y0_m);
   s.motion = cc::sph::RigidMotion::translation(V, 0.0, o.ramp_us * 1e-6);
   const double travel = V * s.motion.ramp_integral(s.t_end_s);
   const double tip_end = s.tool_x0_m + travel;

@@ -7,8 +7,10 @@
 // the workpiece. World = T0 + R(angle0) * tool frame at t = 0, then the RigidMotion.
 //
 // Orthogonal (paper Fig. 2a): workpiece [0, L] x [0, H]; its last 3 columns (x > L - 3 dx) are fixed
-//   (the paper's right boundary). The tool tip starts 1 dx left of the workpiece at height H - f and
-//   moves at +Vc with a C1 start ramp. Fc = -F.x, Ff = +F.y (numerics §5.3).
+//   (the paper's right boundary), with --support right-bottom also its 3 bottom rows. The tool's lowest
+//   point starts at height H - f, its tip 1 dx left of the workpiece, or further left where the profile
+//   (a negative rake face leaning forward) would come closer than 1 dx; it moves at +Vc with a C1 start
+//   ramp. Fc = -F.x, Ff = +F.y (numerics §5.3).
 // Rotational (paper Fig. 2b): surface y = 0, centre O = (0, R - a). At angle 0 the tip is at its
 //   lowest point (0, -a). The engaged chord is |x| <= x_e = R sin(theta_e), cos(theta_e) = (R - a)/R.
 //   Only the engagement zone is modelled: workpiece x in [-x_e - m, x_e + m], y in [-(a + d), 0],
@@ -19,6 +21,7 @@
 #include <utility>
 #include <vector>
 
+#include "contact/tool_profile.hpp"
 #include "drivers/options.hpp"
 #include "sph/particles.hpp"
 #include "sph/rigid_motion.hpp"
@@ -52,5 +55,18 @@ struct SceneSetup {
 
 // Throws std::invalid_argument with a message naming the field when the geometry cannot be built.
 SceneSetup build_scene(const Options& opt);
+
+// The tool profile the scene builds from the options (rake, clearance, edge radius, face lengths:
+// rake face max(3 depth, 12 dx) + 2 r, flank max(1.5 depth, 8 dx) + 2 r).
+cc::contact::ToolProfileParams tool_profile_params(const Options& opt);
+// Distance [m] between a closed polygon (vertices in order) and the box [x0, x1] x [y0, y1]; 0 if
+// they overlap.
+double profile_box_distance(const std::vector<cc::contact::Vec2>& poly, double x0, double x1, double y0,
+                            double y1);
+// Orthogonal scene: x of the tool-frame origin at t = 0 [m] for a tool whose lowest point is at
+// tip_y, such that the whole profile is at least dx clear of the workpiece [0, length] x [0, height]:
+// -dx - r (the tip 1 dx left of the workpiece) when that is clear, else the largest x that is.
+double orthogonal_tool_start_x(const cc::contact::ToolProfile& prof, double dx, double length, double height,
+                               double tip_y);
 
 }  // namespace cc::drivers

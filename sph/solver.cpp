@@ -1,5 +1,7 @@
 #include "sph/solver.hpp"
 
+#include "sph/wall_state.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -228,6 +230,7 @@ void Solver::pair_loop(const K& kern) {
   if (nlist_.size() != p_.size()) throw std::logic_error("Solver::pair_loop: neighbour list out of date");
   const double h = h_, supp2 = 4.0 * h_ * h_, tiny2 = 1e-24 * supp2;
   const double av = cfg_.artificial_viscosity ? 1.0 : 0.0;
+  const double tool_av = cfg_.tool_viscosity ? 1.0 : 0.0;  // factor on tool-workpiece pairs
   const double alpha = cfg_.av_alpha, beta = cfg_.av_beta, eta2h2 = cfg_.av_eta * cfg_.av_eta * h * h;
   const double as = cfg_.artificial_stress ? 1.0 : 0.0;
   const double as_n = cfg_.as_n, inv_wdx = 1.0 / w_dx_;
@@ -279,6 +282,7 @@ void Solver::pair_loop(const K& kern) {
       const double sxi = SEXX[i], syi = SEYY[i], sxyi = SXY[i];
       const double rxxi = RXX[i], ryyi = RYY[i], rxyi = RXY[i], wpi = WP[i];
       const double inv_rhoi = 1.0 / rhoi;
+      const bool tool_pi = B[i] == kTool;
       double lxx = 0, lxy = 0, lyx = 0, lyy = 0;
       double nxx = 0, nxy = 0, nyx = 0, nyy = 0;
       double ax = 0, ay = 0, de = 0, xsx = 0, xsy = 0, drho_mass = 0, cnt = 0;
@@ -323,7 +327,8 @@ void Solver::pair_loop(const K& kern) {
         ayy += f * (ryyi + RYY[j]);
         axy += f * (rxyi + RXY[j]);
         const double vr = -(dvx * dx + dvy * dy);  // v_ij . r_ij
-        const double pi = av * artificial_viscosity(vr, r2, h, eta2h2, alpha, beta, 0.5 * (ci + C[j]),
+        const double avij = (tool_pi || B[j] == kTool) ? tool_av : 1.0;  // --sph-tool-viscosity
+        const double pi = av * avij * artificial_viscosity(vr, r2, h, eta2h2, alpha, beta, 0.5 * (ci + C[j]),
                                                     0.5 * (rhoi + rhoj));
         axx -= pi;
         ayy -= pi;
@@ -628,6 +633,14 @@ void Solver::step() {
   lap(phase_.neighbours);
   // 4. EOS + artificial stress; 5. fused pair loop with the Jaumann rate
   per_particle_prepare();
+  if (cfg_.tool_state == ToolWallState::Extrapolated)  // wall state from the neighbours, sph/wall_state.hpp
+    extrapolate_wall_state(p_, nlist_, cfg_.kernel, h_, mat_.K(), mat_.rho0,
+                           [this](std::size_t i, double& ax, double& ay) {
+                             ax = ay = 0.0;
+                             for (auto* tool : tools_)
+                               if (tool->wall_acceleration(i, p_, ax, ay)) return;
+                           },
+                           {c_.data(), vol_.data(), sexx_.data(), seyy_.data()});
   lap(phase_.prepare);
   dispatch_pair_loop();
   lap(phase_.pair_loop);

@@ -31,6 +31,12 @@
 
 namespace cc::sph {
 
+// State rule of the rigid tool particles (sph/wall_state.hpp).
+enum class ToolWallState {
+  Evolved,      // rule A1: density from the continuity equation, p = max(0, K (rho/rho0 - 1)), S = 0
+  Extrapolated  // Adami, Hu & Adams (2012) Eq. (27) from the non-tool neighbours, p >= 0, S = 0
+};
+
 enum class ContinuityForm {
   Volume,  // drho_i/dt = rho_i sum_j V_j (v_i - v_j).grad_i W_ij (numerics §2.2; default)
   Mass     // drho_i/dt = sum_j m_j (v_i - v_j).grad_i W_ij (paper Eq. (10))
@@ -66,6 +72,9 @@ struct SolverConfig {
   JohnsonCookParams jc{};
   DamageModel damage = DamageModel::None;
   JcDamageParams jc_damage{};
+  // Tool particles: state rule, and whether tool-workpiece pairs carry the artificial viscosity.
+  ToolWallState tool_state = ToolWallState::Evolved;
+  bool tool_viscosity = true;
 };
 
 // A run stopped because a health check failed. what() names the check, the particle and the step.

@@ -70,6 +70,20 @@ void SphTool::move_to(double t, Particles& p) {
   }
 }
 
+bool SphTool::wall_acceleration(std::size_t i, const Particles& /*p*/, double& ax, double& ay) const {
+  if (i < first_ || i >= first_ + X_.size()) return false;
+  const std::size_t k = i - first_;
+  const double tau = 1e-9;
+  double xp, yp, xm, ym, vxp, vyp, vxm, vym;
+  motion_.place(t_ + tau, X_[k], Y_[k], xp, yp);
+  motion_.place(t_ - tau, X_[k], Y_[k], xm, ym);
+  motion_.velocity(t_ + tau, xp, yp, vxp, vyp);
+  motion_.velocity(t_ - tau, xm, ym, vxm, vym);
+  ax = (vxp - vxm) / (2.0 * tau);
+  ay = (vyp - vym) / (2.0 * tau);
+  return true;
+}
+
 void SphTool::add_contribution(Particles& p, double t, double /*dt*/) {
   // Reaction: the solver's gather already gave each tool particle the sum of its pair forces with
   // non-tool neighbours; summed in index order, so the result is independent of the thread count.

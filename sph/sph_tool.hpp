@@ -39,6 +39,9 @@ class SphTool : public Tool {
   // max(0, dx/2 - min_distance): depth below the geometric surface, which lies dx/2 outside the
   // outer tool-particle layer.
   ToolDiagnostics diagnostics() const override { return diag_; }
+  // Acceleration of the material point of tool particle i at the current time: central difference
+  // of the exact rigid velocity over +-1 ns (the motion is C1; error O(ns^2 * jerk), far below use).
+  bool wall_acceleration(std::size_t i, const Particles& p, double& ax, double& ay) const override;
 
   const RigidMotion& motion() const { return motion_; }
   std::size_t first_index() const { return first_; }

@@ -51,6 +51,13 @@ class Tool {
 
   virtual ToolDiagnostics diagnostics() const = 0;
 
+  // If particle i of p is one of this tool's particles: its prescribed acceleration [m/s^2] at the
+  // current time, and true (the extrapolated wall state, sph/wall_state.hpp). Default: owns none.
+  virtual bool wall_acceleration(std::size_t i, const Particles& p, double& ax, double& ay) const {
+    (void)i, (void)p, (void)ax, (void)ay;
+    return false;
+  }
+
   // Restart (drivers/checkpoint.*): the state the tool carries from one step to the next besides
   // its kinematics (which follow from the time), as named per-particle arrays. Default: none.
   // load_state() takes what save_state() gave (after the solver's particles are restored) and

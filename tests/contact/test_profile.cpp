@@ -147,10 +147,10 @@ TEST(ToolProfile, RoundedEdge) {
 }
 
 TEST(ToolProfile, InvalidInputsNameTheField) {
-  expect_invalid([] { ToolProfile t(params(60.0, 7.0, 0.0)); }, "rake_deg");
+  expect_invalid([] { ToolProfile t(params(90.0, 7.0, 0.0)); }, "rake_deg");
   expect_invalid([] { ToolProfile t(params(-45.0, 7.0, 0.0)); }, "rake_deg");
   expect_invalid([] { ToolProfile t(params(10.0, 0.0, 0.0)); }, "clearance_deg");
-  expect_invalid([] { ToolProfile t(params(10.0, 30.0, 0.0)); }, "clearance_deg");
+  expect_invalid([] { ToolProfile t(params(10.0, 46.0, 0.0)); }, "clearance_deg");
   expect_invalid([] { ToolProfile t(params(59.0, 27.0, 0.0)); }, "wedge");
   expect_invalid([] { ToolProfile t(params(10.0, 7.0, -1e-6)); }, "edge_radius");
   expect_invalid([] { ToolProfile t(params(10.0, 7.0, 1e-3)); }, "edge_radius");

@@ -181,3 +181,31 @@ TEST(ChipMetrics, DegenerateInputs) {
   const std::vector<std::uint8_t> b(3, 0);
   EXPECT_THROW(compute_chip_metrics(x, y, b, f), std::invalid_argument);
 }
+
+TEST(ChipMetrics, StandOffAndContactRelativeToTheContactSurface) {
+  // A chip held 2 dx off the rake face (as SPH.NO.F with rule A1 does; particle centres from
+  // d = 2.5 dx): stand-off 3 dx from the outer tool layer (d = -dx/2). Columns 0..29 held there,
+  // 30..59 lifted a further 2 dx (gap 5 dx, inside the 6 dx reach). Before issue 15 the contact length was 0 (nothing within
+  // d <= 1.5 dx); now it ends where the chip leaves its own contact surface: 29.5 dx (exact).
+  const ChipFrame f = orthogonal_chip_frame(0.0, 0.0, alpha, -10 * dx, dx);
+  Particles P;
+  add_band(P, f, 0, 30, 12, 2 * dx);
+  add_band(P, f, 30, 60, 12, 4 * dx);
+  ChipMetricOptions o;
+  o.rake_length_m = 60 * dx;
+  const auto m = compute_chip_metrics(P, f, o);
+  EXPECT_NEAR(m.contact_standoff_m, 3 * dx, kExact);
+  EXPECT_NEAR(m.contact_length_m, 29.5 * dx, kExact);
+  EXPECT_EQ(m.n_standoff_bins, 30u);
+  // the median of the 30 bins: 15 at 3 dx and 15 at 5 dx -> 4 dx
+  EXPECT_NEAR(m.rake_standoff_m, 4 * dx, kExact);
+  // a touching chip (FE tool, r_c = dx/2): stand-off 1 dx, the contact length of the old rule
+  Particles T;
+  add_band(T, f, 0, 40, 10, 0.0);
+  const auto t = compute_chip_metrics(T, f, o);
+  EXPECT_NEAR(t.rake_standoff_m, 1 * dx, kExact);
+  EXPECT_NEAR(t.contact_length_m, 39.5 * dx, kExact);
+  // beyond the rake face length nothing is binned
+  o.rake_length_m = 10 * dx;
+  EXPECT_EQ(compute_chip_metrics(T, f, o).n_standoff_bins, 5u);
+}

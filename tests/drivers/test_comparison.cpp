@@ -56,6 +56,9 @@ std::vector<ComparisonRow> sample_rows() {
   sph.contact_length_mm = 0.5;
   sph.n_particles = 123456;
   sph.wall_s = 3600.0;
+  sph.Fc_ci95_N = 12.5;
+  sph.Fc_block_samples = 9;
+  sph.Ff_block_samples = 7;
   ComparisonRow fe = sph;
   fe.model = "FE CF=0.17";
   fe.cf = 0.17;
@@ -119,10 +122,13 @@ TEST(ComparisonTable, CsvHeaderUnitsAndValues) {
   ASSERT_EQ(lines.size(), 3u);
   EXPECT_EQ(lines[0],
             "model,cf,Fc_mean_N,Fc_std_N,Ff_mean_N,Ff_std_N,chip_thickness_mm,chip_length_mm,"
-            "contact_length_mm,max_penetration_um,n_particles,wall_s");
+            "contact_length_mm,max_penetration_um,n_particles,wall_s,Fc_ci95_N,Ff_ci95_N,ci_block_samples,"
+            "depth_of_cut_error_um,rake_standoff_dx");
   const auto sph = split(lines[1], ','), fe = split(lines[2], ',');
-  ASSERT_EQ(sph.size(), 12u);
-  ASSERT_EQ(fe.size(), 12u);
+  ASSERT_EQ(sph.size(), 17u);
+  ASSERT_EQ(fe.size(), 17u);
+  EXPECT_EQ(std::stod(sph[12]), 12.5);  // the confidence half-width and its block length
+  EXPECT_EQ(sph[14], "9");
   EXPECT_EQ(sph[0], "SPH.NO.F");
   EXPECT_EQ(sph[1], "nan");  // no friction coefficient for the SPH tool
   EXPECT_EQ(std::stod(sph[2]), 612.345);  // %.10g round-trips these short decimals exactly
@@ -142,7 +148,7 @@ TEST(ComparisonTable, MarkdownAndTextLayout) {
   EXPECT_NE(md[0].find("chip thickness [mm]"), std::string::npos);
   EXPECT_NE(md[0].find("max penetration [um]"), std::string::npos);
   for (const auto& l : md) {
-    EXPECT_EQ(split(l, '|').size(), 14u) << l;  // 12 cells between 13 pipes
+    EXPECT_EQ(split(l, '|').size(), 19u) << l;  // 17 cells between 18 pipes
   }
   EXPECT_NE(md[2].find("| SPH.NO.F | n/a | 612.3 |"), std::string::npos) << md[2];
   EXPECT_NE(md[3].find("| FE CF=0.17 | 0.17 |"), std::string::npos) << md[3];

@@ -23,6 +23,8 @@ using cc::drivers::Options;
 using cc::drivers::ParseResult;
 using cc::drivers::Scene;
 using cc::drivers::ToolChoice;
+using cc::drivers::Support;
+using cc::drivers::SphToolState;
 using Action = ParseResult::Action;
 
 namespace {
@@ -94,6 +96,11 @@ const std::vector<Row> kTable = {
     {{"--continuity", "mass", "--gradient-correction", "--health-every", "1"}, Action::Run, 0, {},
      "solver variants"},
     {{"--rake-deg", "-10", "--ramp-us", "0"}, Action::Run, 0, {}, "negative rake and no ramp are legal"},
+    {{"--rake-deg", "-40"}, Action::Run, 0, {}, "a strongly negative rake (the tool starts further back)"},
+    {{"--rake-deg", "65"}, Action::Run, 0, {}, "rake 65 deg: the profile builds it (wedge 18 deg)"},
+    {{"--resolution", "6"}, Action::Run, 0, {}, "a coarse trial needs no --length-mm (the length follows the cut)"},
+    {{"--support", "right", "--sph-tool-state", "extrapolated", "--sph-tool-viscosity", "off"}, Action::Run, 0, {},
+     "the paper's support and the other SPH.NO.F wall rules"},
     {{"--width-mm", "2", "--penalty-alpha", "3.9"}, Action::Run, 0, {}, "width and penalty inside the range"},
     {{"--out", "x/y.h5", "--tool", "sph"}, Action::Run, 0, {}, "custom output file"},
     {{"--help"}, Action::Exit, 0, {"--resolution", "--cf"}, "help is a successful exit with the text"},
@@ -181,8 +188,14 @@ const std::vector<Row> kTable = {
      "the tool would run out of workpiece"},
     {{"--scene", "rotational", "--tool-radius-mm", "0.4"}, Action::Exit, 2,
      {"--tool-radius-mm", "twice --radial-depth-mm"}, "tip circle too small to dip in and leave again"},
-    {{"--h-over-dx", "2.5"}, Action::Exit, 2, {"--length-mm", "--length-mm >= "},
+    {{"--h-over-dx", "2.5", "--length-mm", "3"}, Action::Exit, 2, {"--length-mm", "--length-mm >= "},
      "a wide kernel needs more clearance from the fixed end; the message gives the length to use"},
+    {{"--support", "bottom"}, Action::Exit, 2, {"--support", "right or right-bottom"}, "unknown support"},
+    {{"--tool", "fem", "--sph-tool-state", "extrapolated"}, Action::Exit, 2, {"--sph-tool-state", "SPH.NO.F"},
+     "a wall-state rule of the SPH tool with the FE tool only"},
+    {{"--sph-tool-viscosity", "maybe"}, Action::Exit, 2, {"--sph-tool-viscosity", "on or off"}, "not on/off"},
+    {{"--rake-deg", "80", "--clearance-deg", "4", "--edge-radius-um", "100"}, Action::Exit, 2,
+     {"--edge-radius-um", "tool profile cannot be built"}, "edge arc longer than the flank (wedge 6 deg)"},
     {{"--scene", "rotational", "--edge-radius-um", "200"}, Action::Exit, 2, {"--edge-radius-um",
      "--radial-depth-mm"}, "edge radius = radial depth"},
     {{"--ramp-us", "300"}, Action::Exit, 2, {"--ramp-us", "--t-end-ms"}, "ramp longer than the run"},
@@ -246,8 +259,13 @@ TEST_F(OptionsTest, OrthogonalDefaultsMatchScenesMd) {
   EXPECT_DOUBLE_EQ(o.clearance_deg, 7.0);
   EXPECT_DOUBLE_EQ(o.edge_radius_um, 0.0);
   EXPECT_DOUBLE_EQ(o.width_mm, 4.0);
-  EXPECT_DOUBLE_EQ(o.length_mm, 3.0);
+  // the length follows the cut: tip end 2.653 - 0.04 mm + 2.5 feed + 3 h + 3 dx = 3.913 -> 4.0 mm
+  EXPECT_DOUBLE_EQ(o.length_mm, 4.0);
+  EXPECT_FALSE(o.length_given);
   EXPECT_DOUBLE_EQ(o.height_mm, 1.0);
+  EXPECT_EQ(o.support, Support::RightBottom);
+  EXPECT_EQ(o.sph_tool_state, SphToolState::Evolved);
+  EXPECT_TRUE(o.sph_tool_viscosity);
   EXPECT_EQ(o.out_path, "runs");
   EXPECT_FALSE(o.overwrite);
   EXPECT_EQ(o.frames, 10);
@@ -349,7 +367,7 @@ TEST_F(OptionsTest, HelpListsEveryOptionWithUnitAndDefault) {
   const std::vector<std::string> names = {
       "--scene", "--tool", "--cf", "--resolution", "--t-end-ms", "--speed-m-min", "--feed-mm", "--length-mm",
       "--height-mm", "--rake-deg", "--clearance-deg", "--edge-radius-um", "--width-mm", "--tip-speed-m-s",
-      "--radial-depth-mm", "--tool-radius-mm", "--out", "--overwrite", "--frames", "--cfl", "--kernel",
+      "--radial-depth-mm", "--tool-radius-mm", "--support", "--sph-tool-state", "--sph-tool-viscosity", "--out", "--overwrite", "--frames", "--cfl", "--kernel",
       "--h-over-dx", "--xsph", "--av-alpha", "--av-beta", "--art-stress", "--penalty-alpha", "--ramp-us",
       "--continuity", "--gradient-correction", "--health-every", "--rho-ratio-min", "--rho-ratio-max", "--threads", "--quiet", "--max-particles",
       "--config", "--print-config", "--version", "--help"};
@@ -555,8 +573,8 @@ TEST_F(OptionsTest, ProvenanceTomlMentionsUnusedOptionsAsComments) {
 TEST_F(OptionsTest, SizeEstimate) {
   // Reason: the size guard's estimate follows the documented formula.
   const Options o = parse({}).options;
-  // (3 mm / 0.04 + 6) (1 mm / 0.04 + 3) + (3*10 + 3)^2 = 81 * 28 + 1089
-  EXPECT_NEAR(cc::drivers::estimate_particles(o), 81.0 * 28.0 + 1089.0, 1e-6);
+  // (4 mm (the default length, following the cut) / 0.04 + 6) (1 mm / 0.04 + 3) + (3*10 + 3)^2 = 106 * 28 + 1089
+  EXPECT_NEAR(cc::drivers::estimate_particles(o), 106.0 * 28.0 + 1089.0, 1e-6);
   EXPECT_DOUBLE_EQ(o.estimated_particles, cc::drivers::estimate_particles(o));
   EXPECT_DOUBLE_EQ(o.estimated_memory_bytes, o.estimated_particles * 1024.0);
   const Options rot = parse({"--scene", "rotational"}).options;

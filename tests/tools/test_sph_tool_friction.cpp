@@ -100,12 +100,16 @@ struct SlideResult {
 };
 
 // dx: lattice spacing; av: artificial viscosity on/off.
-SlideResult slide(double dx, bool av, double sigma_n = kSigmaN) {
+// state, tool_av: the SPH.NO.F wall-state rule and the AV on tool-workpiece pairs (issue 14).
+SlideResult slide(double dx, bool av, double sigma_n = kSigmaN, ToolWallState state = ToolWallState::Evolved,
+                  bool tool_av = true) {
   OneThread one;
   const ElasticPlastic mat;  // aluminium, sigma_y 440 MPa (the 5 MPa push stays elastic)
   SolverConfig cfg;
   cfg.xsph_eps = 0.0;
   cfg.artificial_viscosity = av;
+  cfg.tool_state = state;
+  cfg.tool_viscosity = tool_av;
   cfg.v_ref = kVc;
   const double h = cfg.h_over_dx * dx;
   const int nx = static_cast<int>(std::lround(kW / dx)), ny = static_cast<int>(std::lround(kH / dx));
@@ -219,4 +223,27 @@ TEST(SphToolFriction, EffectiveFrictionOfSphNoF) {
               r2.mu_eff * 2 * kSigmaN / 1e6, ElasticPlastic{}.sigma_y / std::sqrt(3.0) / 1e6);
   EXPECT_TRUE(std::isfinite(r2.mu_eff));
   EXPECT_NEAR(r2.fn_over_push, 1.0, 0.05);
+}
+
+// The SPH.NO.F wall-state rules of issue 14 in the same sliding set-up (dx = 1e-5, AV on for the
+// workpiece): the normal reaction still balances the push (5 %), mu_eff is reported for the report's
+// table; the rules must differ (else the switch does nothing).
+TEST(SphToolFriction, EffectiveFrictionPerWallStateRule) {
+  double mu[2][2] = {};
+  for (int st = 0; st < 2; ++st)
+    for (int tav = 0; tav < 2; ++tav) {
+      const auto state = st ? ToolWallState::Extrapolated : ToolWallState::Evolved;
+      const SlideResult r = slide(1e-5, true, kSigmaN, state, tav == 1);
+      mu[st][tav] = r.mu_eff;
+      std::printf("SPH.NO.F slide dx 1e-5: state %s, tool AV %s: mu_eff = %.5f, F_n/push %.4f, min distance "
+                  "%.3f dx, slip at end %.3f m/s\n",
+                  st ? "extrapolated" : "evolved", tav ? "on " : "off", r.mu_eff, r.fn_over_push, r.min_distance,
+                  r.slip_end);
+      EXPECT_TRUE(std::isfinite(r.mu_eff));
+      EXPECT_NEAR(r.fn_over_push, 1.0, 0.05);
+      EXPECT_GT(r.slip_end, 0.5 * kVc);
+      EXPECT_LT(r.momentum_residual, 1e-10);
+    }
+  EXPECT_NE(mu[0][1], mu[1][1]);
+  EXPECT_NE(mu[1][0], mu[1][1]);
 }

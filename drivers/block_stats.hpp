@@ -1,0 +1,42 @@
+#pragma once
+// 95 % confidence interval of the mean of an autocorrelated, equally spaced series by block
+// averaging (batch means; Flyvbjerg & Petersen 1989, J. Chem. Phys. 91:461).
+//
+// The series y_0..y_{N-1} (e.g. the force samples of the steady window) is cut into n_b = floor(N/b)
+// consecutive blocks of b samples (the last N - n_b b samples are dropped); the block means are
+// nearly independent when b is long against the correlation time, so
+//   half-width = t_{0.975, n_b - 1} * s_b / sqrt(n_b),   s_b = sample std of the block means.
+// Block length: b = ceil(5 tau_int), tau_int the integrated autocorrelation time in samples,
+//   tau_int = 1 + 2 sum_{k=1}^{K} rho_k,  K the smallest lag with K >= 5 tau_int(K) (Sokal's window;
+//   Sokal 1997, "Monte Carlo methods in statistical mechanics", NATO ASI Ser. B 361:131).
+// Why 5 tau_int: the variance of a block mean is underestimated by a relative O(tau_int / b); at
+// b = 5 tau_int the bias of the interval is about 10 %, and the 0.5 us force samples of a 0.1 ms
+// window (200 samples, tau_int of a few samples) still give tens of blocks.
+// Fewer than 4 blocks: no interval (NaN); a constant series gives a zero half-width.
+#include <cstddef>
+#include <limits>
+#include <span>
+
+namespace cc::drivers {
+
+struct MeanInterval {
+  double mean = std::numeric_limits<double>::quiet_NaN();
+  double half_width = std::numeric_limits<double>::quiet_NaN();  // 95 %: mean +- half_width
+  double tau_int = std::numeric_limits<double>::quiet_NaN();     // integrated autocorrelation time [samples]
+  std::size_t block_length = 0;                                   // b [samples]
+  std::size_t n_blocks = 0;
+  std::size_t n = 0;                                              // samples used for the mean
+};
+
+// Integrated autocorrelation time of y [samples] (>= 1 unless the series is constant: then 1).
+double integrated_autocorrelation_time(std::span<const double> y);
+// Two-sided 97.5 % quantile of Student's t with `dof` degrees of freedom (dof >= 1; table to 30,
+// then the Cornish-Fisher expansion), to 1e-3 relative.
+double student_t975(std::size_t dof);
+// The interval of the mean of y (all samples; the caller selects the window). Any non-finite sample:
+// everything NaN.
+MeanInterval block_mean_interval(std::span<const double> y);
+// The interval of the samples with t0 <= t <= t1 (as steady_stats selects them).
+MeanInterval block_mean_interval(std::span<const double> t, std::span<const double> y, double t0, double t1);
+
+}  // namespace cc::drivers

@@ -1,0 +1,105 @@
+// Tool start for any rake (issue 14, item 3): the orthogonal scene places the tool so that its whole
+// profile is at least 1 dx clear of the workpiece at t = 0, for negative and positive rakes alike, and
+// the run then completes. Before the fix a rake of -20 deg started with the rake face inside the
+// workpiece (it leans forward) and stopped at step 10 with a density-ratio error.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "contact/distance2d.hpp"
+#include "contact/tool_profile.hpp"
+#include "drivers/options.hpp"
+#include "drivers/run.hpp"
+#include "drivers/scene.hpp"
+#include "drivers/tool_factory.hpp"
+#include "sph/material.hpp"
+#include "sph/particles.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+using namespace cc::drivers;
+
+struct Case {
+  double rake_deg;
+  std::string tool;
+};
+void PrintTo(const Case& c, std::ostream* os) { *os << c.tool << " rake " << c.rake_deg; }
+
+Options parse(const std::vector<std::string>& args) {
+  std::vector<const char*> argv{"cutcompare"};
+  for (const auto& a : args) argv.push_back(a.c_str());
+  const ParseResult r = parse_options(static_cast<int>(argv.size()), argv.data());
+  EXPECT_EQ(r.action, ParseResult::Action::Run) << r.message;
+  return r.options;
+}
+
+class ToolStart : public ::testing::TestWithParam<Case> {};
+
+TEST_P(ToolStart, ProfileClearOfTheWorkpieceAndRunCompletes) {
+  const Case c = GetParam();
+  const fs::path dir = fs::path(CC_BINARY_DIR) / "test-output" / "tool_start";
+  fs::create_directories(dir);
+  const std::string out = (dir / (c.tool + "_" + std::to_string(static_cast<int>(c.rake_deg * 10)) + ".h5")).string();
+  // coarse and short: resolution 4, 0.02 ms (the failure it guards against came at step 10)
+  const Options o = parse({"--tool", c.tool, "--rake-deg", std::to_string(c.rake_deg), "--resolution", "4",
+                           "--t-end-ms", "0.02", "--frames", "0", "--threads", "1", "--quiet", "--overwrite",
+                           "--out", out});
+  const SceneSetup s = build_scene(o);
+  const cc::contact::ToolProfile prof(tool_profile_params(o));
+  // the tool as make_tool places it: its lowest point at the depth of cut
+  const double lift = prof.bbox_min().y;
+  std::vector<cc::contact::Vec2> world;
+  for (const auto& v : prof.vertices()) world.push_back({s.tool_x0_m + v.x, s.tool_y0_m - lift + v.y});
+  const cc::contact::Polygon2 placed(world);
+  // Every workpiece particle centre is >= 1.5 dx from the profile: the profile is >= 1 dx off the
+  // workpiece boundary and the centres lie dx/2 inside it (tolerance: round-off of the bisection).
+  double dmin = 1e9;
+  for (std::size_t i = 0; i < s.x.size(); ++i)
+    dmin = std::min(dmin, cc::contact::signed_distance(placed, {s.x[i], s.y[i]}).distance);
+  EXPECT_GE(dmin, 1.5 * s.dx_m * (1.0 - 1e-6)) << "closest workpiece particle " << dmin / s.dx_m << " dx";
+  // and not so far back that the tool wastes the run: at most 1 dx beyond the clearance for a
+  // positive rake (the tip is the frontmost point), and the tool tip still starts left of x = 0
+  EXPECT_LT(s.tool_x0_m, 0.0);
+  if (c.rake_deg >= 0) {
+    EXPECT_LE(dmin, 2.5 * s.dx_m);
+  }
+  if (c.tool == "sph") {
+    // the SPH tool's particles, too, are clear: none within 2 dx of a workpiece particle
+    cc::sph::Particles p;
+    const cc::sph::ElasticPlastic mat;
+    for (std::size_t i = 0; i < s.x.size(); ++i) p.add(s.x[i], s.y[i], 1.0, mat.rho0, s.body[i]);
+    const std::size_t nwp = p.size();
+    const ToolBuild tb = make_tool(o, planned_runs(o).front(), s, mat, p);
+    double pmin = 1e9;
+    for (std::size_t k = nwp; k < p.size(); ++k)
+      for (std::size_t i = 0; i < nwp; ++i) pmin = std::min(pmin, std::hypot(p.x[k] - p.x[i], p.y[k] - p.y[i]));
+    EXPECT_GE(pmin, 2.0 * s.dx_m * (1.0 - 1e-6)) << pmin / s.dx_m << " dx";
+  }
+  omp_set_num_threads(1);  // as the driver's main does for --threads 1
+  const RunResult r = run_simulation(o, planned_runs(o).front());
+  EXPECT_EQ(r.exit_code, 0) << r.status;
+  EXPECT_EQ(r.status, "completed");
+}
+
+INSTANTIATE_TEST_SUITE_P(Rakes, ToolStart,
+                         ::testing::Values(Case{-40, "sph"}, Case{-20, "sph"}, Case{0, "sph"}, Case{17.5, "sph"},
+                                           Case{40, "sph"}, Case{60, "sph"}, Case{-40, "fem"}, Case{-20, "fem"},
+                                           Case{0, "fem"}, Case{17.5, "fem"}, Case{40, "fem"}, Case{60, "fem"}));
+
+TEST(ToolStart, ParserRefusesWhatTheProfileCannotBuildNamingTheOption) {
+  // wedge 90 - 80 - 4 = 6 deg: the edge arc's tangent length r / tan(3 deg) = 19 r exceeds the flank
+  const char* argv[] = {"cutcompare", "--rake-deg", "80", "--clearance-deg", "4", "--edge-radius-um", "100"};
+  const ParseResult r = parse_options(7, argv);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.message.find("--edge-radius-um"), std::string::npos) << r.message;
+  // rake 60 deg (refused by the profile before issue 14) is now built
+  const char* ok[] = {"cutcompare", "--rake-deg", "60", "--out", "/nonexistent-dir/x"};
+  const ParseResult r2 = parse_options(5, ok);
+  EXPECT_EQ(r2.message.find("rake"), std::string::npos) << r2.message;
+}
+
+}  // namespace

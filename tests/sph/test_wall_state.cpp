@@ -1,0 +1,102 @@
+// Extrapolated wall state (sph/wall_state.hpp; Adami, Hu & Adams 2012, J. Comput. Phys. 231:7057,
+// Eq. (27)): on a block of workpiece particles at a uniform pressure p0 the wall (tool) particles
+// get exactly p0 (the kernel-weighted average of a constant), to round-off: 1e-12 relative. The
+// acceleration term, the no-adhesion clip, the EOS-inverse density and the no-neighbour rule are
+// checked against hand values.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "sph/kernel.hpp"
+#include "sph/neighbour_grid.hpp"
+#include "sph/neighbour_list.hpp"
+#include "sph/particles.hpp"
+#include "sph/wall_state.hpp"
+
+namespace {
+using namespace cc::sph;
+
+struct Scene {
+  Particles p;
+  NeighbourGrid grid;
+  NeighbourList nl;
+  std::vector<double> c, vol, sexx, seyy;
+  double dx = 1e-5, h = 1.5e-5, rho0 = 2700, K = 7e10;
+  // workpiece block [0, 20 dx] x [0, 10 dx] at density rho, pressure p0; 3 tool layers above it,
+  // plus one tool particle far away (no workpiece neighbour)
+  Scene(double p0, double rho) {
+    for (int j = 0; j < 10; ++j)
+      for (int i = 0; i < 20; ++i) {
+        p.add((i + 0.5) * dx, (j + 0.5) * dx, rho0 * dx * dx, rho, Body::Workpiece);
+        p.p.back() = p0;
+      }
+    for (double yl : {10.5, 11.5, 13.5})  // two layers next to the block, one 4 dx (> 2h) above its top row
+      for (int i = 0; i < 20; ++i) p.add((i + 0.5) * dx, yl * dx, rho0 * dx * dx, rho0, Body::Tool);
+    p.add(10 * dx, 30 * dx, rho0 * dx * dx, rho0, Body::Tool);
+    for (std::size_t k = 0; k < p.size(); ++k)
+      if (p.body[k] == static_cast<std::uint8_t>(Body::Tool)) p.p[k] = 123.0, p.sxx[k] = 7.0;  // overwritten
+    grid = NeighbourGrid(-5 * dx, 25 * dx, -5 * dx, 35 * dx, 2.0 * h);
+    grid.build(p.x, p.y);
+    const auto& B = p.body;
+    nl.build(grid, p.x.data(), p.y.data(), p.size(), 2.0 * h,
+             [&B](std::size_t i, std::size_t j) { return B[i] == 2 && B[j] == 2; });
+    c.assign(p.size(), 0), vol = c, sexx = c, seyy = c;
+  }
+  void apply(double ax, double ay) {
+    extrapolate_wall_state(p, nl, KernelType::CubicSpline, h, K, rho0,
+                           [ax, ay](std::size_t, double& x, double& y) { x = ax, y = ay; },
+                           {c.data(), vol.data(), sexx.data(), seyy.data()});
+  }
+};
+
+TEST(WallState, UniformPressureBlockGivesTheNeighbourAverage) {
+  const double p0 = 2.5e9;
+  Scene s(p0, 2700 * (1 + p0 / 7e10));
+  s.apply(0.0, 0.0);
+  int n_near = 0;
+  for (std::size_t i = 200; i < 260; ++i) {
+    const double y_wall = s.p.y[i];
+    if (y_wall - 10 * s.dx < 2.0 * s.h) {  // has workpiece neighbours within the support
+      ++n_near;
+      EXPECT_NEAR(s.p.p[i], p0, 1e-12 * p0) << i;
+      EXPECT_NEAR(s.p.rho[i], s.rho0 * (1 + p0 / s.K), 1e-12 * s.rho0);  // EOS inverse
+      EXPECT_EQ(s.p.sxx[i], 0.0);                                         // S = 0
+      EXPECT_NEAR(s.c[i], std::sqrt(s.K / s.p.rho[i]), 1e-12 * s.c[i]);
+      EXPECT_NEAR(s.sexx[i], -p0, 1e-12 * p0);
+    } else {
+      EXPECT_EQ(s.p.p[i], 0.0) << i;  // outside every workpiece support: no neighbour
+    }
+  }
+  EXPECT_EQ(n_near, 40);  // the two layers within 2h of the block
+  EXPECT_EQ(s.p.p[260], 0.0);  // the far particle: p = 0, rho = rho0
+  EXPECT_EQ(s.p.rho[260], s.rho0);
+}
+
+TEST(WallState, AccelerationTermAndNoAdhesion) {
+  // a wall accelerating away from the block (+y) unloads it: p_w = p0 - a . sum rho r W / sum W,
+  // with r = x_w - x_f pointing +y: the term lowers p_w by rho a <r_y>
+  const double p0 = 1e6, a = 1e7;  // [Pa], [m/s^2] (large, to see the term)
+  Scene s(p0, 2700);
+  s.apply(0.0, a);
+  const std::size_t i = 210;  // first tool layer, middle
+  double sw = 0, sr = 0;
+  for (std::size_t j = 0; j < 200; ++j) {
+    const double dx = s.p.x[i] - s.p.x[j], dy = s.p.y[i] - s.p.y[j], r = std::hypot(dx, dy);
+    if (r < 2 * s.h) {
+      const double w = kernel_W(KernelType::CubicSpline, s.h, r);
+      sw += w, sr += 2700 * dy * w;
+    }
+  }
+  const double expect = std::max(0.0, p0 - a * sr / sw);
+  EXPECT_NEAR(s.p.p[i], expect, 1e-12 * p0);
+  EXPECT_GT(p0 - a * sr / sw, 0.0);
+  // a negative block pressure (tension) is not passed on: p_w = 0 (no adhesion)
+  Scene t(-5e8, 2700);
+  t.apply(0.0, 0.0);
+  EXPECT_EQ(t.p.p[i], 0.0);
+  EXPECT_EQ(t.p.rho[i], 2700.0);
+  EXPECT_DOUBLE_EQ(extrapolated_wall_pressure(1.0, 0.0, 0, 0, 0, 0), 0.0);
+}
+
+}  // namespace
