@@ -2,7 +2,7 @@
 // bench_solver.cpp (n x n particles pushed at 20 m/s by an SPH wall against 3 fixed columns, plastic
 // zone established by 200 warm-up steps), run with
 //   Arg 1 = 0: elastic - perfectly plastic (paper, 440 MPa; no T / epsdot_p / damage arrays)
-//           1: Johnson-Cook + adiabatic heating (A2024-T351 defaults, madaj_piska_2013.csv)
+//           1: Johnson-Cook + adiabatic heating (A2024-T351 defaults, validation/data/materials.csv)
 //           2: Johnson-Cook + heating + JC damage
 // Arg 0: particles per side; Arg 2: OpenMP threads. The EPP row is directly comparable with
 // BM_SolverStep/<n>/<threads> of bench_solver (same block, same steps).

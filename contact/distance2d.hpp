@@ -1,5 +1,5 @@
 #pragma once
-// Exact 2D signed distance from a point to a closed CCW polygon (numerics §6.1, §6.4 items 4, 8):
+// Exact 2D signed distance from a point to a closed CCW polygon (docs/numerics.md §6.1, §6.4 items 4, 8):
 // the ground truth for the FCL path and its production fallback. Negative inside.
 #include <cstddef>
 
@@ -9,7 +9,7 @@
 namespace cc::contact {
 
 // Edge parameters closer than this to 0 or 1 count as "at a vertex": the sign then comes from the
-// vertex pseudo-normal (numerics §6.4 item 4).
+// vertex pseudo-normal (docs/numerics.md §6.4 item 4).
 inline constexpr double kVertexParamTol = 1e-9;
 
 struct SignedDistance {
@@ -23,7 +23,7 @@ struct SignedDistance {
 };
 
 // Normal for the sign at parameter t of edge k: the vertex pseudo-normal at the edge ends,
-// otherwise the edge normal (numerics §6.4 item 4).
+// otherwise the edge normal (docs/numerics.md §6.4 item 4).
 inline Vec2 sign_normal(const Polygon2& poly, std::size_t k, double t, bool& at_vertex) {
   if (t < kVertexParamTol) { at_vertex = true; return poly.vertex_normal(k); }
   if (t > 1.0 - kVertexParamTol) { at_vertex = true; return poly.vertex_normal(poly.next(k)); }
@@ -32,7 +32,7 @@ inline Vec2 sign_normal(const Polygon2& poly, std::size_t k, double t, bool& at_
 }
 
 // Exact signed distance by brute force over all edges: nearest point a + t e with
-// t = clamp((q - a).e / |e|^2, 0, 1), sign from n.(q - p) (numerics §6.1). First edge wins ties.
+// t = clamp((q - a).e / |e|^2, 0, 1), sign from n.(q - p) (docs/numerics.md §6.1). First edge wins ties.
 SignedDistance signed_distance(const Polygon2& poly, Vec2 q);
 
 }  // namespace cc::contact

@@ -18,7 +18,7 @@ namespace cc::contact {
 
 namespace {
 
-// tool pose as an FCL transform X = [R(angle) t; 0 1], numerics §6.4 item 2
+// tool pose as an FCL transform X = [R(angle) t; 0 1], docs/numerics.md §6.4 item 2
 fcl::Transform3d to_fcl(const Pose2& pose) {
   fcl::Transform3d X = fcl::Transform3d::Identity();
   fcl::Matrix3d R;
@@ -28,7 +28,7 @@ fcl::Transform3d to_fcl(const Pose2& pose) {
   return X;
 }
 
-// open prism of the polygon: per edge 4 vertices at z = -Z, +Z and 2 triangles, numerics §6.4 item 1
+// open prism of the polygon: per edge 4 vertices at z = -Z, +Z and 2 triangles, docs/numerics.md §6.4 item 1
 std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>> extrude(const Polygon2& poly, double Z) {
   std::vector<fcl::Vector3d> verts;
   std::vector<fcl::Triangle> tris;
@@ -61,7 +61,7 @@ struct FclProfileMesh::Impl {
 
   Impl(std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>> m, double rq)
       : mesh(std::move(m)), probe(std::make_shared<fcl::Sphered>(rq)), tool(mesh) {
-    request.enable_nearest_points = true;     // fields set by name, numerics §6.4 item 6
+    request.enable_nearest_points = true;     // fields set by name, docs/numerics.md §6.4 item 6
     request.enable_signed_distance = false;
     request.gjk_solver_type = fcl::GST_INDEP;
   }
@@ -114,7 +114,7 @@ SignedDistance FclProfileMesh::resolve(Vec2 q, const FclRawResult& raw) const {
       raw.triangle >= ntri || !std::isfinite(raw.nearest.x) || !std::isfinite(raw.nearest.y) ||
       !std::isfinite(raw.nearest_z) || std::abs(raw.nearest_z) > tol_)
     return fall_back();
-  const double d = raw.min_distance + rq_;  // |distance| to the surface, numerics §6.4 item 3
+  const double d = raw.min_distance + rq_;  // |distance| to the surface, docs/numerics.md §6.4 item 3
   const std::size_t k = static_cast<std::size_t>(raw.triangle / 2);
   const Vec2 p = raw.nearest;
   // the nearest point must be at distance d from q and lie on edge k

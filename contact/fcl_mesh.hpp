@@ -1,5 +1,5 @@
 #pragma once
-// FCL proximity for a 2D profile (numerics §6.4). The polygon is extruded into an open prism of
+// FCL proximity for a 2D profile (docs/numerics.md §6.4). The polygon is extruded into an open prism of
 // triangles (no end caps): edge k gives 4 vertices (P_k, -Z), (P_k+1, -Z), (P_k+1, +Z), (P_k, +Z) and
 // triangles 2k, 2k+1, so triangle id -> edge k = id/2. BVH: fcl::BVHModel<fcl::OBBRSSd> (OBB/AABB
 // models return garbage against a sphere in FCL 0.7.0). The mesh sits in an fcl::CollisionObjectd

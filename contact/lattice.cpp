@@ -13,7 +13,7 @@ std::vector<LatticePoint> lattice_fill(const Polygon2& poly, double dx, Vec2 anc
     throw std::invalid_argument("lattice_fill: dx = " + std::to_string(dx) + " must be in (0, inf) m");
   if (n_layers < 3)
     throw std::invalid_argument("lattice_fill: n_layers = " + std::to_string(n_layers) +
-                                " must be >= 3 (complete kernel support, numerics §5.2)");
+                                " must be >= 3 (complete kernel support, docs/numerics.md §5.2)");
   const double dmin = 0.5 * dx * (1.0 - 1e-9);
   const double dmax = (0.5 + n_layers - 1e-9) * dx;
   const Vec2 lo = poly.bbox_min(), hi = poly.bbox_max();

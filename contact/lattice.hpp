@@ -1,5 +1,5 @@
 #pragma once
-// Square-lattice fill of a tool profile for the SPH tool (numerics §5.2): a hollow band of
+// Square-lattice fill of a tool profile for the SPH tool (docs/numerics.md §5.2): a hollow band of
 // particles whose outer layer lies dx/2 inside the profile ("model only what the scene needs").
 //
 // The lattice is aligned with the polygon (tool-frame) axes: points anchor + (i dx, j dx) for all

@@ -1,5 +1,5 @@
 #pragma once
-// Contact laws of a particle against a rigid surface (pure functions, no SPH), numerics §6.1-§6.3.
+// Contact laws of a particle against a rigid surface (pure functions, no SPH), docs/numerics.md §6.1-§6.3.
 // Conventions: n = outward unit normal of the tool surface at the nearest point; s = signed distance
 // of the particle centre (< 0 inside the tool); g = s - r_c is the gap (< 0: penetration). r_c = 0
 // puts the contact at the particle centre (Röthlin); r_c = dx/2 at the particle's surface.
@@ -10,25 +10,25 @@
 
 namespace cc::contact {
 
-// gap g = s - r_c, numerics §6.1
+// gap g = s - r_c, docs/numerics.md §6.1
 inline double gap(double signed_distance, double r_c) { return signed_distance - r_c; }
 
-// penalty stiffness k = alpha m / dt^2, numerics §6.2 (Nianfei 2009)
+// penalty stiffness k = alpha m / dt^2, docs/numerics.md §6.2 (Nianfei 2009)
 inline double penalty_stiffness(double alpha, double m, double dt) { return alpha * m / (dt * dt); }
 
-// penalty normal force f_N = -alpha m g n / dt^2 for g < 0, else 0, numerics §6.2 (Nianfei 2009)
+// penalty normal force f_N = -alpha m g n / dt^2 for g < 0, else 0, docs/numerics.md §6.2 (Nianfei 2009)
 inline Vec2 penalty_normal_force(double alpha, double m, double dt, double g, Vec2 n) {
   if (!(g < 0.0)) return {};
   return (-penalty_stiffness(alpha, m, dt) * g) * n;
 }
 
-// approach damping f_d = -xi 2 sqrt(k m) v_n n, only while approaching (v_n < 0), numerics §6.2
+// approach damping f_d = -xi 2 sqrt(k m) v_n n, only while approaching (v_n < 0), docs/numerics.md §6.2
 inline Vec2 approach_damping_force(double xi, double k, double m, double v_n, Vec2 n) {
   if (!(v_n < 0.0) || xi == 0.0) return {};
   return (-xi * 2.0 * std::sqrt(k * m) * v_n) * n;
 }
 
-// tangential part v - (v.n) n, numerics §6.3
+// tangential part v - (v.n) n, docs/numerics.md §6.3
 inline Vec2 tangential_part(Vec2 v, Vec2 n) { return v - dot(v, n) * n; }
 
 struct FrictionResult {
@@ -36,7 +36,7 @@ struct FrictionResult {
   bool slip = false;  // true when the trial force was returned to the Coulomb limit
 };
 
-// Coulomb return mapping, numerics §6.3 (LS-DYNA style, Röthlin):
+// Coulomb return mapping, docs/numerics.md §6.3 (LS-DYNA style, Röthlin):
 //   v_t = v_rel - (v_rel.n) n;  f_old <- f_old - (f_old.n) n;  f* = f_old - k_t v_t dt;
 //   F_y = mu |f_N|;  f = f* if |f*| <= F_y (stick) else F_y f*/|f*| (slip).
 // v_rel = v_particle - v_tool(p). mu = 0 returns exactly zero.

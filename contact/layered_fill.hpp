@@ -1,5 +1,5 @@
 #pragma once
-// Boundary-conforming particle fill of a CONVEX profile for the SPH tool (numerics §5.2): layer k
+// Boundary-conforming particle fill of a CONVEX profile for the SPH tool (docs/numerics.md §5.2): layer k
 // (k = 0 .. n_layers-1) is the inward offset of the polygon at depth (k + 1/2) dx, sampled along its
 // perimeter at a spacing of about dx (each offset edge of length L carries max(1, round(L/dx))
 // points, the first at its start vertex). Every face, not only the one a lattice happens to be

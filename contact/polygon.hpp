@@ -1,6 +1,6 @@
 #pragma once
 // A closed, counter-clockwise 2D polygon with the per-edge and per-vertex data that the contact
-// geometry needs: outward edge normals and vertex pseudo-normals (numerics §6.1, §6.4 item 4).
+// geometry needs: outward edge normals and vertex pseudo-normals (docs/numerics.md §6.1, §6.4 item 4).
 // Edge k runs from vertex k to vertex k+1 (mod n). Vertex k sits between edges k-1 and k.
 #include <cstddef>
 #include <vector>

@@ -283,7 +283,7 @@ const std::vector<Spec>& specs() {
     const std::string G_OUT = "Output";
     const std::string G_SOLVER = "Solver (accuracy / speed / stability studies)";
     const std::string G_RUN = "Run";
-    const std::string G_MAT = "Workpiece material (--material jc: Johnson-Cook; defaults A2024-T351, madaj_piska_2013.csv)";
+    const std::string G_MAT = "Workpiece material (--material jc: Johnson-Cook; defaults A2024-T351, validation/data/materials.csv)";
 
     choice("scene", {"orthogonal", "rotational"}, "cutting scene (paper Fig. 2a / 2b)", "orthogonal", G_SCENE,
            [](Options& o, const std::string& v) { o.scene = v == "orthogonal" ? Scene::Orthogonal : Scene::Rotational; },

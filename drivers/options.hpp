@@ -49,7 +49,7 @@ const char* to_string(Support s);
 const char* to_string(SphToolState s);
 
 // Every field carries its unit in the name (or in the comment where it is a count or dimensionless).
-// Defaults marked (assumption) are values the paper does not give (shared/reference/scenes.md).
+// Defaults marked (assumption) are values the paper does not give (docs/scenes.md).
 struct Options {
   // --- scene and tool -----------------------------------------------------------------------------------------
   Scene scene = Scene::Orthogonal;        // --scene orthogonal|rotational
@@ -125,7 +125,7 @@ struct Options {
 
   // --- workpiece material (sph/material_jc.hpp) ------------------------------------------------------------
   // The jc-* / cp / taylor-quinney options apply only to --material jc, jc-d* only to --damage jc (an error on
-  // the command line otherwise, a warning from a config file). Defaults: madaj_piska_2013.csv (A2024-T351).
+  // the command line otherwise, a warning from a config file). Defaults: validation/data/materials.csv (A2024-T351).
   MaterialChoice material = MaterialChoice::Epp;  // --material epp|jc (epp = paper Table 2, sigma_y 440 MPa)
   DamageChoice damage = DamageChoice::None;       // --damage none|jc (jc requires --material jc)
   double jc_a_mpa = 352.0;                // --jc-a-mpa JC A [MPa], (0, 1e4]

@@ -4,7 +4,7 @@
 //
 // Force samples: every sample is the mean of the per-step force over one sample interval
 // (--sample-us, default 0.5 us of simulated time; the last one may be shorter), stamped
-// at the end of the interval. Fc, Ff follow numerics §5.3 (Fc = -F.e_c, Ff = +F.e_f, F = force on
+// at the end of the interval. Fc, Ff follow docs/numerics.md §5.3 (Fc = -F.e_c, Ff = +F.e_f, F = force on
 // the tool) for the full width b: per-unit-thickness forces times b.
 //
 // Exit codes (also the process exit codes of cutcompare): 0 completed, 2 bad input (before any

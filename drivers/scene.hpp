@@ -10,13 +10,13 @@
 //   (the paper's right boundary), with --support right-bottom also its 3 bottom rows. The tool's lowest
 //   point starts at height H - f, its tip 1 dx left of the workpiece, or further left where the profile
 //   (a negative rake face leaning forward) would come closer than 1 dx; it moves at +Vc with a C1 start
-//   ramp. Fc = -F.x, Ff = +F.y (numerics §5.3).
+//   ramp. Fc = -F.x, Ff = +F.y (docs/numerics.md §5.3).
 // Rotational (paper Fig. 2b): surface y = 0, centre O = (0, R - a). At angle 0 the tip is at its
 //   lowest point (0, -a). The engaged chord is |x| <= x_e = R sin(theta_e), cos(theta_e) = (R - a)/R.
 //   Only the engagement zone is modelled: workpiece x in [-x_e - m, x_e + m], y in [-(a + d), 0],
 //   m = d = max(a, 10 h); left, bottom and right boundaries 3 layers fixed. The tool starts 3 dx of arc
 //   before entry and the default run ends 3 dx of arc after exit. Fc/Ff at the tip: e_c = e_theta,
-//   e_f = -e_r (numerics §5.3); Fx, Fy, torque about O are written too.
+//   e_f = -e_r (docs/numerics.md §5.3); Fx, Fy, torque about O are written too.
 #include <string>
 #include <utility>
 #include <vector>

@@ -1,7 +1,7 @@
 #pragma once
 // FeTool: the rigid "FE" tool of model (b): a tool profile (surface mesh) with prescribed rigid
 // kinematics, penalty normal contact and return-mapped Coulomb friction against the workpiece
-// particles (numerics §6). It owns no particles.
+// particles (docs/numerics.md §6). It owns no particles.
 //
 // Pose: the profile's tool frame is placed at `reference` (tool frame -> world at t = 0); at time t
 // the RigidMotion is applied on top: x_world(t) = motion.place(t, reference.to_world(x_tool)).
@@ -29,7 +29,7 @@
 //   F_tool = -sum f_i; torque M = sum ((p_i - c) x (-f_i))_z about c = the rotation centre for a
 //   rotating tool, or the world position of the tool-frame origin for a translating one;
 //   power_on_workpiece = sum f_i.v_tool(p_i); interface_power = -sum f_i.(v_i - v_tool(p_i))
-//   (numerics §7.1, model b).
+//   (docs/numerics.md §7.1, model b).
 #include <cstdint>
 #include <memory>
 #include <string>

@@ -1,5 +1,5 @@
 #pragma once
-// 2D smoothing kernels with support 2h (numerics §1). Each is a tiny struct with W(r) and dW/dr(r),
+// 2D smoothing kernels with support 2h (docs/numerics.md §1). Each is a tiny struct with W(r) and dW/dr(r),
 // so the pair loop can be instantiated once per kernel and the choice stays a run-time switch.
 #include <algorithm>
 #include <cmath>
@@ -20,7 +20,7 @@ inline KernelType kernel_from_string(const std::string& s) {
   throw std::invalid_argument("kernel must be 'cubic' or 'wendland', got '" + s + "'");
 }
 
-// Cubic spline M4 (Monaghan 1992), sigma_2D = 10/(7 pi h^2), numerics §1.1. Written branch-free
+// Cubic spline M4 (Monaghan 1992), sigma_2D = 10/(7 pi h^2), docs/numerics.md §1.1. Written branch-free
 // with t2 = max(0, 2-q), t1 = max(0, 1-q): W = sigma/4 (t2^3 - 4 t1^3), the same piecewise
 // polynomial (1 - 3/2 q^2 + 3/4 q^3 for q < 1, (2-q)^3/4 for 1 <= q < 2, 0 beyond), so that the
 // pair loop vectorises.
@@ -39,7 +39,7 @@ struct CubicSpline {
   }
 };
 
-// Wendland C2 (Wendland 1995; Dehnen & Aly 2012), sigma_2D = 7/(4 pi h^2), numerics §1.2.
+// Wendland C2 (Wendland 1995; Dehnen & Aly 2012), sigma_2D = 7/(4 pi h^2), docs/numerics.md §1.2.
 struct WendlandC2 {
   double h, inv_h, sigma;
   explicit WendlandC2(double h_) : h(h_), inv_h(1.0 / h_), sigma(7.0 / (4.0 * std::numbers::pi * h_ * h_)) {}

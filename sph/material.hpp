@@ -17,12 +17,12 @@ struct ElasticPlastic {
   double c_p_wave() const { return std::sqrt((K() + 4.0 * G() / 3.0) / rho0); }  // [m/s]
 };
 
-// Linear EOS p = K (rho/rho0 - 1), numerics §2.4.
+// Linear EOS p = K (rho/rho0 - 1), docs/numerics.md §2.4.
 inline double pressure_linear(double K, double rho0, double rho) { return K * (rho / rho0 - 1.0); }
 
 struct StressRate { double xx, yy, xy, zz; };
 
-// Jaumann rate dS/dt = 2G dev(D) + W S - S W in plane strain, numerics §2.5 (Dzz = 0).
+// Jaumann rate dS/dt = 2G dev(D) + W S - S W in plane strain, docs/numerics.md §2.5 (Dzz = 0).
 // L = velocity gradient, L_ab = dv_a/dx_b.
 inline StressRate jaumann_rate(double G, double Lxx, double Lxy, double Lyx, double Lyy,
                                double sxx, double syy, double sxy) {
@@ -37,12 +37,12 @@ inline StressRate jaumann_rate(double G, double Lxx, double Lxy, double Lyx, dou
   return r;
 }
 
-// von Mises equivalent stress sqrt(3/2 S:S), with the factor 2 on Sxy^2 (numerics §2.6).
+// von Mises equivalent stress sqrt(3/2 S:S), with the factor 2 on Sxy^2 (docs/numerics.md §2.6).
 inline double von_mises(double sxx, double syy, double sxy, double szz) {
   return std::sqrt(1.5 * (sxx * sxx + syy * syy + szz * szz + 2.0 * sxy * sxy));
 }
 
-// Radial return for perfect plasticity, numerics §2.6. Scales S onto the yield surface and returns
+// Radial return for perfect plasticity, docs/numerics.md §2.6. Scales S onto the yield surface and returns
 // the plastic strain increment (sigma_eq - sigma_y)/(3G), or 0 when the trial state is elastic.
 // Branch-free (selects, multiplication by exactly 1 when elastic) so that the corrector vectorises.
 inline double radial_return_perfect(double G, double sigma_y, double& sxx, double& syy, double& sxy,

@@ -1,9 +1,9 @@
 #pragma once
-// Johnson-Cook plasticity, adiabatic heating and Johnson-Cook damage for the workpiece (numerics §2.6,
+// Johnson-Cook plasticity, adiabatic heating and Johnson-Cook damage for the workpiece (docs/numerics.md §2.6,
 // §2.7). The material is a runtime switch (MaterialModel, DamageModel in SolverConfig); the solver's
 // corrector calls radial_return_perfect (material.hpp) for EPP and radial_return_jc (here) for JC.
 //
-// Flow stress (Johnson & Cook 1983), with the rate term guarded by max(., 1) (numerics §2.6):
+// Flow stress (Johnson & Cook 1983), with the rate term guarded by max(., 1) (docs/numerics.md §2.6):
 //   sigma_y = (A + B eps_p^n) (1 + C ln max(epsdot_p/epsdot0, 1)) (1 - T*^m),
 //   T* = clamp((T - Tr)/(Tm - Tr), 0, 1).
 // Convention: m = 0 switches thermal softening off (factor 1); the literal T*^0 = 1 would give
@@ -78,7 +78,7 @@ struct JcReturn {
   double residual = 0.0; // |f(d)| / sigma_y at exit [-]
 };
 
-// Safeguarded Newton radial return for J2 plasticity with Johnson-Cook hardening (numerics §2.6):
+// Safeguarded Newton radial return for J2 plasticity with Johnson-Cook hardening (docs/numerics.md §2.6):
 //   f(d) = sigma_eq_tr - 3G d - sigma_y(eps_p + d, d/dt, T) = 0 on d in [0, sigma_eq_tr/(3G)],
 //   start d0 = (sigma_eq_tr - sigma_y(eps_p, 0, T))/(3G), stop at |f| < 1e-8 sigma_y. A Newton step
 //   that leaves the current bracket is replaced by bisection; f is decreasing in d, so the bracket
@@ -150,7 +150,7 @@ inline double jc_damage_increment(const JcDamageParams& jd, const JohnsonCookPar
   return d_eps / std::max(ef, 1e-12);
 }
 
-// Adiabatic temperature rise from plastic work, numerics §2.7: dT = chi sigma_y d_eps / (rho c_p) [K].
+// Adiabatic temperature rise from plastic work, docs/numerics.md §2.7: dT = chi sigma_y d_eps / (rho c_p) [K].
 inline double adiabatic_temperature_rise(const JohnsonCookParams& jc, double sigma_y, double d_eps,
                                          double rho) {
   return jc.chi * sigma_y * d_eps / (rho * jc.c_p);

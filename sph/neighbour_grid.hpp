@@ -1,5 +1,5 @@
 #pragma once
-// Cell-linked list over a fixed rectangular domain (numerics §1.4). Cell size = support radius 2h,
+// Cell-linked list over a fixed rectangular domain (docs/numerics.md §1.4). Cell size = support radius 2h,
 // so every neighbour of a particle lies in its own or the 8 surrounding cells. Built by a stable
 // counting sort, so the order of particles within a cell (and therefore every neighbour sum) is
 // deterministic and independent of the thread count. A particle outside the domain is an error,

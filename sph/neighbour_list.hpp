@@ -1,5 +1,5 @@
 #pragma once
-// Verlet neighbour list (numerics §1.4): for every particle the candidates j != i closer than
+// Verlet neighbour list (docs/numerics.md §1.4): for every particle the candidates j != i closer than
 // 2h + skin at the time of the build, stored contiguously (CSR). Built from the cell grid, so every
 // list keeps the grid's deterministic order (cell by cell, index order inside a cell). The list stays
 // valid until some particle has moved more than skin/2 since the build (then two particles can

@@ -22,7 +22,7 @@ constexpr std::uint8_t kFixed = static_cast<std::uint8_t>(Body::Fixed);
 constexpr std::uint8_t kTool = static_cast<std::uint8_t>(Body::Tool);
 constexpr long kBudgetBlock = 2048;  // particles per block of the budget sums
 
-// Artificial stress tensor R from the full in-plane stress (Gray, Monaghan & Swift 2001), numerics §3.2:
+// Artificial stress tensor R from the full in-plane stress (Gray, Monaghan & Swift 2001), docs/numerics.md §3.2:
 // R = sum_k r_k n_k n_k^T over the principal directions, r_k = -eps s_k / rho^2 where s_k > 0, else 0.
 // Written without trigonometry through the spectral projector P1 = (sigma - s2 I) / (s1 - s2), so
 // that R = r2 I + (r1 - r2) P1 (for s1 = s2, r1 = r2 and R = r1 I), which vectorises.
@@ -41,7 +41,7 @@ inline void artificial_stress_tensor(double eps, double rho, double sxx, double 
   rxy = k * sxy;
 }
 
-// Monaghan (1992) artificial viscosity Pi_ij for an approaching pair (vr = v_ij.r_ij < 0), numerics §3.1.
+// Monaghan (1992) artificial viscosity Pi_ij for an approaching pair (vr = v_ij.r_ij < 0), docs/numerics.md §3.1.
 inline double artificial_viscosity(double vr, double r2, double h, double eta2h2, double alpha,
                                    double beta, double c_ij, double rho_ij) {
   if (vr >= 0.0) return 0.0;
@@ -208,10 +208,10 @@ void Solver::per_particle_prepare() {
   for (long i = 0; i < n; ++i) {
     const double rho = RHO[i];
     const bool tool = B[i] == kTool;
-    // Tool particle state, rule A1 (numerics §5.2): no tension (no adhesion), no deviatoric stress.
+    // Tool particle state, rule A1 (docs/numerics.md §5.2): no tension (no adhesion), no deviatoric stress.
     // Failed workpiece material (JC damage D >= 1) is treated the same way.
     const bool no_dev = tool || (dmg && D[i] >= 1.0);
-    const double pl = pressure_linear(K, rho0, rho);  // linear EOS, numerics §2.4
+    const double pl = pressure_linear(K, rho0, rho);  // linear EOS, docs/numerics.md §2.4
     const double pr = no_dev ? std::max(0.0, pl) : pl;
     const double sxx = no_dev ? 0.0 : SXX[i], syy = no_dev ? 0.0 : SYY[i], sxy = no_dev ? 0.0 : SXY[i];
     SXX[i] = sxx;
@@ -317,14 +317,14 @@ void Solver::pair_loop(const K& kern) {
         lxy += vj * dvx * gy;
         lyx += vj * dvy * gx;
         lyy += vj * dvy * gy;
-        if constexpr (Corr) {  // N_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij, numerics §2.1
+        if constexpr (Corr) {  // N_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij, docs/numerics.md §2.1
           nxx -= vj * dx * gx;
           nxy -= vj * dx * gy;
           nyx -= vj * dy * gx;
           nyy -= vj * dy * gy;
         }
         drho_mass -= mj * (dvx * gx + dvy * gy);  // continuity, paper Eq. (10) (used if mass form)
-        // momentum pair term A_ij, paper Eq. (14) + AV + artificial stress (numerics §2.3);
+        // momentum pair term A_ij, paper Eq. (14) + AV + artificial stress (docs/numerics.md §2.3);
         // 1 / (rho_i rho_j), from V_j = m_j / rho_j (precomputed) and 1 / rho_i (hoisted)
         const double inv_rr = vj * inv_rhoi / mj;
         double axx = (sxi + SEXX[j]) * inv_rr;
@@ -347,11 +347,11 @@ void Solver::pair_loop(const K& kern) {
         const double fx = axx * gx + axy * gy, fy = axy * gx + ayy * gy;  // A_ij grad_i W_ij
         ax += mj * fx;
         ay += mj * fy;
-        // conjugate energy rate, numerics §7.1 (workpiece i only): half the pair work between
+        // conjugate energy rate, docs/numerics.md §7.1 (workpiece i only): half the pair work between
         // workpiece particles, the full pair work where the neighbour is rigid and stores no energy.
         const double wpj = WP[j];
         de += wpi * (1.0 - 0.5 * wpj) * mj * (dvx * fx + dvy * fy);
-        // XSPH over workpiece neighbours of workpiece particles only, numerics §3.3
+        // XSPH over workpiece neighbours of workpiece particles only, docs/numerics.md §3.3
         const double wk = mk * wpj * kern.W(r) * mj / (0.5 * (rhoi + rhoj));
         xsx += wk * dvx;
         xsy += wk * dvy;
@@ -359,14 +359,14 @@ void Solver::pair_loop(const K& kern) {
       }
       if (Corr && B[i] != kTool) {
         const double det = nxx * nyy - nxy * nyx;
-        if (det > 0.1) {  // guard: near-singular N at isolated particles, numerics §2.1
+        if (det > 0.1) {  // guard: near-singular N at isolated particles, docs/numerics.md §2.1
           const double ixx = nyy / det, ixy = -nxy / det, iyx = -nyx / det, iyy = nxx / det;
           const double l0 = lxx * ixx + lxy * iyx, l1 = lxx * ixy + lxy * iyy;
           const double l2 = lyx * ixx + lyy * iyx, l3 = lyx * ixy + lyy * iyy;
           lxx = l0; lxy = l1; lyx = l2; lyy = l3;
         }
       }
-      // Jaumann stress rate of this particle, numerics §2.5 (fused here: L is still in registers);
+      // Jaumann stress rate of this particle, docs/numerics.md §2.5 (fused here: L is still in registers);
       // tool particles carry no deviatoric stress.
       const bool tool_i = B[i] == kTool;
       const StressRate sr = jaumann_rate(G, lxx, lxy, lyx, lyy, SXX[i], SYY[i], sxyi);
@@ -375,12 +375,12 @@ void Solver::pair_loop(const K& kern) {
       DSXY[i] = tool_i ? 0.0 : sr.xy;
       DSZZ[i] = tool_i ? 0.0 : sr.zz;
       NNB[i] = static_cast<int>(cnt);
-      // continuity: volume form -rho_i tr(L_i) (numerics §2.2, default) or mass form (paper Eq. (10))
+      // continuity: volume form -rho_i tr(L_i) (docs/numerics.md §2.2, default) or mass form (paper Eq. (10))
       DRHO[i] = mass_form ? drho_mass : -rhoi * (lxx + lyy);
       AX[i] = ax;
       AY[i] = ay;
       DE[i] = de;
-      XSX[i] = xe * wpi * xsx;  // XSPH velocity correction, numerics §3.3
+      XSX[i] = xe * wpi * xsx;  // XSPH velocity correction, docs/numerics.md §3.3
       XSY[i] = xe * wpi * xsy;
     }
   }
@@ -502,7 +502,7 @@ void Solver::pair_loop_half(const K& kern) {
           ALXY[d] += voli * txy;
           ALYX[d] += voli * tyx;
           ALYY[d] += voli * tyy;
-          if constexpr (Corr) {  // N_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij, numerics §2.1 (same for j)
+          if constexpr (Corr) {  // N_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij, docs/numerics.md §2.1 (same for j)
             const double uxx = dx * gx, uxy = dx * gy, uyx = dy * gx, uyy = dy * gy;
             nxx -= vj * uxx;
             nxy -= vj * uxy;
@@ -517,7 +517,7 @@ void Solver::pair_loop_half(const K& kern) {
           const double dvg = dvx * gx + dvy * gy;
           drho_mass -= mj * dvg;
           ADR[d] -= mi * dvg;
-          // momentum pair term A_ij, paper Eq. (14) + AV + artificial stress (numerics §2.3), symmetric
+          // momentum pair term A_ij, paper Eq. (14) + AV + artificial stress (docs/numerics.md §2.3), symmetric
           // in i and j; 1 / (rho_i rho_j) from V_j = m_j / rho_j (precomputed) and 1 / rho_i (hoisted)
           const double inv_rr = vj * inv_rhoi / mj;
           double axx = (sxi + SEXX[j]) * inv_rr;
@@ -542,14 +542,14 @@ void Solver::pair_loop_half(const K& kern) {
           ay += mj * fy;
           AAX[d] -= mi * fx;
           AAY[d] -= mi * fy;
-          // conjugate energy rate, numerics §7.1 (workpiece particles only): half the pair work between
+          // conjugate energy rate, docs/numerics.md §7.1 (workpiece particles only): half the pair work between
           // workpiece particles, the full pair work where the other is rigid and stores no energy;
           // (v_i - v_j).(A grad_j W_ji) = (v_j - v_i).(A grad_i W_ij), so both sides share it
           const double wpj = WP[j];
           const double pw = dvx * fx + dvy * fy;
           de += wpi * (1.0 - 0.5 * wpj) * mj * pw;
           ADE[d] += wpj * (1.0 - 0.5 * wpi) * mi * pw;
-          // XSPH over workpiece neighbours of workpiece particles only, numerics §3.3
+          // XSPH over workpiece neighbours of workpiece particles only, docs/numerics.md §3.3
           const double wk = mk * kern.W(r) / (0.5 * (rhoi + rhoj));
           xsx += wpj * mj * wk * dvx;
           xsy += wpj * mj * wk * dvy;
@@ -608,27 +608,27 @@ void Solver::pair_loop_half(const K& kern) {
       const bool tool_i = B[i] == kTool;
       if (Corr && !tool_i) {
         const double det = nxx * nyy - nxy * nyx;
-        if (det > 0.1) {  // guard: near-singular N at isolated particles, numerics §2.1
+        if (det > 0.1) {  // guard: near-singular N at isolated particles, docs/numerics.md §2.1
           const double ixx = nyy / det, ixy = -nxy / det, iyx = -nyx / det, iyy = nxx / det;
           const double l0 = lxx * ixx + lxy * iyx, l1 = lxx * ixy + lxy * iyy;
           const double l2 = lyx * ixx + lyy * iyx, l3 = lyx * ixy + lyy * iyy;
           lxx = l0; lxy = l1; lyx = l2; lyy = l3;
         }
       }
-      // Jaumann stress rate, numerics §2.5; tool particles carry no deviatoric stress
+      // Jaumann stress rate, docs/numerics.md §2.5; tool particles carry no deviatoric stress
       const StressRate sr = jaumann_rate(G, lxx, lxy, lyx, lyy, SXX[i], SYY[i], SXY[i]);
       DSXX[i] = tool_i ? 0.0 : sr.xx;
       DSYY[i] = tool_i ? 0.0 : sr.yy;
       DSXY[i] = tool_i ? 0.0 : sr.xy;
       DSZZ[i] = tool_i ? 0.0 : sr.zz;
       NNB[i] = static_cast<int>(cnt);
-      // continuity: volume form -rho_i tr(L_i) (numerics §2.2, default) or mass form (paper Eq. (10))
+      // continuity: volume form -rho_i tr(L_i) (docs/numerics.md §2.2, default) or mass form (paper Eq. (10))
       DRHO[i] = mass_form ? drho_mass : -RHO[i] * (lxx + lyy);
       AX[i] = ax;
       AY[i] = ay;
       DE[i] = de;
       const double wpi = WP[i];
-      XSX[i] = xe * wpi * xsx;  // XSPH velocity correction, numerics §3.3
+      XSX[i] = xe * wpi * xsx;  // XSPH velocity correction, docs/numerics.md §3.3
       XSY[i] = xe * wpi * xsy;
     }
   }
@@ -719,7 +719,7 @@ void Solver::apply_tools_and_supports(double t_half) {
 void Solver::corrector() {
   const double G = mat_.G();
   if (cfg_.material == MaterialModel::ElasticPerfectlyPlastic) {
-    // von Mises radial return, elastic - perfectly plastic (numerics §2.6)
+    // von Mises radial return, elastic - perfectly plastic (docs/numerics.md §2.6)
     const double sy = mat_.sigma_y;
     double* __restrict EPS = p_.eps_p.data();
     corrector_impl([=](std::size_t i, bool active, double& sxx, double& syy, double& sxy, double& szz) {
@@ -730,7 +730,7 @@ void Solver::corrector() {
     return;
   }
   // Johnson-Cook: safeguarded Newton return (T of the start of the step), adiabatic heating
-  // (numerics §2.7), optional JC damage with the triaxiality -p/sigma_eq of the returned state,
+  // (docs/numerics.md §2.7), optional JC damage with the triaxiality -p/sigma_eq of the returned state,
   // p from the EOS at rho^{n+1}.
   const JohnsonCookParams& jc = cfg_.jc;
   const JcDamageParams& jd = cfg_.jc_damage;

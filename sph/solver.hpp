@@ -1,7 +1,7 @@
 #pragma once
-// Updated-Lagrangian 2D plane-strain solid SPH solver (paper Eqs. (10)-(16), numerics §2-§4, §7).
+// Updated-Lagrangian 2D plane-strain solid SPH solver (paper Eqs. (10)-(16), docs/numerics.md §2-§4, §7).
 //
-// Time integration, one pair-loop evaluation per step (numerics §4.2, documented choice):
+// Time integration, one pair-loop evaluation per step (docs/numerics.md §4.2, documented choice):
 //   positions and velocities: drift-kick-drift leapfrog (symplectic for the mechanical part)
 //     x_half = x^n + dt/2 (v^n + u^{n-1/2});  v^{n+1} = v^n + dt a(y_half);
 //     x^{n+1} = x_half + dt/2 (v^{n+1} + u^{n+1/2})      (u = XSPH velocity correction)
@@ -9,7 +9,7 @@
 //     q_half = q^n + dt/2 q'^{n-1/2};  q^{n+1} = q^n + dt q'(y_half)
 //   the velocity used in the rates is v_half = v^n + dt/2 a^{n-1/2}.
 // Then radial return, fixed-particle BCs, diagnostics. The plain single-evaluation
-// predictor-corrector of numerics §4.2(b) was replaced because it gains energy on stiff penalty
+// predictor-corrector of docs/numerics.md §4.2(b) was replaced because it gains energy on stiff penalty
 // springs (about 13 % per period at omega dt = sqrt(0.1)); drift-kick-drift does not.
 // Per step: tool to t+dt/2 -> grid -> EOS + artificial stress -> pair loop (with the Jaumann rate) ->
 // tool contribution -> corrector -> radial return -> tool to t+dt.
@@ -38,7 +38,7 @@ enum class ToolWallState {
 };
 
 enum class ContinuityForm {
-  Volume,  // drho_i/dt = rho_i sum_j V_j (v_i - v_j).grad_i W_ij (numerics §2.2; default)
+  Volume,  // drho_i/dt = rho_i sum_j V_j (v_i - v_j).grad_i W_ij (docs/numerics.md §2.2; default)
   Mass     // drho_i/dt = sum_j m_j (v_i - v_j).grad_i W_ij (paper Eq. (10))
 };
 
@@ -52,12 +52,12 @@ struct SolverConfig {
   double cfl = 0.3;                // dt = cfl h / (c_L + v_ref) [-]
   ContinuityForm continuity = ContinuityForm::Volume;
   bool artificial_viscosity = true;
-  double av_alpha = 1.0, av_beta = 1.0, av_eta = 0.1;  // Monaghan AV (numerics §3.1)
+  double av_alpha = 1.0, av_beta = 1.0, av_eta = 0.1;  // Monaghan AV (docs/numerics.md §3.1)
   bool artificial_stress = true;
-  double as_eps = 0.3;             // Gray-Monaghan-Swift artificial stress (numerics §3.2)
+  double as_eps = 0.3;             // Gray-Monaghan-Swift artificial stress (docs/numerics.md §3.2)
   double as_n = 4.0;
-  double xsph_eps = 0.0;           // XSPH (numerics §3.3); 0 = off. Production scenes use 0.5.
-  bool gradient_correction = false;  // Randles-Libersky correction of grad v (numerics §3.4)
+  double xsph_eps = 0.0;           // XSPH (docs/numerics.md §3.3); 0 = off. Production scenes use 0.5.
+  bool gradient_correction = false;  // Randles-Libersky correction of grad v (docs/numerics.md §3.4)
   // Verlet-list skin as a fraction of h [-]: the list holds pairs closer than 2h + skin h and is
   // rebuilt once a particle has moved more than skin h / 2 since the last build; 0 = every step.
   double neighbour_skin = 0.2;
@@ -96,7 +96,7 @@ class UnstableError : public std::runtime_error {
   long particle_, step_;
 };
 
-// Conservation diagnostics (numerics §7.1-7.2). Totals are per unit thickness.
+// Conservation diagnostics (docs/numerics.md §7.1-7.2). Totals are per unit thickness.
 struct Budgets {
   double kinetic = 0;           // sum_wp 1/2 m v^2 [J/m]
   double internal = 0;          // sum_wp m e [J/m]

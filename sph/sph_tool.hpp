@@ -1,5 +1,5 @@
 #pragma once
-// SPH.NO.F tool (paper §3, numerics §5.2): rigid tool particles that act on the workpiece only
+// SPH.NO.F tool (paper §3, docs/numerics.md §5.2): rigid tool particles that act on the workpiece only
 // through the SPH continuity and momentum sums (paper Eqs. (10), (14)) and the artificial viscosity.
 // No friction model and no coefficient. The particles live in the solver's particle set flagged
 // Body::Tool; they are moved rigidly (never integrated), skip XSPH and the constitutive update, and

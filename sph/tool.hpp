@@ -42,7 +42,7 @@ class Tool {
 
   // Rate of work done by the tool on the workpiece [W/m], and the rate of energy that goes into the
   // interface (penalty springs, friction) rather than into the particles [W/m]; both for the energy
-  // budget (numerics §7.1).
+  // budget (docs/numerics.md §7.1).
   virtual double power_on_workpiece() const = 0;
   virtual double interface_power() const { return 0.0; }
 

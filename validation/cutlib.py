@@ -21,7 +21,7 @@ no margin is added, the numbers are printed next to every verdict.
 Steady window (orthogonal forces)
 ---------------------------------
 The entry transient is discarded: the chip is formed after a cut length of about 2-3 feeds
-(numerics.md section 5.3), i.e. t_entry = ENTRY_FEEDS * f / Vc = 3 * 0.4 mm / 13.33 m/s = 0.09 ms for the
+(docs/numerics.md §5.3), i.e. t_entry = ENTRY_FEEDS * f / Vc = 3 * 0.4 mm / 13.33 m/s = 0.09 ms for the
 reference scene. The default window is [0.1, 0.2] ms (its start is raised to t_entry if t_entry is later),
 clipped to the simulated time. If the run is too short for the window (a coarse smoke run), the last half of
 the signal is used and the window is flagged ``fallback`` -- the transient is then NOT excluded, and the
@@ -56,7 +56,7 @@ EARLIER_MIN_FRAC = 0.02
 ENTRY_FEEDS = 3.0
 DEFAULT_WINDOW_S = (0.1e-3, 0.2e-3)
 ENGAGE_FRAC = 0.02
-# Plausibility band around Merchant (numerics.md section 8): 0.9 ... 1.4 x Merchant Fc.
+# Plausibility band around Merchant (docs/numerics.md §8): 0.9 ... 1.4 x Merchant Fc.
 BAND_LOW_FACTOR = 0.9
 BAND_HIGH_FACTOR = 1.4
 # Chip particles: workpiece particles risen more than CHIP_RISE_DX * dx above the original surface.

@@ -82,7 +82,7 @@ TEST(SignedDistance2D, ConcaveCornerUsesPseudoNormal) {
 
 // At the sharp tip (wedge 65.5 deg, normals more than 90 deg apart) a point whose nearest point is
 // the tip but which lies on the inner side of the flank face's plane: the flank normal would give
-// the wrong sign, the pseudo-normal gives +d (numerics §6.4 item 4).
+// the wrong sign, the pseudo-normal gives +d (docs/numerics.md §6.4 item 4).
 TEST(SignedDistance2D, SharpTipSignFromPseudoNormal) {
   const ToolProfile t = tool(0.0);
   const Vec2 nr = t.rake_normal(), nf = t.flank_normal();
@@ -147,7 +147,7 @@ void compare_fcl_with_oracle(double edge_radius, unsigned seed) {
   EXPECT_GT(near_vertex, 100);  // vertex regions are exercised
   EXPECT_EQ(sign_mismatch, 0);
   EXPECT_EQ(edge_mismatch, 0);
-  // 1e-12 L: FCL's point-triangle distance is exact to round-off (numerics §6.4 item 3)
+  // 1e-12 L: FCL's point-triangle distance is exact to round-off (docs/numerics.md §6.4 item 3)
   EXPECT_LT(max_err, 1e-12 * L);
   // a point probe never overlaps the mesh, so no query should need the fallback here
   EXPECT_EQ(mesh.fallbacks(), 0);

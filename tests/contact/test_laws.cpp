@@ -13,7 +13,7 @@ constexpr double kDt = 7.1e-10;  // CFL step at dx = 10 um [s]
 const Vec2 kN{0.6, 0.8};         // unit normal, exact in binary up to round-off
 }  // namespace
 
-// f_N = -alpha m g n/dt^2 (numerics §6.2); 1e-15 relative: one multiplication chain of round-off.
+// f_N = -alpha m g n/dt^2 (docs/numerics.md §6.2); 1e-15 relative: one multiplication chain of round-off.
 TEST(PenaltyLaw, FormulaAndNoTension) {
   const double g = -1.3e-9;
   const Vec2 f = penalty_normal_force(0.1, kM, kDt, g, kN);
@@ -31,7 +31,7 @@ TEST(PenaltyLaw, FormulaAndNoTension) {
   EXPECT_EQ(gap(3e-6, 5e-6), 3e-6 - 5e-6);
 }
 
-// f_d = -xi 2 sqrt(k m) v_n n only while approaching (numerics §6.2).
+// f_d = -xi 2 sqrt(k m) v_n n only while approaching (docs/numerics.md §6.2).
 TEST(PenaltyLaw, ApproachDampingOnlyWhileApproaching) {
   const double k = penalty_stiffness(0.1, kM, kDt);
   const Vec2 f = approach_damping_force(0.15, k, kM, -2.0, kN);
@@ -47,7 +47,7 @@ TEST(PenaltyLaw, ApproachDampingOnlyWhileApproaching) {
 }
 
 // The tangential projection is v - (v.n)n, not the component-wise v - v*n of the reference code
-// (numerics §6.3 pitfall): by hand for v = (1, 1), n = (0.6, 0.8): v.n = 1.4, v_t = (0.16, -0.12).
+// (docs/numerics.md §6.3 pitfall): by hand for v = (1, 1), n = (0.6, 0.8): v.n = 1.4, v_t = (0.16, -0.12).
 TEST(CoulombLaw, TangentialProjectionByHand) {
   const Vec2 vt = tangential_part({1.0, 1.0}, kN);
   EXPECT_NEAR(vt.x, 0.16, 1e-15);

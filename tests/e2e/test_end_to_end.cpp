@@ -1,6 +1,6 @@
 // End-to-end: the cutcompare binary on coarse versions of both scenes with every tool model.
 // Each run must complete, write the contract's datasets, give finite forces and a positive mean
-// cutting force once the tool is engaged (a tool cutting metal is resisted: Fc > 0, numerics §5.3).
+// cutting force once the tool is engaged (a tool cutting metal is resisted: Fc > 0, docs/numerics.md §5.3).
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -82,7 +82,7 @@ class BodyForce : public cc::sph::Tool {
 };
 
 SolverConfig verification_config() {
-  SolverConfig cfg;  // defaults, XSPH off for verification (numerics §3.3)
+  SolverConfig cfg;  // defaults, XSPH off for verification (docs/numerics.md §3.3)
   cfg.xsph_eps = 0.0;
   return cfg;
 }
@@ -148,14 +148,14 @@ DropResult drop(double h0, double xi) {
 
 // (a) A free particle against the penalty spring k = alpha m/dt^2 is a harmonic oscillator with
 // omega = sqrt(alpha)/dt, so the deepest penetration is g_max = v0/omega = v0 dt/sqrt(alpha)
-// (numerics §6.2: alpha = fraction of the penetration removed per step). Tolerance 20 %
-// (numerics §7.3 T11): the discrete oscillator at omega dt = 0.32 and the random phase of the first
+// (docs/numerics.md §6.2: alpha = fraction of the penetration removed per step). Tolerance 20 %
+// (docs/numerics.md §7.3 T11): the discrete oscillator at omega dt = 0.32 and the random phase of the first
 // contact step change g_max by a few %. Five release heights vary that phase.
 // Energy, undamped (xi = 0): the solver moves particles with drift-kick-drift leapfrog, which is
 // symplectic for this spring, so the rebound keeps its energy up to the error of the contact
 // switching on and off inside a step (measured: KE1/KE0 = 0.993-1.005 over the five phases); bounded
 // by 1 %. (The earlier lagged predictor-corrector gained 5-7 % per bounce here.) The strict "no energy
-// gain" check uses the approach damping xi = 0.1 (numerics §6.2 recommends 0.1-0.2).
+// gain" check uses the approach damping xi = 0.1 (docs/numerics.md §6.2 recommends 0.1-0.2).
 TEST(FeTool, DroppedParticleRebounds) {
   OneThread one;
   for (int trial = 0; trial < 5; ++trial) {
@@ -245,7 +245,7 @@ constexpr double kVc = 800.0 / 60.0;         // cutting speed 800 m/min [m/s]
 // 1e-12 relative (each contact has |f_T| = CF |f_N| and all normals are exactly (0, 1), so only the
 // round-off of the sums remains). The window mean, which would include steps with a transiently
 // sticking contact, is CF within 1 % (the brief's tolerance), and full slip must be the rule.
-// Steady penetration < 0.1 dx (numerics §6.2: ~0.003 dx expected at 50 MPa).
+// Steady penetration < 0.1 dx (docs/numerics.md §6.2: ~0.003 dx expected at 50 MPa).
 TEST(FeTool, SlidingBlockFrictionRatio) {
   OneThread one;
   const double bn = push_for_stress(5e7);
@@ -488,7 +488,7 @@ TEST(FeTool, InvalidParametersNameTheField) {
   expect_field(p, "damping_xi");
 }
 
-// Gap convention g = s - r_c (numerics §6.1): with r_c = dx/2 a particle 0.3 dx above the surface
+// Gap convention g = s - r_c (docs/numerics.md §6.1): with r_c = dx/2 a particle 0.3 dx above the surface
 // is 0.2 dx in contact and gets a = alpha (0.2 dx) / dt^2 along +y (1e-12 relative: a few roundings);
 // one 0.6 dx above is out of contact (exactly zero).
 TEST(FeTool, ContactOffsetShiftsTheGap) {

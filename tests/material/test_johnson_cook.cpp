@@ -68,7 +68,7 @@ struct Block {
 }  // namespace
 
 TEST(JohnsonCookFlowStress, MatchesTheFormulaAndCsvDefaults) {
-  const JohnsonCookParams jc;  // madaj_piska_2013.csv
+  const JohnsonCookParams jc;  // defaults of validation/data/materials.csv
   EXPECT_EQ(jc.A, 352e6);
   EXPECT_EQ(jc.B, 440e6);
   EXPECT_EQ(jc.n, 0.42);
@@ -91,7 +91,7 @@ TEST(JohnsonCookFlowStress, MatchesTheFormulaAndCsvDefaults) {
 }
 
 // Single point: the return satisfies the consistency condition and lands on the yield surface of
-// the converged state to 1e-8 sigma_y (the stopping rule, numerics §2.6) in a few iterations.
+// the converged state to 1e-8 sigma_y (the stopping rule, docs/numerics.md §2.6) in a few iterations.
 TEST(JohnsonCookReturn, LandsOnYieldSurfaceInFewIterations) {
   const JohnsonCookParams jc;
   const double G = kAl.G();
@@ -191,7 +191,7 @@ TEST(JohnsonCookSolver, ReducedJcRunEqualsEppRunBitwise) {
 }
 
 // Adiabatic heating on a single point: dT = chi sigma_y d_eps / (rho c_p), and 167.6 K per unit strain
-// at 440 MPa (numerics §2.7).
+// at 440 MPa (docs/numerics.md §2.7).
 TEST(JohnsonCookHeating, SinglePointRiseEqualsPlasticWorkOverHeatCapacity) {
   const JohnsonCookParams jc;
   double s[4] = {-900e6, 450e6, 300e6, 450e6};
@@ -201,7 +201,7 @@ TEST(JohnsonCookHeating, SinglePointRiseEqualsPlasticWorkOverHeatCapacity) {
   const double dT = adiabatic_temperature_rise(jc, r.sigma_y, r.d_eps, rho);
   const double expect = 0.9 * jc.flow_stress(0.2 + r.d_eps, r.d_eps / dt, T0) * r.d_eps / (rho * 875.0);
   EXPECT_NEAR(dT, expect, 1e-14 * expect);  // same formula, independent sigma_y evaluation: round-off
-  EXPECT_NEAR(adiabatic_temperature_rise(jc, 440e6, 1.0, 2700.0), 167.619, 1e-3);  // numerics §2.7
+  EXPECT_NEAR(adiabatic_temperature_rise(jc, 440e6, 1.0, 2700.0), 167.619, 1e-3);  // docs/numerics.md §2.7
 }
 
 // ... and inside the solver: over one step every plastic particle heats by exactly that amount, with

@@ -12,7 +12,7 @@ import time
 import h5py
 import numpy as np
 
-# Material of the reference (numerics.md §0): tau_s = sigma_y / sqrt(3).
+# Material of the reference (docs/numerics.md §0): tau_s = sigma_y / sqrt(3).
 SIGMA_Y = 440e6
 TAU_S = SIGMA_Y / math.sqrt(3.0)
 

@@ -61,11 +61,11 @@ TOL = {
 }
 
 # Hard bounds, independent of the goldens (a golden regenerated from a broken build must still fail):
-ENERGY_MAX = 0.05          # energy-budget error (numerics.md §3.5: error level 5 %)
-PENETRATION_MAX_DX = 0.5   # max penetration / dx (numerics.md §3.5: contact failure at 0.5 dx)
+ENERGY_MAX = 0.05          # energy-budget error (docs/numerics.md §3.5: error level 5 %)
+PENETRATION_MAX_DX = 0.5   # max penetration / dx (docs/numerics.md §3.5: contact failure at 0.5 dx)
 # Orthogonal mean Fc band [Merchant(mu = 0), 2.5 x Merchant(mu = 0.17)]: Merchant's shear angle
 # minimises the force of a single-shear-plane model, so a frictionless Merchant force is a floor;
-# at t/dx = 4 numerics.md §3.5 expects a 20-50 % overshoot plus ploughing, so 2.5 x the mu = 0.17
+# at t/dx = 4 docs/numerics.md §3.5 expects a 20-50 % overshoot plus ploughing, so 2.5 x the mu = 0.17
 # value leaves room for coarse-resolution overshoot but not for a factor-of-several error.
 MERCHANT_BAND = (1.0, 2.5)
 

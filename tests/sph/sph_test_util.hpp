@@ -41,7 +41,7 @@ inline void workpiece_momentum(const Particles& p, double& px, double& py) {
     }
 }
 
-// Aluminium of the paper (numerics §0).
+// Aluminium of the paper (docs/numerics.md §0).
 inline ElasticPlastic aluminium() { return ElasticPlastic{}; }
 
 }  // namespace cc::sph::testutil

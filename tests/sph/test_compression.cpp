@@ -1,9 +1,9 @@
-// T5 (numerics §7.3): plane-strain compression of an elastic - perfectly plastic block between
+// T5 (docs/numerics.md §7.3): plane-strain compression of an elastic - perfectly plastic block between
 // frictionless platens. Known answer: |sigma_yy| first yields at sigma_y/sqrt(1 - nu + nu^2) = 498.6 MPa
 // and tends to the plateau 2 sigma_y/sqrt(3) = 508.1 MPa as sigma_zz -> sigma_yy/2.
 //
 // Why SPH tool-particle platens are not frictionless: a wall of SphTool particles is particle-rough and
-// grips the block laterally (implicit friction, numerics §5.2); in the 12 x 12 block this confines the
+// grips the block laterally (implicit friction, docs/numerics.md §5.2); in the 12 x 12 block this confines the
 // interior (sigma_xx ~ -55 MPa) and |sigma_yy| rises to ~570 MPa ("friction hill"), independent of the
 // platen speed (same at 0.25 and 1 m/s: not the artificial viscosity). A frictionless platen
 // could be realised by a test-only Tool that prescribes only the vertical velocity of the top and

@@ -1,4 +1,4 @@
-// Conservation (numerics §7.1, §7.2): linear momentum of an isolated body to round-off, the energy
+// Conservation (docs/numerics.md §7.1, §7.2): linear momentum of an isolated body to round-off, the energy
 // budget with XSPH off, the momentum budget of a block pushed by an SPH tool against fixed
 // particles, the contact distance of that push, and thread-count determinism.
 #include <gtest/gtest.h>

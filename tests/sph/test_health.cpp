@@ -1,4 +1,4 @@
-// Health checks (numerics §3.5): each failure stops the run with an UnstableError whose check(),
+// Health checks (docs/numerics.md §3.5): each failure stops the run with an UnstableError whose check(),
 // particle() and step() identify it and whose message names all three.
 #include <gtest/gtest.h>
 

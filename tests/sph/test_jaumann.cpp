@@ -1,4 +1,4 @@
-// T2, T3 and the return map (numerics §2.5, §2.6, §7.3): single material point tests of the Jaumann
+// T2, T3 and the return map (docs/numerics.md §2.5, §2.6, §7.3): single material point tests of the Jaumann
 // stress rate and of the von Mises radial return, integrated outside the particle loop.
 #include <gtest/gtest.h>
 
@@ -27,7 +27,7 @@ S4 rk2_step(double G, const double L[4], const S4& s, double dt) {
   return axpy(s, dt, rate(G, L, mid));
 }
 
-// The solver's single-evaluation predictor-corrector (numerics §4.2(b)): lagged rate f_prev.
+// The solver's single-evaluation predictor-corrector (docs/numerics.md §4.2(b)): lagged rate f_prev.
 S4 pc_step(double G, const double L[4], const S4& s, double dt, S4& f_prev) {
   const S4 half = axpy(s, 0.5 * dt, f_prev);
   f_prev = rate(G, L, half);
@@ -39,7 +39,7 @@ constexpr double kG = 27.44e9;
 }  // namespace
 
 // Simple shear v_x = gammadot y to gamma = 2 pi against Dienes (1979): Sxx = -Syy = G(1 - cos g),
-// Sxy = G sin g, Szz = 0; 1e-6 relative to G with gammadot dt = 1e-4 (numerics §2.5), both with RK2
+// Sxy = G sin g, Szz = 0; 1e-6 relative to G with gammadot dt = 1e-4 (docs/numerics.md §2.5), both with RK2
 // and with the solver's predictor-corrector.
 TEST(Jaumann, SimpleShearMatchesDienes) {
   const long n = 62832;  // gammadot dt = 2 pi / n = 1.00000e-4

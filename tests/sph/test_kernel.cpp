@@ -1,5 +1,5 @@
-// T1 (numerics §1.3, §7.3): kernel normalisation and lattice consistency of both 2D kernels, and
-// the exactness of the corrected velocity gradient (numerics §2.1, §3.4) for a linear field.
+// T1 (docs/numerics.md §1.3, §7.3): kernel normalisation and lattice consistency of both 2D kernels, and
+// the exactness of the corrected velocity gradient (docs/numerics.md §2.1, §3.4) for a linear field.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -43,7 +43,7 @@ LatticeSums lattice_sums(KernelType k, double h_over_dx) {
 }
 
 struct TableRow { double hdx, cubic, wendland; };
-// numerics §1.3 table: lattice partition of unity sum_j V_j W_ij (interior).
+// docs/numerics.md §1.3 table: lattice partition of unity sum_j V_j W_ij (interior).
 const TableRow kTable[] = {{1.2, 0.9998, 1.018}, {1.3, 0.99995, 1.010}, {1.5, 1.0034, 1.005},
                            {1.7, 1.0017, 1.003}, {2.0, 0.99996, 1.0012}};
 
@@ -72,7 +72,7 @@ TEST(Kernel, LatticeGradientSumVanishes) {
     }
 }
 
-// N_i = I on the lattice (numerics §2.1 "~ I in the interior"): the diagonal is the lattice quadrature of
+// N_i = I on the lattice (docs/numerics.md §2.1 "~ I in the interior"): the diagonal is the lattice quadrature of
 // int -x dW/dx dA = 1 and is not exact; measured 0.964 (Wendland, h/dx 1.2) ... 1.011 (cubic, 1.3), so
 // within 4 % for h/dx < 1.5 and within 1 % for the production range h/dx >= 1.5. Off-diagonal terms
 // vanish by symmetry to round-off.
@@ -118,7 +118,7 @@ TEST(Kernel, NormalisationAndDerivative) {
 }
 
 // With the Randles-Libersky correction on, the velocity gradient of a linear field v = A x is exact at
-// every particle, free-surface corners included (numerics §2.1, T1 "exact with correction"). Observed
+// every particle, free-surface corners included (docs/numerics.md §2.1, T1 "exact with correction"). Observed
 // through the volume-form continuity rate drho_i = -rho_i tr(L_i) of the first step; without the
 // correction the surface particles are off by tens of percent (kernel truncation).
 TEST(Kernel, CorrectedGradientExactForLinearField) {

@@ -1,4 +1,4 @@
-// Cell-linked list (numerics §1.4): neighbour sets equal to brute force, out-of-grid and NaN particles
+// Cell-linked list (docs/numerics.md §1.4): neighbour sets equal to brute force, out-of-grid and NaN particles
 // raise ParticleOutsideGrid (never dropped), candidate order deterministic.
 #include <gtest/gtest.h>
 

@@ -1,9 +1,9 @@
-// Oscillating plate, numerics §7.3 T6 (Gray, Monaghan & Swift 2001): a thin elastic cantilever plate
+// Oscillating plate, docs/numerics.md §7.3 T6 (Gray, Monaghan & Swift 2001): a thin elastic cantilever plate
 // released with the first bending mode's velocity profile oscillates with the first bending period.
 // Tests the elastic bending response, the clamp made of Fixed particles, the gradient correction and
 // the artificial stress (without it the tensile instability breaks such a plate up).
 //
-// What the test asserts, and why not "T_EB within 5 % at H/dx = 10" (numerics T6):
+// What the test asserts, and why not "T_EB within 5 % at H/dx = 10" (docs/numerics.md §7.3 T6):
 // the SPH period converges at first order in dx/H, and it converges to the continuum period times a
 // known, resolution-independent softening by the artificial stress, not to Euler-Bernoulli.
 // Measured (issue 2 investigation: this set-up run by a parameterised driver; T = 2 x the first zero
@@ -13,7 +13,7 @@
 //   root-block clamp, gradient corr.     1.248  1.182  1.147  1.125  1.099  1.084   T/T_EB
 // Three contributions, each measured or computed separately:
 //  1. The clamp. With the plate material inside the clamp free (the sandwich between wall layers of
-//     numerics T6) even the continuum is not Euler-Bernoulli-clamped: a plane-strain Q9 finite-element
+//     docs/numerics.md §7.3 T6) even the continuum is not Euler-Bernoulli-clamped: a plane-strain Q9 finite-element
 //     modal analysis of the same plate gives T = 1.027/1.031/1.033 T_EB with 4/8/16 elements over H
 //     (the root rotates inside the clamp), against 1.0033/1.0041/1.0044 T_EB when every point with
 //     x <= 0 is held (2D shear and rotary inertia; a Timoshenko beam with kappa = 5/6 gives 1.009).
@@ -56,10 +56,10 @@ using namespace cc::sph;
 namespace {
 
 constexpr double kL = 0.2, kH = 0.02;  // free length, thickness [m]
-constexpr double kVf = 0.01;           // tip velocity / c0 (V_f <= 0.01: linear, numerics T6)
+constexpr double kVf = 0.01;           // tip velocity / c0 (V_f <= 0.01: linear, docs/numerics.md §7.3 T6)
 constexpr double kKL = 1.875;          // first cantilever mode, k L (1.8751...)
 constexpr double kHdx = 1.3;           // h/dx (Gray et al.)
-constexpr double kAsEps = 0.3;         // artificial stress epsilon (numerics §0)
+constexpr double kAsEps = 0.3;         // artificial stress epsilon (docs/numerics.md §0)
 // Continuum period of this plate with the root held (x <= 0 fixed), plane strain, over T_EB:
 // Q9 FE modal analysis, 16 elements over H (converged: 1.0033 / 1.0041 / 1.0044 for 4 / 8 / 16).
 constexpr double kTRootOverEB = 1.0044;
@@ -81,7 +81,7 @@ double t_euler_bernoulli(const ElasticPlastic& mat) {
 
 // Share beta of the nearest neighbours (f_ij = W(r)/W(dx), n = 4) in the lattice sum
 // sum_j V_j x_ij dW/dx, i.e. the factor by which the artificial-stress term f^n (R_i + R_j) enters
-// the stress divergence relative to sigma (numerics §3.2); interior of a square lattice.
+// the stress divergence relative to sigma (docs/numerics.md §3.2); interior of a square lattice.
 double artificial_stress_share(double h_over_dx) {
   const CubicSpline k(h_over_dx);  // dx = 1
   const double wdx = k.W(1.0);
@@ -107,7 +107,7 @@ struct PlateResult {
 };
 
 // Plate material from x = -L/4 to x = L (x from the clamp), centred on y = 0, n particles over H.
-// Clamp: 3 layers of Fixed particles above and below over -L/4 <= x <= 0 (numerics T6) and, inside
+// Clamp: 3 layers of Fixed particles above and below over -L/4 <= x <= 0 (docs/numerics.md §7.3 T6) and, inside
 // them, the plate particles with x < 0 are Fixed too (root block; see item 1 above).
 // Initial v_y(x) = V_f c0 [M(cos kx - cosh kx) - N(sin kx - sinh kx)]/Q for x > 0, c0 = sqrt(K/rho).
 PlateResult run_plate(int n, double t_max) {
@@ -180,7 +180,7 @@ TEST(Plate, OscillatingPlatePeriodConvergesToContinuum) {
   omp_set_num_threads(1);  // <= 1000 particles: fork/join costs more than it gains on a loaded machine
   const ElasticPlastic mat = plate_material();
   const double T_eb = t_euler_bernoulli(mat);
-  EXPECT_NEAR(T_eb, 0.254, 0.001);  // the analytical period of numerics T6
+  EXPECT_NEAR(T_eb, 0.254, 0.001);  // the analytical period of docs/numerics.md §7.3 T6
   const double beta = artificial_stress_share(kHdx);
   EXPECT_NEAR(beta, 0.411, 0.002);  // the lattice value quoted above (cubic spline, h = 1.3 dx)
   const double T_lim = kTRootOverEB * T_eb / std::sqrt(1.0 - 0.5 * kAsEps * beta);

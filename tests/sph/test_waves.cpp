@@ -1,4 +1,4 @@
-// T4 (numerics §7.3): elastic wave speeds. A rigid piston of SPH tool particles (SphTool, translation
+// T4 (docs/numerics.md §7.3): elastic wave speeds. A rigid piston of SPH tool particles (SphTool, translation
 // with a C1 ramp) pushes the left face of an elastic aluminium block; the arrival time of half the
 // piston velocity is measured at two stations along the centreline, and the difference of the two
 // arrivals (which cancels the start-up and the ramp) gives the wave speed. XSPH off, AV on.
@@ -111,7 +111,7 @@ TEST(Waves, PWaveSpeedUniaxialStrain) {
 
 // (ii) thin bar (free lateral faces): c_bar = sqrt(E/((1 - nu^2) rho0)) = 5508 m/s within 3 % (T4).
 // Bar 16 dx wide, rise 100 dx (Love dispersion (nu/(1-nu))^2 (k r_g)^2/2 ~ 0.3 %). The free faces
-// are resolved with the Randles-Libersky gradient correction (numerics §3.4): without it the
+// are resolved with the Randles-Libersky gradient correction (docs/numerics.md §3.4): without it the
 // truncated kernel makes the outer rows too soft and the bar is slow by an amount ~ dx/W
 // (measured -3.0 % at W = 16 dx, -5.1 % at W = 10 dx; -1.9 % with the correction at W = 16 dx).
 TEST(Waves, ThinBarSpeed) {

@@ -1,4 +1,4 @@
-// Rotating SPH tool kinematics (numerics §5.2; rotational scene): RigidMotion::rotation driven through
+// Rotating SPH tool kinematics (docs/numerics.md §5.2; rotational scene): RigidMotion::rotation driven through
 // SphTool::move_to for 10^6 steps at the scene's omega dt (omega = 1989 rad/s, dt = 2e-9 s, about
 // 4 rad in all). Positions are computed from the reference configuration with the exact pose at each
 // time (rigid_motion.hpp), so the radius |x - O| and the velocity omega x r must hold to round-off at

@@ -1,4 +1,4 @@
-// Effective friction of the SPH tool, SPH.NO.F (issue 3; paper §3, numerics §5.2). The SPH tool has no
+// Effective friction of the SPH tool, SPH.NO.F (issue 3; paper §3, docs/numerics.md §5.2). The SPH tool has no
 // friction model and no coefficient: whatever tangential force it transmits comes implicitly from the
 // SPH sums between workpiece and tool particles (the workpiece particle's own stress, including its
 // shear stress, enters every tool-workpiece pair term, and its velocity gradient sees the tool

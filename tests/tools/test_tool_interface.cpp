@@ -109,7 +109,7 @@ PushResult push(Model model) {
   OneThread one;
   const ElasticPlastic mat;  // aluminium of the paper (E 73 GPa, nu 0.33, sigma_y 440 MPa)
   SolverConfig cfg;
-  cfg.xsph_eps = 0.0;  // verification setting (numerics §3.3)
+  cfg.xsph_eps = 0.0;  // verification setting (docs/numerics.md §3.3)
   cfg.v_ref = kV;
   const double h = cfg.h_over_dx * kDx;
   Solver s(cfg, mat, kDx, -35 * kDx, 30 * kDx, -15 * kDx, 25 * kDx);
@@ -172,7 +172,7 @@ class ToolInterface : public ::testing::TestWithParam<Model> {};
 // (b) Non-penetration. SPH tool: no workpiece particle closer than 0.5 dx to a tool particle (the
 //     particles start dx apart; 0.5 dx means the surface rows have interpenetrated by half a spacing,
 //     i.e. the pressure repulsion failed; measured 0.97 dx at ~1 % strain).
-//     FE tool: penetration below the contact surface (gap s - r_c < 0) < 0.1 dx (numerics §6.2: the
+//     FE tool: penetration below the contact surface (gap s - r_c < 0) < 0.1 dx (docs/numerics.md §6.2: the
 //     penalty spring alpha_c m/dt^2 under the ~9e3 N/m per surface particle of this push gives
 //     g = f dt^2/(alpha_c m) ~ 0.008 dx (measured 0.0098 dx); 0.1 dx is where the contact surface
 //     would visibly move at this resolution).
