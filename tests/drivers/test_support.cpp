@@ -42,7 +42,7 @@ Motion run_support(const std::string& support) {
   EXPECT_EQ(r.status, "completed");
   RunReader rd(out);
   const auto frames = rd.frame_groups();
-  EXPECT_EQ(frames.size(), 1u);
+  EXPECT_EQ(frames.size(), 2u);  // --frames 1: the t = 0 frame and the end state
   const auto x = rd.read_doubles("/frames/" + frames.back() + "/x_m");
   Motion m;
   m.dx = s.dx_m;
