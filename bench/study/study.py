@@ -569,8 +569,10 @@ def figures(rows, jobs, ci_cols, fig_dir):
             "; %d not counted" % n_bad if n_bad else ""))
         fig.tight_layout()
         path = os.path.join(fig_dir, "fig_%s.png" % sl._slug(p))
-        fig.savefig(path + ".tmp.png", dpi=110)
-        os.replace(path + ".tmp.png", path)
+        # a private temporary name: two collectors (a running study's and a user's) may draw at once
+        tmp = "%s.tmp%d.png" % (path, os.getpid())
+        fig.savefig(tmp, dpi=110)
+        os.replace(tmp, path)
         plt.close(fig)
         paths.append(path)
     return paths
