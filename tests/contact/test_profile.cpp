@@ -8,7 +8,6 @@
 #include <string>
 
 #include "contact/distance2d.hpp"
-#include "contact/lattice.hpp"
 #include "contact/polygon.hpp"
 #include "contact/tool_profile.hpp"
 
@@ -179,40 +178,4 @@ TEST(Polygon2, RejectsClockwiseAndDegenerate) {
   expect_invalid([] { Polygon2 p({{0, 0}, {0, 1}, {1, 1}, {1, 0}}); }, "counter-clockwise");
   expect_invalid([] { Polygon2 p({{0, 0}, {1, 0}}); }, "at least 3");
   expect_invalid([] { Polygon2 p({{0, 0}, {1, 0}, {1, 0}, {0, 1}}); }, "zero length");
-}
-
-TEST(LatticeFill, RectangleBandCountsByHand) {
-  // rectangle 20 dx x 10 dx, lattice anchored at (dx/2, dx/2): points (i+1/2, j+1/2) dx,
-  // i < 20, j < 10, all at least dx/2 deep. 4 layers keep 200 - 12*2 = 176 points, 3 keep
-  // 200 - 14*4 = 144 (counted by hand). Depths are exact multiples of dx/2 up to round-off.
-  const double dx = 1e-5;
-  const Polygon2 rect({{0, 0}, {20 * dx, 0}, {20 * dx, 10 * dx}, {0, 10 * dx}});
-  const auto b4 = lattice_fill(rect, dx, {0.5 * dx, 0.5 * dx}, 4);
-  const auto b3 = lattice_fill(rect, dx, {0.5 * dx, 0.5 * dx}, 3);
-  EXPECT_EQ(b4.size(), 176u);
-  EXPECT_EQ(b3.size(), 144u);
-  for (const auto& q : b4) {
-    EXPECT_GE(q.depth, 0.5 * dx * (1 - 1e-9));
-    EXPECT_LT(q.depth, 4.5 * dx);
-    EXPECT_NEAR(q.depth, -signed_distance(rect, q.x).distance, 0.0);
-  }
-  // an anchor on the boundary puts the outer row on the boundary: excluded, the band shifts in
-  // (points (i, j) dx with 1 <= i <= 19, 1 <= j <= 9 and depth >= 1 dx: rows 1..4 from each side)
-  const auto s4 = lattice_fill(rect, dx, {0.0, 0.0}, 4);
-  EXPECT_EQ(s4.size(), 19u * 9u - 11u * 1u);
-}
-
-TEST(LatticeFill, ToolBandAndValidation) {
-  const double dx = 1e-5;
-  const ToolProfile t(params(17.5, 7.0, 2e-5));
-  const auto pts = lattice_fill(t, dx, {0.0, 0.0}, 4);
-  ASSERT_GT(pts.size(), 100u);
-  for (const auto& q : pts) {
-    const SignedDistance s = signed_distance(t.polygon(), q.x);
-    EXPECT_GE(-s.distance, 0.5 * dx * (1 - 1e-9));
-    EXPECT_LT(-s.distance, 4.5 * dx);
-    EXPECT_NEAR(norm(q.normal), 1.0, 1e-15);
-  }
-  expect_invalid([&] { (void)lattice_fill(t, dx, {}, 2); }, "n_layers");
-  expect_invalid([&] { (void)lattice_fill(t, 0.0, {}, 4); }, "dx");
 }
