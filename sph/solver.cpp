@@ -93,6 +93,7 @@ void Solver::initialize() {
                   &seyy_, &wp_})
     v->assign(n, 0.0);
   nnb_.assign(n, 0);
+  wall_index_.clear();  // the particle set is fixed from here on
   // Optional material state: allocated only for the model that uses it (EPP: none at all).
   const bool jc = cfg_.material == MaterialModel::JohnsonCook;
   if (jc) {
@@ -924,7 +925,7 @@ void Solver::step() {
                              for (auto* tool : tools_)
                                if (tool->wall_acceleration(i, p_, ax, ay)) return;
                            },
-                           {c_.data(), vol_.data(), sexx_.data(), seyy_.data()});
+                           {c_.data(), vol_.data(), sexx_.data(), seyy_.data()}, wall_index_);
   lap(phase_.prepare);
   // 5. fused pair loop with the Jaumann rate
   dispatch_pair_loop();

@@ -228,6 +228,7 @@ class Solver {
   std::vector<double> c_, rxx_, ryy_, rxy_;            // sound speed, artificial stress tensor
   std::vector<double> vol_, sexx_, seyy_, wp_;         // m/rho, S - p I (xx, yy), 1 for workpiece
   std::vector<int> nnb_;
+  std::vector<std::size_t> wall_index_;  // tool particles, for the extrapolated wall state (filled once)
   double supp_x_ = 0, supp_y_ = 0;
   std::vector<double> budget_blocks_;  // per-block partial sums of update_budgets()
   Budgets budgets_;

@@ -6,12 +6,13 @@
 namespace cc::sph {
 
 void extrapolate_wall_state(Particles& p, const NeighbourList& nl, KernelType kernel, double h, double K,
-                            double rho0, const WallAcceleration& accel, const WallDerived& out) {
+                            double rho0, const WallAcceleration& accel, const WallDerived& out,
+                            std::vector<std::size_t>& walls) {
   constexpr auto kTool = static_cast<std::uint8_t>(Body::Tool);
   const double supp2 = 4.0 * h * h;
-  std::vector<std::size_t> walls;
-  for (std::size_t i = 0; i < p.size(); ++i)
-    if (p.body[i] == kTool) walls.push_back(i);
+  if (walls.empty())
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.body[i] == kTool) walls.push_back(i);
   const long nw = static_cast<long>(walls.size());
 #pragma omp parallel for schedule(static)
   for (long k = 0; k < nw; ++k) {

@@ -11,6 +11,7 @@
 // default before issue 14) keeps the density from the continuity equation instead (sph/solver.cpp).
 #include <cstddef>
 #include <functional>
+#include <vector>
 
 #include "sph/kernel.hpp"
 #include "sph/neighbour_list.hpp"
@@ -40,7 +41,10 @@ using WallAcceleration = std::function<void(std::size_t i, double& ax, double& a
 // Rewrites p, rho (and S = 0) of every Body::Tool particle of `p` from its non-tool neighbours in
 // `nl` (p.p of those must be current), and the derived arrays. Gathers only: particle i is written
 // by one thread, in list order, so the result does not depend on the thread count.
+// wall_index: the indices of the Body::Tool particles, kept by the caller between calls (the set of
+// tool particles does not change during a run); filled here when empty, so a step allocates nothing.
 void extrapolate_wall_state(Particles& p, const NeighbourList& nl, KernelType kernel, double h, double K,
-                            double rho0, const WallAcceleration& accel, const WallDerived& out);
+                            double rho0, const WallAcceleration& accel, const WallDerived& out,
+                            std::vector<std::size_t>& wall_index);
 
 }  // namespace cc::sph

@@ -46,8 +46,9 @@ struct Scene {
   void apply(double ax, double ay) {
     extrapolate_wall_state(p, nl, KernelType::CubicSpline, h, K, rho0,
                            [ax, ay](std::size_t, double& x, double& y) { x = ax, y = ay; },
-                           {c.data(), vol.data(), sexx.data(), seyy.data()});
+                           {c.data(), vol.data(), sexx.data(), seyy.data()}, walls);
   }
+  std::vector<std::size_t> walls;  // tool-particle indices, filled by the first call
 };
 
 TEST(WallState, UniformPressureBlockGivesTheNeighbourAverage) {
