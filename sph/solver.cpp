@@ -1,5 +1,6 @@
 #include "sph/solver.hpp"
 
+#include "sph/pair_terms.hpp"
 #include "sph/wall_state.hpp"
 
 #include <algorithm>
@@ -21,33 +22,6 @@ constexpr std::uint8_t kWp = static_cast<std::uint8_t>(Body::Workpiece);
 constexpr std::uint8_t kFixed = static_cast<std::uint8_t>(Body::Fixed);
 constexpr std::uint8_t kTool = static_cast<std::uint8_t>(Body::Tool);
 constexpr long kBudgetBlock = 2048;  // particles per block of the budget sums
-
-// Artificial stress tensor R from the full in-plane stress (Gray, Monaghan & Swift 2001), docs/numerics.md §3.2:
-// R = sum_k r_k n_k n_k^T over the principal directions, r_k = -eps s_k / rho^2 where s_k > 0, else 0.
-// Written without trigonometry through the spectral projector P1 = (sigma - s2 I) / (s1 - s2), so
-// that R = r2 I + (r1 - r2) P1 (for s1 = s2, r1 = r2 and R = r1 I), which vectorises.
-inline void artificial_stress_tensor(double eps, double rho, double sxx, double syy, double sxy,
-                                     double& rxx, double& ryy, double& rxy) {
-  const double mean = 0.5 * (sxx + syy), half = 0.5 * (sxx - syy);
-  const double rad = std::sqrt(half * half + sxy * sxy);
-  const double s1 = mean + rad, s2 = mean - rad;  // principal stresses, s1 >= s2
-  const double inv_rho2 = 1.0 / (rho * rho);
-  const double r1 = s1 > 0.0 ? -eps * s1 * inv_rho2 : 0.0;
-  const double r2 = s2 > 0.0 ? -eps * s2 * inv_rho2 : 0.0;
-  const double d = 2.0 * rad;  // s1 - s2
-  const double k = d > 0.0 ? (r1 - r2) / d : 0.0;
-  rxx = r2 + k * (sxx - s2);
-  ryy = r2 + k * (syy - s2);
-  rxy = k * sxy;
-}
-
-// Monaghan (1992) artificial viscosity Pi_ij for an approaching pair (vr = v_ij.r_ij < 0), docs/numerics.md §3.1.
-inline double artificial_viscosity(double vr, double r2, double h, double eta2h2, double alpha,
-                                   double beta, double c_ij, double rho_ij) {
-  if (vr >= 0.0) return 0.0;
-  const double mu = h * vr / (r2 + eta2h2);
-  return (-alpha * c_ij * mu + beta * mu * mu) / rho_ij;
-}
 
 inline bool finite(double v) { return std::isfinite(v); }
 }  // namespace
@@ -226,13 +200,138 @@ void Solver::per_particle_prepare() {
     SEYY[i] = syy - pr;
     WP[i] = B[i] == kWp ? 1.0 : 0.0;
     double rxx, ryy, rxy;
-    artificial_stress_tensor(eps, rho, sxx - pr, syy - pr, sxy, rxx, ryy, rxy);
+    pair::artificial_stress_tensor(eps, rho, sxx - pr, syy - pr, sxy, rxx, ryy, rxy);
     const double on = tool ? 0.0 : as;
     RXX[i] = on * rxx;
     RYY[i] = on * ryy;
     RXY[i] = on * rxy;
   }
 }
+
+// Everything the two pair loops read and write, gathered once per call (docs/numerics.md §9).
+struct Solver::PairView {
+  double h, supp2, tiny2;
+  double av, tool_av, alpha, beta, eta2h2;  // artificial viscosity: on/off, factor on tool pairs, parameters
+  double as, as_n, inv_wdx;                 // artificial stress: on/off, exponent, 1 / W(dx)
+  double xe, G;                             // XSPH epsilon, shear modulus [Pa]
+  bool mass_form;
+  const double *X, *Y, *VX, *VY, *RHO, *M, *VOL, *SEXX, *SEYY, *SXX, *SYY, *SXY, *C, *RXX, *RYY, *RXY, *WP;
+  const std::uint8_t* B;
+  double *DRHO, *AX, *AY, *DE, *XSX, *XSY, *DSXX, *DSYY, *DSXY, *DSZZ;
+  int* NNB;
+};
+
+Solver::PairView Solver::pair_view() {
+  const double h = h_;
+  return PairView{h, 4.0 * h * h, 1e-24 * 4.0 * h * h,
+                  cfg_.artificial_viscosity ? 1.0 : 0.0, cfg_.tool_viscosity ? 1.0 : 0.0, cfg_.av_alpha,
+                  cfg_.av_beta, cfg_.av_eta * cfg_.av_eta * h * h,
+                  cfg_.artificial_stress ? 1.0 : 0.0, cfg_.as_n, 1.0 / w_dx_,
+                  cfg_.xsph_eps, mat_.G(),
+                  cfg_.continuity == ContinuityForm::Mass,
+                  p_.x.data(), p_.y.data(), p_.vx.data(), p_.vy.data(), p_.rho.data(), p_.m.data(), vol_.data(),
+                  sexx_.data(), seyy_.data(), p_.sxx.data(), p_.syy.data(), p_.sxy.data(), c_.data(), rxx_.data(),
+                  ryy_.data(), rxy_.data(), wp_.data(),
+                  p_.body.data(),
+                  p_.drho.data(), p_.ax.data(), p_.ay.data(), p_.de.data(), dxdt_.data(), dydt_.data(),
+                  dsxx_.data(), dsyy_.data(), dsxy_.data(), dszz_.data(),
+                  nnb_.data()};
+}
+
+namespace {
+// The state of particle i that a pair loop holds while it visits i's neighbours.
+struct PairI {
+  double x, y, vx, vy, rho, inv_rho, c, wp;
+  pair::Sym2 sig, r;  // S - p I and the artificial stress tensor R
+  bool tool;
+};
+
+template <class View>
+inline PairI load_pair_i(const View& v, std::size_t i) {
+  return PairI{v.X[i], v.Y[i], v.VX[i], v.VY[i], v.RHO[i], 1.0 / v.RHO[i], v.C[i], v.WP[i],
+               {v.SEXX[i], v.SEYY[i], v.SXY[i]}, {v.RXX[i], v.RYY[i], v.RXY[i]}, v.B[i] == kTool};
+}
+
+// What both loops need of the pair (i, j): geometry, kernel gradient, relative velocity and the momentum
+// term A_ij grad_i W_ij (paper Eq. (14) + AV + artificial stress), computed in one place.
+struct PairCore {
+  double dx, dy;    // r_ij = x_i - x_j [m]
+  double mk;        // 1 inside the support and not coincident, else 0
+  double gx, gy;    // grad_i W_ij [1/m^3]
+  double dvx, dvy;  // v_j - v_i [m/s]
+  double w;         // W_ij [1/m^2]
+  double mj, volj, rhoj;
+  pair::Vec2 f;     // A_ij grad_i W_ij
+};
+
+template <class K, bool AsN4, class View>
+inline PairCore pair_core(const K& kern, const View& v, const PairI& pi, std::uint32_t j) {
+  PairCore q;
+  q.dx = pi.x - v.X[j];
+  q.dy = pi.y - v.Y[j];
+  const double r2 = q.dx * q.dx + q.dy * q.dy;
+  // inside the support and not coincident (coincident particles have no defined direction)
+  q.mk = (r2 < v.supp2 && r2 > v.tiny2) ? 1.0 : 0.0;
+  const double r = std::sqrt(r2 > v.tiny2 ? r2 : v.tiny2);
+  const double dw = pair::kernel_gradient_factor(kern, r, q.mk);
+  q.gx = dw * q.dx;
+  q.gy = dw * q.dy;
+  q.mj = v.M[j];
+  q.rhoj = v.RHO[j];
+  q.volj = v.VOL[j];
+  q.dvx = v.VX[j] - pi.vx;
+  q.dvy = v.VY[j] - pi.vy;
+  q.w = kern.W(r);
+  const double inv_rr = pair::inverse_density_product(q.volj, pi.inv_rho, q.mj);
+  const double f_as = pair::artificial_stress_weight<AsN4>(q.w * v.inv_wdx, v.as_n) * v.as;
+  const double vr = -(q.dvx * q.dx + q.dvy * q.dy);  // v_ij . r_ij
+  const double avij = (pi.tool || v.B[j] == kTool) ? v.tool_av : 1.0;  // --sph-tool-viscosity
+  const double visc = v.av * avij *
+                      pair::artificial_viscosity(vr, r2, v.h, v.eta2h2, v.alpha, v.beta, 0.5 * (pi.c + v.C[j]),
+                                                 0.5 * (pi.rho + q.rhoj));
+  const pair::Sym2 a = pair::momentum_pair_tensor(pi.sig, {v.SEXX[j], v.SEYY[j], v.SXY[j]}, inv_rr, f_as, pi.r,
+                                                  {v.RXX[j], v.RYY[j], v.RXY[j]}, visc);
+  q.f = pair::pair_force(a, q.gx, q.gy);
+  return q;
+}
+
+// The sums of one particle over its pairs.
+struct PairSums {
+  double lxx, lxy, lyx, lyy;  // velocity gradient L (paper Eq. (16))
+  double nxx, nxy, nyx, nyy;  // correction matrix N (docs/numerics.md §2.1)
+  double ax, ay, de, xsx, xsy, drho_mass, cnt;
+};
+
+// The per-particle rates from the pair sums: corrected L, Jaumann stress rate (docs/numerics.md §2.5),
+// continuity, acceleration, energy rate and the XSPH correction. Tool particles carry no deviatoric stress.
+template <bool Corr, class View>
+inline void finish_particle(const View& v, std::size_t i, PairSums s) {
+  const bool tool_i = v.B[i] == kTool;
+  if (Corr && !tool_i) {
+    const double det = s.nxx * s.nyy - s.nxy * s.nyx;
+    if (det > 0.1) {  // guard: near-singular N at isolated particles, docs/numerics.md §2.1
+      const double ixx = s.nyy / det, ixy = -s.nxy / det, iyx = -s.nyx / det, iyy = s.nxx / det;
+      const double l0 = s.lxx * ixx + s.lxy * iyx, l1 = s.lxx * ixy + s.lxy * iyy;
+      const double l2 = s.lyx * ixx + s.lyy * iyx, l3 = s.lyx * ixy + s.lyy * iyy;
+      s.lxx = l0; s.lxy = l1; s.lyx = l2; s.lyy = l3;
+    }
+  }
+  const StressRate sr = jaumann_rate(v.G, s.lxx, s.lxy, s.lyx, s.lyy, v.SXX[i], v.SYY[i], v.SXY[i]);
+  v.DSXX[i] = tool_i ? 0.0 : sr.xx;
+  v.DSYY[i] = tool_i ? 0.0 : sr.yy;
+  v.DSXY[i] = tool_i ? 0.0 : sr.xy;
+  v.DSZZ[i] = tool_i ? 0.0 : sr.zz;
+  v.NNB[i] = static_cast<int>(s.cnt);
+  // continuity: volume form -rho_i tr(L_i) (docs/numerics.md §2.2, default) or mass form (paper Eq. (10))
+  v.DRHO[i] = v.mass_form ? s.drho_mass : -v.RHO[i] * (s.lxx + s.lyy);
+  v.AX[i] = s.ax;
+  v.AY[i] = s.ay;
+  v.DE[i] = s.de;
+  const double wpi = v.WP[i];
+  v.XSX[i] = v.xe * wpi * s.xsx;  // XSPH velocity correction, docs/numerics.md §3.3
+  v.XSY[i] = v.xe * wpi * s.xsy;
+}
+}  // namespace
 
 // The fused gather loop over the Verlet list: every particle i sums over its neighbours j and
 // writes only its own rates, so the result does not depend on the thread count. The inner loop is
@@ -241,44 +340,7 @@ void Solver::per_particle_prepare() {
 template <class K, bool AsN4, bool Corr>
 void Solver::pair_loop(const K& kern) {
   if (nlist_.size() != p_.size()) throw std::logic_error("Solver::pair_loop: neighbour list out of date");
-  const double h = h_, supp2 = 4.0 * h_ * h_, tiny2 = 1e-24 * supp2;
-  const double av = cfg_.artificial_viscosity ? 1.0 : 0.0;
-  const double tool_av = cfg_.tool_viscosity ? 1.0 : 0.0;  // factor on tool-workpiece pairs
-  const double alpha = cfg_.av_alpha, beta = cfg_.av_beta, eta2h2 = cfg_.av_eta * cfg_.av_eta * h * h;
-  const double as = cfg_.artificial_stress ? 1.0 : 0.0;
-  const double as_n = cfg_.as_n, inv_wdx = 1.0 / w_dx_;
-  const double xe = cfg_.xsph_eps;
-  const bool mass_form = cfg_.continuity == ContinuityForm::Mass;
-  const double* __restrict X = p_.x.data();
-  const double* __restrict Y = p_.y.data();
-  const double* __restrict VX = p_.vx.data();
-  const double* __restrict VY = p_.vy.data();
-  const double* __restrict RHO = p_.rho.data();
-  const double* __restrict M = p_.m.data();
-  const double* __restrict VOL = vol_.data();
-  const double* __restrict SEXX = sexx_.data();
-  const double* __restrict SEYY = seyy_.data();
-  const double* __restrict SXY = p_.sxy.data();
-  const double* __restrict C = c_.data();
-  const double* __restrict RXX = rxx_.data();
-  const double* __restrict RYY = ryy_.data();
-  const double* __restrict RXY = rxy_.data();
-  const double* __restrict WP = wp_.data();
-  const std::uint8_t* __restrict B = p_.body.data();
-  double* __restrict DRHO = p_.drho.data();
-  double* __restrict AX = p_.ax.data();
-  double* __restrict AY = p_.ay.data();
-  double* __restrict DE = p_.de.data();
-  double* __restrict XSX = dxdt_.data();
-  double* __restrict XSY = dydt_.data();
-  const double* __restrict SXX = p_.sxx.data();
-  const double* __restrict SYY = p_.syy.data();
-  double* __restrict DSXX = dsxx_.data();
-  double* __restrict DSYY = dsyy_.data();
-  double* __restrict DSXY = dsxy_.data();
-  double* __restrict DSZZ = dszz_.data();
-  const double G = mat_.G();
-  int* __restrict NNB = nnb_.data();
+  const PairView v = pair_view();
   const NeighbourList& nl = nlist_;
 
   // Each thread takes one contiguous index range of equal work (list entries + a per-particle share):
@@ -291,11 +353,7 @@ void Solver::pair_loop(const K& kern) {
     const std::size_t part = static_cast<std::size_t>(omp_get_thread_num());
     const std::size_t i_end = nl.balanced_split(part + 1, parts, kPairLoopParticleCost);
     for (std::size_t i = nl.balanced_split(part, parts, kPairLoopParticleCost); i < i_end; ++i) {
-      const double xi = X[i], yi = Y[i], vxi = VX[i], vyi = VY[i], rhoi = RHO[i], ci = C[i];
-      const double sxi = SEXX[i], syi = SEYY[i], sxyi = SXY[i];
-      const double rxxi = RXX[i], ryyi = RYY[i], rxyi = RXY[i], wpi = WP[i];
-      const double inv_rhoi = 1.0 / rhoi;
-      const bool tool_pi = B[i] == kTool;
+      const PairI pi = load_pair_i(v, i);
       double lxx = 0, lxy = 0, lyx = 0, lyy = 0;
       double nxx = 0, nxy = 0, nyx = 0, nyy = 0;
       double ax = 0, ay = 0, de = 0, xsx = 0, xsy = 0, drho_mass = 0, cnt = 0;
@@ -304,85 +362,32 @@ void Solver::pair_loop(const K& kern) {
   #pragma omp simd reduction(+ : lxx, lxy, lyx, lyy, nxx, nxy, nyx, nyy, ax, ay, de, xsx, xsy, drho_mass, cnt)
       for (int k = 0; k < nc; ++k) {
         const std::uint32_t j = nb[k];
-        const double dx = xi - X[j], dy = yi - Y[j];
-        const double r2 = dx * dx + dy * dy;
-        // inside the support and not coincident (coincident particles have no defined direction)
-        const double mk = (r2 < supp2 && r2 > tiny2) ? 1.0 : 0.0;
-        const double r = std::sqrt(r2 > tiny2 ? r2 : tiny2);
-        const double dw = mk * kern.dWdr(r) / r;
-        const double gx = dw * dx, gy = dw * dy;  // grad_i W_ij
-        const double mj = M[j], rhoj = RHO[j], vj = VOL[j];
-        const double dvx = VX[j] - vxi, dvy = VY[j] - vyi;  // v_j - v_i
-        // velocity gradient L_i = sum_j V_j (v_j - v_i) (x) grad_i W_ij, paper Eq. (16)
-        lxx += vj * dvx * gx;
-        lxy += vj * dvx * gy;
-        lyx += vj * dvy * gx;
-        lyy += vj * dvy * gy;
+        const PairCore q = pair_core<K, AsN4>(kern, v, pi, j);
+        const pair::Tensor2 l = pair::weighted_outer(q.volj, q.dvx, q.dvy, q.gx, q.gy);  // paper Eq. (16)
+        lxx += l.xx;
+        lxy += l.xy;
+        lyx += l.yx;
+        lyy += l.yy;
         if constexpr (Corr) {  // N_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij, docs/numerics.md §2.1
-          nxx -= vj * dx * gx;
-          nxy -= vj * dx * gy;
-          nyx -= vj * dy * gx;
-          nyy -= vj * dy * gy;
+          const pair::Tensor2 c = pair::weighted_outer(q.volj, q.dx, q.dy, q.gx, q.gy);
+          nxx -= c.xx;
+          nxy -= c.xy;
+          nyx -= c.yx;
+          nyy -= c.yy;
         }
-        drho_mass -= mj * (dvx * gx + dvy * gy);  // continuity, paper Eq. (10) (used if mass form)
-        // momentum pair term A_ij, paper Eq. (14) + AV + artificial stress (docs/numerics.md §2.3);
-        // 1 / (rho_i rho_j), from V_j = m_j / rho_j (precomputed) and 1 / rho_i (hoisted)
-        const double inv_rr = vj * inv_rhoi / mj;
-        double axx = (sxi + SEXX[j]) * inv_rr;
-        double ayy = (syi + SEYY[j]) * inv_rr;
-        double axy = (sxyi + SXY[j]) * inv_rr;
-        const double wr = kern.W(r) * inv_wdx;
-        double f;  // f_ij^n of the artificial stress
-        if constexpr (AsN4) f = (wr * wr) * (wr * wr);
-        else f = std::pow(wr, as_n);
-        f *= as;
-        axx += f * (rxxi + RXX[j]);
-        ayy += f * (ryyi + RYY[j]);
-        axy += f * (rxyi + RXY[j]);
-        const double vr = -(dvx * dx + dvy * dy);  // v_ij . r_ij
-        const double avij = (tool_pi || B[j] == kTool) ? tool_av : 1.0;  // --sph-tool-viscosity
-        const double pi = av * avij * artificial_viscosity(vr, r2, h, eta2h2, alpha, beta, 0.5 * (ci + C[j]),
-                                                    0.5 * (rhoi + rhoj));
-        axx -= pi;
-        ayy -= pi;
-        const double fx = axx * gx + axy * gy, fy = axy * gx + ayy * gy;  // A_ij grad_i W_ij
-        ax += mj * fx;
-        ay += mj * fy;
-        // conjugate energy rate, docs/numerics.md §7.1 (workpiece i only): half the pair work between
-        // workpiece particles, the full pair work where the neighbour is rigid and stores no energy.
-        const double wpj = WP[j];
-        de += wpi * (1.0 - 0.5 * wpj) * mj * (dvx * fx + dvy * fy);
+        drho_mass -= pair::continuity_mass_term(q.mj, q.dvx, q.dvy, q.gx, q.gy);  // used if mass form
+        ax += q.mj * q.f.x;
+        ay += q.mj * q.f.y;
+        const double wpj = v.WP[j];
+        de += pair::conjugate_energy_share(pi.wp, wpj) * q.mj * pair::pair_work(q.dvx, q.dvy, q.f);
         // XSPH over workpiece neighbours of workpiece particles only, docs/numerics.md §3.3
-        const double wk = mk * wpj * kern.W(r) * mj / (0.5 * (rhoi + rhoj));
-        xsx += wk * dvx;
-        xsy += wk * dvy;
-        cnt += mk;
+        const double wk = pair::xsph_weight(q.mk * wpj * q.w * q.mj, pi.rho, q.rhoj);
+        xsx += wk * q.dvx;
+        xsy += wk * q.dvy;
+        cnt += q.mk;
       }
-      if (Corr && B[i] != kTool) {
-        const double det = nxx * nyy - nxy * nyx;
-        if (det > 0.1) {  // guard: near-singular N at isolated particles, docs/numerics.md §2.1
-          const double ixx = nyy / det, ixy = -nxy / det, iyx = -nyx / det, iyy = nxx / det;
-          const double l0 = lxx * ixx + lxy * iyx, l1 = lxx * ixy + lxy * iyy;
-          const double l2 = lyx * ixx + lyy * iyx, l3 = lyx * ixy + lyy * iyy;
-          lxx = l0; lxy = l1; lyx = l2; lyy = l3;
-        }
-      }
-      // Jaumann stress rate of this particle, docs/numerics.md §2.5 (fused here: L is still in registers);
-      // tool particles carry no deviatoric stress.
-      const bool tool_i = B[i] == kTool;
-      const StressRate sr = jaumann_rate(G, lxx, lxy, lyx, lyy, SXX[i], SYY[i], sxyi);
-      DSXX[i] = tool_i ? 0.0 : sr.xx;
-      DSYY[i] = tool_i ? 0.0 : sr.yy;
-      DSXY[i] = tool_i ? 0.0 : sr.xy;
-      DSZZ[i] = tool_i ? 0.0 : sr.zz;
-      NNB[i] = static_cast<int>(cnt);
-      // continuity: volume form -rho_i tr(L_i) (docs/numerics.md §2.2, default) or mass form (paper Eq. (10))
-      DRHO[i] = mass_form ? drho_mass : -rhoi * (lxx + lyy);
-      AX[i] = ax;
-      AY[i] = ay;
-      DE[i] = de;
-      XSX[i] = xe * wpi * xsx;  // XSPH velocity correction, docs/numerics.md §3.3
-      XSY[i] = xe * wpi * xsy;
+      finish_particle<Corr>(v, i, PairSums{lxx, lxy, lyx, lyy, nxx, nxy, nyx, nyy, ax, ay, de, xsx, xsy,
+                                           drho_mass, cnt});
     }
   }
 }
@@ -398,44 +403,7 @@ void Solver::pair_loop(const K& kern) {
 template <class K, bool AsN4, bool Corr>
 void Solver::pair_loop_half(const K& kern) {
   if (nlist_.size() != p_.size()) throw std::logic_error("Solver::pair_loop: neighbour list out of date");
-  const double h = h_, supp2 = 4.0 * h_ * h_, tiny2 = 1e-24 * supp2;
-  const double av = cfg_.artificial_viscosity ? 1.0 : 0.0;
-  const double tool_av = cfg_.tool_viscosity ? 1.0 : 0.0;  // factor on tool-workpiece pairs
-  const double alpha = cfg_.av_alpha, beta = cfg_.av_beta, eta2h2 = cfg_.av_eta * cfg_.av_eta * h * h;
-  const double as = cfg_.artificial_stress ? 1.0 : 0.0;
-  const double as_n = cfg_.as_n, inv_wdx = 1.0 / w_dx_;
-  const double xe = cfg_.xsph_eps;
-  const bool mass_form = cfg_.continuity == ContinuityForm::Mass;
-  const double* __restrict X = p_.x.data();
-  const double* __restrict Y = p_.y.data();
-  const double* __restrict VX = p_.vx.data();
-  const double* __restrict VY = p_.vy.data();
-  const double* __restrict RHO = p_.rho.data();
-  const double* __restrict M = p_.m.data();
-  const double* __restrict VOL = vol_.data();
-  const double* __restrict SEXX = sexx_.data();
-  const double* __restrict SEYY = seyy_.data();
-  const double* __restrict SXY = p_.sxy.data();
-  const double* __restrict C = c_.data();
-  const double* __restrict RXX = rxx_.data();
-  const double* __restrict RYY = ryy_.data();
-  const double* __restrict RXY = rxy_.data();
-  const double* __restrict WP = wp_.data();
-  const std::uint8_t* __restrict B = p_.body.data();
-  double* __restrict DRHO = p_.drho.data();
-  double* __restrict AX = p_.ax.data();
-  double* __restrict AY = p_.ay.data();
-  double* __restrict DE = p_.de.data();
-  double* __restrict XSX = dxdt_.data();
-  double* __restrict XSY = dydt_.data();
-  const double* __restrict SXX = p_.sxx.data();
-  const double* __restrict SYY = p_.syy.data();
-  double* __restrict DSXX = dsxx_.data();
-  double* __restrict DSYY = dsyy_.data();
-  double* __restrict DSXY = dsxy_.data();
-  double* __restrict DSZZ = dszz_.data();
-  const double G = mat_.G();
-  int* __restrict NNB = nnb_.data();
+  const PairView v = pair_view();
   const NeighbourList& nl = nlist_;
   const PairBlocks& pb = pair_blocks_;
   const std::size_t n = p_.size();
@@ -468,12 +436,8 @@ void Solver::pair_loop_half(const K& kern) {
       const std::size_t i0 = pb.begin(static_cast<std::size_t>(b)), i1 = pb.begin(static_cast<std::size_t>(b) + 1);
       for (std::size_t q = 0; q < nq; ++q) std::fill(A + q * st + i0, A + q * st + i1, 0.0);
       for (std::size_t i = i0; i < i1; ++i) {
-        const double xi = X[i], yi = Y[i], vxi = VX[i], vyi = VY[i], rhoi = RHO[i], ci = C[i];
-        const double mi = M[i], voli = VOL[i];
-        const double sxi = SEXX[i], syi = SEYY[i], sxyi = SXY[i];
-        const double rxxi = RXX[i], ryyi = RYY[i], rxyi = RXY[i], wpi = WP[i];
-        const double inv_rhoi = 1.0 / rhoi;
-        const bool tool_pi = B[i] == kTool;
+        const PairI pi = load_pair_i(v, i);
+        const double mi = v.M[i], voli = v.VOL[i];
         double lxx = 0, lxy = 0, lyx = 0, lyy = 0;
         double nxx = 0, nxy = 0, nyx = 0, nyy = 0;
         double ax = 0, ay = 0, de = 0, xsx = 0, xsy = 0, drho_mass = 0, cnt = 0;
@@ -483,81 +447,51 @@ void Solver::pair_loop_half(const K& kern) {
 #pragma omp simd reduction(+ : lxx, lxy, lyx, lyy, nxx, nxy, nyx, nyy, ax, ay, de, xsx, xsy, drho_mass, cnt)
         for (int k = 0; k < nc; ++k) {
           const std::uint32_t j = nb[k], d = ds[k];
-          const double dx = xi - X[j], dy = yi - Y[j];
-          const double r2 = dx * dx + dy * dy;
-          // inside the support and not coincident (coincident particles have no defined direction)
-          const double mk = (r2 < supp2 && r2 > tiny2) ? 1.0 : 0.0;
-          const double r = std::sqrt(r2 > tiny2 ? r2 : tiny2);
-          const double dw = mk * kern.dWdr(r) / r;
-          const double gx = dw * dx, gy = dw * dy;  // grad_i W_ij = -grad_j W_ji
-          const double mj = M[j], rhoj = RHO[j], vj = VOL[j];
-          const double dvx = VX[j] - vxi, dvy = VY[j] - vyi;  // v_j - v_i
-          // velocity gradient L_i = sum_j V_j (v_j - v_i) (x) grad_i W_ij, paper Eq. (16); the same
-          // product with V_i for j ((v_i - v_j) (x) grad_j W_ji = (v_j - v_i) (x) grad_i W_ij)
-          const double txx = dvx * gx, txy = dvx * gy, tyx = dvy * gx, tyy = dvy * gy;
-          lxx += vj * txx;
-          lxy += vj * txy;
-          lyx += vj * tyx;
-          lyy += vj * tyy;
-          ALXX[d] += voli * txx;
-          ALXY[d] += voli * txy;
-          ALYX[d] += voli * tyx;
-          ALYY[d] += voli * tyy;
+          const PairCore q = pair_core<K, AsN4>(kern, v, pi, j);
+          // velocity gradient, paper Eq. (16): the same product with V_i for j
+          // ((v_i - v_j) (x) grad_j W_ji = (v_j - v_i) (x) grad_i W_ij)
+          const pair::Tensor2 li = pair::weighted_outer(q.volj, q.dvx, q.dvy, q.gx, q.gy);
+          const pair::Tensor2 lj = pair::weighted_outer(voli, q.dvx, q.dvy, q.gx, q.gy);
+          lxx += li.xx;
+          lxy += li.xy;
+          lyx += li.yx;
+          lyy += li.yy;
+          ALXX[d] += lj.xx;
+          ALXY[d] += lj.xy;
+          ALYX[d] += lj.yx;
+          ALYY[d] += lj.yy;
           if constexpr (Corr) {  // N_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij, docs/numerics.md §2.1 (same for j)
-            const double uxx = dx * gx, uxy = dx * gy, uyx = dy * gx, uyy = dy * gy;
-            nxx -= vj * uxx;
-            nxy -= vj * uxy;
-            nyx -= vj * uyx;
-            nyy -= vj * uyy;
-            ANXX[d] -= voli * uxx;
-            ANXY[d] -= voli * uxy;
-            ANYX[d] -= voli * uyx;
-            ANYY[d] -= voli * uyy;
+            const pair::Tensor2 ci = pair::weighted_outer(q.volj, q.dx, q.dy, q.gx, q.gy);
+            const pair::Tensor2 cj = pair::weighted_outer(voli, q.dx, q.dy, q.gx, q.gy);
+            nxx -= ci.xx;
+            nxy -= ci.xy;
+            nyx -= ci.yx;
+            nyy -= ci.yy;
+            ANXX[d] -= cj.xx;
+            ANXY[d] -= cj.xy;
+            ANYX[d] -= cj.yx;
+            ANYY[d] -= cj.yy;
           }
-          // continuity, paper Eq. (10) (used if mass form): -m_j (v_j - v_i).grad_i W_ij, and m_i for j
-          const double dvg = dvx * gx + dvy * gy;
-          drho_mass -= mj * dvg;
-          ADR[d] -= mi * dvg;
-          // momentum pair term A_ij, paper Eq. (14) + AV + artificial stress (docs/numerics.md §2.3), symmetric
-          // in i and j; 1 / (rho_i rho_j) from V_j = m_j / rho_j (precomputed) and 1 / rho_i (hoisted)
-          const double inv_rr = vj * inv_rhoi / mj;
-          double axx = (sxi + SEXX[j]) * inv_rr;
-          double ayy = (syi + SEYY[j]) * inv_rr;
-          double axy = (sxyi + SXY[j]) * inv_rr;
-          const double wr = kern.W(r) * inv_wdx;
-          double f;  // f_ij^n of the artificial stress
-          if constexpr (AsN4) f = (wr * wr) * (wr * wr);
-          else f = std::pow(wr, as_n);
-          f *= as;
-          axx += f * (rxxi + RXX[j]);
-          ayy += f * (ryyi + RYY[j]);
-          axy += f * (rxyi + RXY[j]);
-          const double vr = -(dvx * dx + dvy * dy);  // v_ij . r_ij
-          const double avij = (tool_pi || B[j] == kTool) ? tool_av : 1.0;  // --sph-tool-viscosity
-          const double pi = av * avij * artificial_viscosity(vr, r2, h, eta2h2, alpha, beta, 0.5 * (ci + C[j]),
-                                                             0.5 * (rhoi + rhoj));
-          axx -= pi;
-          ayy -= pi;
-          const double fx = axx * gx + axy * gy, fy = axy * gx + ayy * gy;  // A_ij grad_i W_ij
-          ax += mj * fx;  // a_i += m_j A_ij grad_i W_ij; a_j += m_i A_ij grad_j W_ji = -m_i (fx, fy)
-          ay += mj * fy;
-          AAX[d] -= mi * fx;
-          AAY[d] -= mi * fy;
-          // conjugate energy rate, docs/numerics.md §7.1 (workpiece particles only): half the pair work between
-          // workpiece particles, the full pair work where the other is rigid and stores no energy;
-          // (v_i - v_j).(A grad_j W_ji) = (v_j - v_i).(A grad_i W_ij), so both sides share it
-          const double wpj = WP[j];
-          const double pw = dvx * fx + dvy * fy;
-          de += wpi * (1.0 - 0.5 * wpj) * mj * pw;
-          ADE[d] += wpj * (1.0 - 0.5 * wpi) * mi * pw;
-          // XSPH over workpiece neighbours of workpiece particles only, docs/numerics.md §3.3
-          const double wk = mk * kern.W(r) / (0.5 * (rhoi + rhoj));
-          xsx += wpj * mj * wk * dvx;
-          xsy += wpj * mj * wk * dvy;
-          AXS[d] -= wpi * mi * wk * dvx;
-          AYS[d] -= wpi * mi * wk * dvy;
-          cnt += mk;
-          ACN[d] += mk;
+          // continuity, paper Eq. (10) (used if mass form), with m_i for j
+          drho_mass -= pair::continuity_mass_term(q.mj, q.dvx, q.dvy, q.gx, q.gy);
+          ADR[d] -= pair::continuity_mass_term(mi, q.dvx, q.dvy, q.gx, q.gy);
+          ax += q.mj * q.f.x;  // a_i += m_j A_ij grad_i W_ij; a_j += m_i A_ij grad_j W_ji = -m_i f
+          ay += q.mj * q.f.y;
+          AAX[d] -= mi * q.f.x;
+          AAY[d] -= mi * q.f.y;
+          // conjugate energy: (v_i - v_j).(A grad_j W_ji) = (v_j - v_i).(A grad_i W_ij), so both sides share it
+          const double wpj = v.WP[j];
+          const double pw = pair::pair_work(q.dvx, q.dvy, q.f);
+          de += pair::conjugate_energy_share(pi.wp, wpj) * q.mj * pw;
+          ADE[d] += pair::conjugate_energy_share(wpj, pi.wp) * mi * pw;
+          // XSPH over workpiece neighbours of workpiece particles only, docs/numerics.md §3.3 (mass per side)
+          const double wk = pair::xsph_weight(q.mk * q.w, pi.rho, q.rhoj);
+          xsx += wpj * q.mj * wk * q.dvx;
+          xsy += wpj * q.mj * wk * q.dvy;
+          AXS[d] -= pi.wp * mi * wk * q.dvx;
+          AYS[d] -= pi.wp * mi * wk * q.dvy;
+          cnt += q.mk;
+          ACN[d] += q.mk;
         }
         ALXX[i] += lxx;
         ALXY[i] += lxy;
@@ -585,52 +519,26 @@ void Solver::pair_loop_half(const K& kern) {
 #pragma omp for schedule(static)
     for (long ii = 0; ii < static_cast<long>(n); ++ii) {
       const std::size_t i = static_cast<std::size_t>(ii);
-      double lxx = ALXX[i], lxy = ALXY[i], lyx = ALYX[i], lyy = ALYY[i];
-      double nxx = 0, nxy = 0, nyx = 0, nyy = 0;
+      PairSums s{ALXX[i], ALXY[i], ALYX[i], ALYY[i], 0, 0, 0, 0, AAX[i], AAY[i], ADE[i], AXS[i], AYS[i], ADR[i],
+                 ACN[i]};
       if constexpr (Corr) {
-        nxx = ANXX[i];
-        nxy = ANXY[i];
-        nyx = ANYX[i];
-        nyy = ANYY[i];
+        s.nxx = ANXX[i];
+        s.nxy = ANXY[i];
+        s.nyx = ANYX[i];
+        s.nyy = ANYY[i];
       }
-      double ax = AAX[i], ay = AAY[i], de = ADE[i], xsx = AXS[i], xsy = AYS[i], drho_mass = ADR[i];
-      double cnt = ACN[i];
       for (std::uint32_t q = IOFF[i]; q < IOFF[i + 1]; ++q) {
-        const std::size_t s = n + ISLOT[q];
-        lxx += ALXX[s]; lxy += ALXY[s]; lyx += ALYX[s]; lyy += ALYY[s];
+        const std::size_t t = n + ISLOT[q];
+        s.lxx += ALXX[t]; s.lxy += ALXY[t]; s.lyx += ALYX[t]; s.lyy += ALYY[t];
         if constexpr (Corr) {
-          nxx += ANXX[s]; nxy += ANXY[s]; nyx += ANYX[s]; nyy += ANYY[s];
-          ANXX[s] = ANXY[s] = ANYX[s] = ANYY[s] = 0.0;
+          s.nxx += ANXX[t]; s.nxy += ANXY[t]; s.nyx += ANYX[t]; s.nyy += ANYY[t];
+          ANXX[t] = ANXY[t] = ANYX[t] = ANYY[t] = 0.0;
         }
-        ax += AAX[s]; ay += AAY[s]; de += ADE[s]; xsx += AXS[s]; xsy += AYS[s]; drho_mass += ADR[s];
-        cnt += ACN[s];
-        ALXX[s] = ALXY[s] = ALYX[s] = ALYY[s] = AAX[s] = AAY[s] = ADE[s] = AXS[s] = AYS[s] = ADR[s] = ACN[s] = 0.0;
+        s.ax += AAX[t]; s.ay += AAY[t]; s.de += ADE[t]; s.xsx += AXS[t]; s.xsy += AYS[t]; s.drho_mass += ADR[t];
+        s.cnt += ACN[t];
+        ALXX[t] = ALXY[t] = ALYX[t] = ALYY[t] = AAX[t] = AAY[t] = ADE[t] = AXS[t] = AYS[t] = ADR[t] = ACN[t] = 0.0;
       }
-      const bool tool_i = B[i] == kTool;
-      if (Corr && !tool_i) {
-        const double det = nxx * nyy - nxy * nyx;
-        if (det > 0.1) {  // guard: near-singular N at isolated particles, docs/numerics.md §2.1
-          const double ixx = nyy / det, ixy = -nxy / det, iyx = -nyx / det, iyy = nxx / det;
-          const double l0 = lxx * ixx + lxy * iyx, l1 = lxx * ixy + lxy * iyy;
-          const double l2 = lyx * ixx + lyy * iyx, l3 = lyx * ixy + lyy * iyy;
-          lxx = l0; lxy = l1; lyx = l2; lyy = l3;
-        }
-      }
-      // Jaumann stress rate, docs/numerics.md §2.5; tool particles carry no deviatoric stress
-      const StressRate sr = jaumann_rate(G, lxx, lxy, lyx, lyy, SXX[i], SYY[i], SXY[i]);
-      DSXX[i] = tool_i ? 0.0 : sr.xx;
-      DSYY[i] = tool_i ? 0.0 : sr.yy;
-      DSXY[i] = tool_i ? 0.0 : sr.xy;
-      DSZZ[i] = tool_i ? 0.0 : sr.zz;
-      NNB[i] = static_cast<int>(cnt);
-      // continuity: volume form -rho_i tr(L_i) (docs/numerics.md §2.2, default) or mass form (paper Eq. (10))
-      DRHO[i] = mass_form ? drho_mass : -RHO[i] * (lxx + lyy);
-      AX[i] = ax;
-      AY[i] = ay;
-      DE[i] = de;
-      const double wpi = WP[i];
-      XSX[i] = xe * wpi * xsx;  // XSPH velocity correction, docs/numerics.md §3.3
-      XSY[i] = xe * wpi * xsy;
+      finish_particle<Corr>(v, i, s);
     }
   }
 }

@@ -193,6 +193,8 @@ class Solver {
   void restore_scalars(const Scalars& s);
 
  private:
+  struct PairView;  // what the pair loops read and write (sph/solver.cpp)
+  PairView pair_view();
   template <class K, bool AsN4, bool Corr> void pair_loop(const K& kern);
   template <class K, bool AsN4, bool Corr> void pair_loop_half(const K& kern);
   void dispatch_pair_loop();

@@ -1,0 +1,116 @@
+#pragma once
+// The SPH terms of one particle pair (i, j), each a small inline function named after what it computes,
+// with its equation and source. The fused pair loops of sph/solver.cpp (the gather over the full list and
+// the half list, docs/numerics.md §9) call them in the same order, so a change of a term is made here
+// once. Conventions: r_ij = x_i - x_j, grad_i W_ij = W'(r) r_ij / r, v_ji = v_j - v_i; all SI units.
+// The functions keep the exact floating-point association of the loop they replaced, so that forces stay
+// bit-identical (issue 16): do not "simplify" an expression without checking the regression goldens.
+#include <cmath>
+#include <cstdint>
+
+namespace cc::sph::pair {
+
+// Symmetric in-plane tensor (xx, yy, xy): stresses, the momentum pair tensor A_ij.
+struct Sym2 {
+  double xx, yy, xy;
+};
+
+// General 2x2 tensor (xx, xy, yx, yy): a (x) b terms such as the velocity gradient.
+struct Tensor2 {
+  double xx, xy, yx, yy;
+};
+
+// Kernel gradient factor W'(r)/r, masked: grad_i W_ij = f r_ij. mask = 1 inside the support and not
+// coincident, else 0 (docs/numerics.md §1).
+template <class K>
+inline double kernel_gradient_factor(const K& kern, double r, double mask) {
+  return mask * kern.dWdr(r) / r;
+}
+
+// w a (x) grad_i W_ij. Velocity gradient (paper Eq. (16)): w = V_j, a = v_j - v_i;
+// correction matrix of Randles & Libersky (docs/numerics.md §2.1): w = V_j, a = x_i - x_j, subtracted.
+inline Tensor2 weighted_outer(double w, double ax, double ay, double gx, double gy) {
+  return {w * ax * gx, w * ax * gy, w * ay * gx, w * ay * gy};
+}
+
+// Continuity in mass form, paper Eq. (10): m_j (v_j - v_i).grad_i W_ij (drho_i/dt gets minus this).
+inline double continuity_mass_term(double m_j, double dvx, double dvy, double gx, double gy) {
+  return m_j * (dvx * gx + dvy * gy);
+}
+
+// 1 / (rho_i rho_j) of the momentum equation, from V_j = m_j / rho_j and 1 / rho_i (both precomputed).
+inline double inverse_density_product(double vol_j, double inv_rho_i, double m_j) {
+  return vol_j * inv_rho_i / m_j;
+}
+
+// Artificial-stress weight f_ij^n = (W_ij / W(dx))^n, Gray, Monaghan & Swift (2001), docs/numerics.md §3.2;
+// n = 4 (the default) without pow. wr = W_ij / W(dx).
+template <bool N4>
+inline double artificial_stress_weight(double wr, double n) {
+  if constexpr (N4) return (wr * wr) * (wr * wr);
+  else return std::pow(wr, n);
+}
+
+// Monaghan (1992) artificial viscosity Pi_ij for an approaching pair (vr = v_ij.r_ij < 0), docs/numerics.md §3.1.
+inline double artificial_viscosity(double vr, double r2, double h, double eta2h2, double alpha, double beta,
+                                   double c_ij, double rho_ij) {
+  if (vr >= 0.0) return 0.0;
+  const double mu = h * vr / (r2 + eta2h2);
+  return (-alpha * c_ij * mu + beta * mu * mu) / rho_ij;
+}
+
+// Momentum pair tensor A_ij = (sigma_i + sigma_j) / (rho_i rho_j) + f^n (R_i + R_j) - Pi_ij I, paper Eq. (14)
+// with the artificial stress (docs/numerics.md §3.2) and viscosity (§3.1); sigma = S - p I, f_as = f^n times
+// the on/off factor, pi = Pi_ij times its on/off factors.
+inline Sym2 momentum_pair_tensor(const Sym2& sig_i, const Sym2& sig_j, double inv_rr, double f_as,
+                                 const Sym2& r_i, const Sym2& r_j, double pi) {
+  Sym2 a{(sig_i.xx + sig_j.xx) * inv_rr, (sig_i.yy + sig_j.yy) * inv_rr, (sig_i.xy + sig_j.xy) * inv_rr};
+  a.xx += f_as * (r_i.xx + r_j.xx);
+  a.yy += f_as * (r_i.yy + r_j.yy);
+  a.xy += f_as * (r_i.xy + r_j.xy);
+  a.xx -= pi;
+  a.yy -= pi;
+  return a;
+}
+
+// A_ij grad_i W_ij: dv_i/dt = sum_j m_j A_ij grad_i W_ij, paper Eq. (14); the j side gets -m_i of it.
+struct Vec2 {
+  double x, y;
+};
+inline Vec2 pair_force(const Sym2& a, double gx, double gy) {
+  return {a.xx * gx + a.xy * gy, a.xy * gx + a.yy * gy};
+}
+
+// Pair work rate (v_j - v_i).(A_ij grad_i W_ij), the same seen from i and from j.
+inline double pair_work(double dvx, double dvy, const Vec2& f) { return dvx * f.x + dvy * f.y; }
+
+// Share of the pair work that the conjugate energy equation gives particle i (docs/numerics.md §7.1):
+// 0 for rigid i, 1/2 between workpiece particles, 1 where j is rigid and stores no energy.
+// wp = 1 for a workpiece particle, 0 for a tool or fixed one.
+inline double conjugate_energy_share(double wp_i, double wp_j) { return wp_i * (1.0 - 0.5 * wp_j); }
+
+// XSPH weight m_j W_ij / rho_bar_ij of the velocity correction (Monaghan 1989), docs/numerics.md §3.3;
+// mw = m_j W_ij (times its masks).
+inline double xsph_weight(double mw, double rho_i, double rho_j) { return mw / (0.5 * (rho_i + rho_j)); }
+
+// Artificial stress tensor R from the full in-plane stress (Gray, Monaghan & Swift 2001), docs/numerics.md §3.2:
+// R = sum_k r_k n_k n_k^T over the principal directions, r_k = -eps s_k / rho^2 where s_k > 0, else 0.
+// Written without trigonometry through the spectral projector P1 = (sigma - s2 I) / (s1 - s2), so
+// that R = r2 I + (r1 - r2) P1 (for s1 = s2, r1 = r2 and R = r1 I), which vectorises. (A per-particle
+// term, used by the pair loops through R_i + R_j.)
+inline void artificial_stress_tensor(double eps, double rho, double sxx, double syy, double sxy, double& rxx,
+                                     double& ryy, double& rxy) {
+  const double mean = 0.5 * (sxx + syy), half = 0.5 * (sxx - syy);
+  const double rad = std::sqrt(half * half + sxy * sxy);
+  const double s1 = mean + rad, s2 = mean - rad;  // principal stresses, s1 >= s2
+  const double inv_rho2 = 1.0 / (rho * rho);
+  const double r1 = s1 > 0.0 ? -eps * s1 * inv_rho2 : 0.0;
+  const double r2 = s2 > 0.0 ? -eps * s2 * inv_rho2 : 0.0;
+  const double d = 2.0 * rad;  // s1 - s2
+  const double k = d > 0.0 ? (r1 - r2) / d : 0.0;
+  rxx = r2 + k * (sxx - s2);
+  ryy = r2 + k * (syy - s2);
+  rxy = k * sxy;
+}
+
+}  // namespace cc::sph::pair
