@@ -1,6 +1,7 @@
 #include "sph/solver.hpp"
 
 #include "sph/pair_terms.hpp"
+#include "sph/particle_fields.hpp"
 #include "sph/wall_state.hpp"
 
 #include <algorithm>
@@ -914,17 +915,23 @@ void Solver::check_health() {
 }
 
 std::vector<std::pair<const char*, std::vector<double>*>> Solver::state_arrays() {
-  return {{"x", &p_.x},       {"y", &p_.y},       {"vx", &p_.vx},     {"vy", &p_.vy},
-          {"rho", &p_.rho},   {"m", &p_.m},       {"sxx", &p_.sxx},   {"syy", &p_.syy},
-          {"sxy", &p_.sxy},   {"szz", &p_.szz},   {"p", &p_.p},       {"eps_p", &p_.eps_p},
-          {"e", &p_.e},       {"ax", &p_.ax},     {"ay", &p_.ay},     {"drho", &p_.drho},
-          {"de", &p_.de},     {"xsph_x", &dxdt_}, {"xsph_y", &dydt_}, {"dsxx", &dsxx_},
-          {"dsyy", &dsyy_},   {"dsxy", &dsxy_},   {"dszz", &dszz_},
-          // optional material state (Johnson-Cook); empty for the other models
-          {"T", &p_.T},       {"epsdot_p", &p_.epsdot_p}, {"damage", &p_.damage},
-          // positions of the last neighbour-list build: the list, and so every sum's order, is
-          // rebuilt from them on restart
-          {"nlist_x", &xb_},  {"nlist_y", &yb_}};
+  // in the order of restart format 2 (drivers/checkpoint.cpp checks names and order): the particle
+  // fields (sph/particle_fields.hpp), the solver's lagged rates, the optional material fields, and the
+  // positions of the last neighbour-list build (the list, and so every sum's order, is rebuilt from them)
+  using Entry = std::pair<const char*, std::vector<double>*>;
+  std::vector<Entry> a;
+  const auto fields = [&](bool optional) {
+    for (const ParticleField& f : kParticleFields)
+      if (f.restart && f.optional == optional) a.emplace_back(f.name, &(p_.*f.member));
+  };
+  fields(false);
+  for (const Entry& e : {Entry{"xsph_x", &dxdt_}, Entry{"xsph_y", &dydt_}, Entry{"dsxx", &dsxx_},
+                         Entry{"dsyy", &dsyy_}, Entry{"dsxy", &dsxy_}, Entry{"dszz", &dszz_}})
+    a.push_back(e);
+  fields(true);
+  a.emplace_back("nlist_x", &xb_);
+  a.emplace_back("nlist_y", &yb_);
+  return a;
 }
 
 void Solver::restore_scalars(const Scalars& s) {
@@ -940,12 +947,10 @@ void Solver::restore_scalars(const Scalars& s) {
 
 std::size_t Solver::memory_bytes() const {
   std::size_t b = 0;
-  for (const auto* v : {&p_.x, &p_.y, &p_.vx, &p_.vy, &p_.rho, &p_.m, &p_.sxx, &p_.syy, &p_.sxy,
-                        &p_.szz, &p_.p, &p_.eps_p, &p_.e, &p_.ax, &p_.ay, &p_.drho, &p_.de, &x0_,
-                        &y0_, &vx0_, &vy0_, &rho0_, &sxx0_, &syy0_, &sxy0_, &szz0_, &e0_, &dxdt_,
-                        &dydt_, &dsxx_, &dsyy_, &dsxy_, &dszz_, &c_, &rxx_, &ryy_, &rxy_, &vol_,
-                        &sexx_, &seyy_, &wp_, &xb_, &yb_, &p_.T,
-                        &p_.epsdot_p, &p_.damage})
+  for (const ParticleField& f : kParticleFields) b += (p_.*f.member).capacity() * sizeof(double);
+  for (const auto* v : {&x0_, &y0_, &vx0_, &vy0_, &rho0_, &sxx0_, &syy0_, &sxy0_, &szz0_, &e0_, &dxdt_, &dydt_,
+                        &dsxx_, &dsyy_, &dsxy_, &dszz_, &c_, &rxx_, &ryy_, &rxy_, &vol_, &sexx_, &seyy_, &wp_,
+                        &xb_, &yb_})
     b += v->capacity() * sizeof(double);
   b += p_.body.capacity() + nnb_.capacity() * sizeof(int) + grid_.bytes() + nlist_.bytes();
   b += pair_acc_.capacity() * sizeof(double) + pair_blocks_.bytes();

@@ -178,9 +178,10 @@ class Solver {
   std::size_t memory_bytes() const;
 
   // Restart (drivers/checkpoint.*). state_arrays(): by name, every per-particle double array whose
-  // value step() reads from the previous step: the particle state and rates and the solver's lagged
-  // rates (XSPH correction, stress rates). Any new array that carries state between steps must be
-  // listed there, or restarts stop being bit-identical. After initialize() on the same scene,
+  // value step() reads from the previous step: the particle fields marked `restart` in
+  // sph/particle_fields.hpp and the solver's lagged rates (XSPH correction, stress rates). A new particle
+  // field is one row of that table; a new solver array that carries state between steps must be added
+  // to state_arrays() itself, or restarts stop being bit-identical. After initialize() on the same scene,
   // overwriting these arrays and calling restore_scalars() continues the run bit for bit.
   struct Scalars {
     double t = 0, dt = 0, supp_x = 0, supp_y = 0;
