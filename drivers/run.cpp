@@ -48,8 +48,6 @@ cc::sph::SolverConfig solver_config(const Options& o, const SceneSetup& s) {
   c.rho_ratio_min = o.rho_ratio_min;
   c.rho_ratio_max = o.rho_ratio_max;
   c.v_ref = s.v_ref_m_s;
-  c.tool_state = o.sph_tool_state == SphToolState::Extrapolated ? cc::sph::ToolWallState::Extrapolated
-                                                                 : cc::sph::ToolWallState::Evolved;
   c.tool_viscosity = o.sph_tool_viscosity;
   // Workpiece material (sph/material_jc.hpp); constants in SI / kelvin.
   if (o.material == MaterialChoice::Jc) {

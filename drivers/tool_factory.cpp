@@ -50,6 +50,8 @@ ToolBuild make_tool(const Options& opt, const PlannedRun& plan, const SceneSetup
     auto t = std::make_unique<cc::sph::SphTool>(X, Y, scene.motion, mat.rho0 * scene.dx_m * scene.dx_m,
                                                 mat.rho0, scene.dx_m, scene.h_m, p);
     if (!scene.rotational()) t->set_torque_reference(placed.tool_x0_m, placed.tool_y0_m);
+    t->set_wall_state(opt.sph_tool_state == SphToolState::Extrapolated ? cc::sph::ToolWallState::Extrapolated
+                                                                       : cc::sph::ToolWallState::Evolved);
     std::vector<double> outline;  // the profile the particles fill, placed like them
     for (const auto& q : prof.vertices()) {
       double x, y;

@@ -2,7 +2,6 @@
 
 #include "sph/pair_terms.hpp"
 #include "sph/particle_fields.hpp"
-#include "sph/wall_state.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -68,7 +67,6 @@ void Solver::initialize() {
                   &seyy_, &wp_})
     v->assign(n, 0.0);
   nnb_.assign(n, 0);
-  wall_index_.clear();  // the particle set is fixed from here on
   // Optional material state: allocated only for the model that uses it (EPP: none at all).
   const bool jc = cfg_.material == MaterialModel::JohnsonCook;
   if (jc) {
@@ -827,14 +825,10 @@ void Solver::step() {
   lap(phase_.neighbours);
   // 4. EOS + artificial stress
   per_particle_prepare();
-  if (cfg_.tool_state == ToolWallState::Extrapolated)  // wall state from the neighbours, sph/wall_state.hpp
-    extrapolate_wall_state(p_, nlist_, cfg_.kernel, h_, mat_.K(), mat_.rho0,
-                           [this](std::size_t i, double& ax, double& ay) {
-                             ax = ay = 0.0;
-                             for (auto* tool : tools_)
-                               if (tool->wall_acceleration(i, p_, ax, ay)) return;
-                           },
-                           {c_.data(), vol_.data(), sexx_.data(), seyy_.data()}, wall_index_);
+  // particle tools set their own particles' state by their wall-state rule (Tool::update_particle_state)
+  const ParticleStateContext wall{p_, nlist_, cfg_.kernel, h_, mat_.K(), mat_.rho0,
+                                  c_.data(), vol_.data(), sexx_.data(), seyy_.data()};
+  for (auto* tool : tools_) tool->update_particle_state(wall);
   lap(phase_.prepare);
   // 5. fused pair loop with the Jaumann rate
   dispatch_pair_loop();

@@ -31,12 +31,6 @@
 
 namespace cc::sph {
 
-// State rule of the rigid tool particles (sph/wall_state.hpp).
-enum class ToolWallState {
-  Evolved,      // rule A1: density from the continuity equation, p = max(0, K (rho/rho0 - 1)), S = 0
-  Extrapolated  // Adami, Hu & Adams (2012) Eq. (27) from the non-tool neighbours, p >= 0, S = 0
-};
-
 enum class ContinuityForm {
   Volume,  // drho_i/dt = rho_i sum_j V_j (v_i - v_j).grad_i W_ij (docs/numerics.md §2.2; default)
   Mass     // drho_i/dt = sum_j m_j (v_i - v_j).grad_i W_ij (paper Eq. (10))
@@ -77,8 +71,8 @@ struct SolverConfig {
   JohnsonCookParams jc{};
   DamageModel damage = DamageModel::None;
   JcDamageParams jc_damage{};
-  // Tool particles: state rule, and whether tool-workpiece pairs carry the artificial viscosity.
-  ToolWallState tool_state = ToolWallState::Evolved;
+  // Whether tool-workpiece pairs carry the artificial viscosity (--sph-tool-viscosity). The state rule
+  // of tool particles belongs to the tool (Tool::update_particle_state, SphTool::set_wall_state).
   bool tool_viscosity = true;
 };
 
@@ -231,7 +225,6 @@ class Solver {
   std::vector<double> c_, rxx_, ryy_, rxy_;            // sound speed, artificial stress tensor
   std::vector<double> vol_, sexx_, seyy_, wp_;         // m/rho, S - p I (xx, yy), 1 for workpiece
   std::vector<int> nnb_;
-  std::vector<std::size_t> wall_index_;  // tool particles, for the extrapolated wall state (filled once)
   double supp_x_ = 0, supp_y_ = 0;
   std::vector<double> budget_blocks_;  // per-block partial sums of update_budgets()
   Budgets budgets_;

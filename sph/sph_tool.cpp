@@ -13,7 +13,7 @@ SphTool::SphTool(const std::vector<double>& X, const std::vector<double>& Y, Rig
   if (X.size() != Y.size() || X.empty())
     throw std::invalid_argument("SphTool: needs at least one particle and equal X/Y sizes");
   first_ = p.size();
-  for (std::size_t k = 0; k < X_.size(); ++k) p.add(X_[k], Y_[k], mass, rho0, Body::Tool);
+  for (std::size_t k = 0; k < X_.size(); ++k) index_.push_back(p.add(X_[k], Y_[k], mass, rho0, Body::Tool));
   refX_ = motion_.is_rotation() ? motion_.center_x() : X_[0];
   refY_ = motion_.is_rotation() ? motion_.center_y() : Y_[0];
   build_reference_grid();
@@ -70,9 +70,13 @@ void SphTool::move_to(double t, Particles& p) {
   }
 }
 
-bool SphTool::wall_acceleration(std::size_t i, const Particles& /*p*/, double& ax, double& ay) const {
-  if (i < first_ || i >= first_ + X_.size()) return false;
-  const std::size_t k = i - first_;
+void SphTool::update_particle_state(const ParticleStateContext& ctx) {
+  if (wall_state_ != ToolWallState::Extrapolated) return;  // rule A1: the solver's state stands
+  extrapolate_wall_state(ctx, [this](std::size_t i, double& ax, double& ay) { particle_acceleration(i - first_, ax, ay); },
+                         index_);
+}
+
+void SphTool::particle_acceleration(std::size_t k, double& ax, double& ay) const {
   const double tau = 1e-9;
   double xp, yp, xm, ym, vxp, vyp, vxm, vym;
   motion_.place(t_ + tau, X_[k], Y_[k], xp, yp);
@@ -81,7 +85,6 @@ bool SphTool::wall_acceleration(std::size_t i, const Particles& /*p*/, double& a
   motion_.velocity(t_ - tau, xm, ym, vxm, vym);
   ax = (vxp - vxm) / (2.0 * tau);
   ay = (vyp - vym) / (2.0 * tau);
-  return true;
 }
 
 void SphTool::add_contribution(Particles& p, double t, double /*dt*/) {

@@ -3,8 +3,9 @@
 // through the SPH continuity and momentum sums (paper Eqs. (10), (14)) and the artificial viscosity.
 // No friction model and no coefficient. The particles live in the solver's particle set flagged
 // Body::Tool; they are moved rigidly (never integrated), skip XSPH and the constitutive update, and
-// carry state rule A1: density from the volume-form continuity, p = max(0, K(rho/rho0 - 1)), S = 0,
-// mass = the workpiece particle mass rho0_wp dx^2.
+// carry the wall-state rule of set_wall_state (sph/wall_state.hpp): A1 (default) = density from the
+// volume-form continuity, p = max(0, K(rho/rho0 - 1)), S = 0; or extrapolated from the workpiece
+// neighbours (Adami et al. 2012). Mass = the workpiece particle mass rho0_wp dx^2.
 // Reaction: F_tool = sum over tool particles j of m_j a_j, where a_j is the solver's gather of the
 // same pair term over j's non-tool neighbours, i.e. minus the sum of the tool-workpiece pair forces on
 // the workpiece (Newton's third law; equal to round-off because the pair term is antisymmetric).
@@ -14,6 +15,7 @@
 
 #include "sph/rigid_motion.hpp"
 #include "sph/tool.hpp"
+#include "sph/wall_state.hpp"
 
 namespace cc::sph {
 
@@ -40,9 +42,16 @@ class SphTool : public Tool {
   // max(0, dx/2 - min_distance): depth below the geometric surface, which lies dx/2 outside the
   // outer tool-particle layer.
   ToolDiagnostics diagnostics() const override { return diag_; }
-  // Acceleration of the material point of tool particle i at the current time: central difference
-  // of the exact rigid velocity over +-1 ns (the motion is C1; error O(ns^2 * jerk), far below use).
-  bool wall_acceleration(std::size_t i, const Particles& p, double& ax, double& ay) const override;
+  // The wall-state rule of the tool particles (default A1, ToolWallState::Evolved).
+  void set_wall_state(ToolWallState rule) { wall_state_ = rule; }
+  ToolWallState wall_state() const { return wall_state_; }
+  // Rule Extrapolated: the state of the tool particles from their workpiece neighbours
+  // (sph/wall_state.hpp); rule A1: nothing to do (the solver's continuity and EOS give it).
+  void update_particle_state(const ParticleStateContext& ctx) override;
+  // Acceleration of the material point of tool particle k (0-based within this tool) at the current
+  // time: central difference of the exact rigid velocity over +-1 ns (the motion is C1; error
+  // O(ns^2 * jerk), far below use).
+  void particle_acceleration(std::size_t k, double& ax, double& ay) const;
 
   const RigidMotion& motion() const { return motion_; }
   std::size_t first_index() const { return first_; }
@@ -77,6 +86,8 @@ class SphTool : public Tool {
   std::vector<std::size_t> gstart_, gidx_;
   double bxmin_ = 0, bxmax_ = 0, bymin_ = 0, bymax_ = 0;  // world AABB of the tool particles
   std::vector<double> outline_ref_;  // profile polygon at t = 0, world [m] (set_outline)
+  ToolWallState wall_state_ = ToolWallState::Evolved;
+  std::vector<std::size_t> index_;   // this tool's particle indices first_ ... first_ + count - 1
 };
 
 }  // namespace cc::sph

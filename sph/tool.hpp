@@ -10,9 +10,25 @@
 #include <utility>
 #include <vector>
 
+#include "sph/kernel.hpp"
+#include "sph/neighbour_list.hpp"
 #include "sph/particles.hpp"
 
 namespace cc::sph {
+
+// What a particle tool may read and write when it sets the state of its own particles each step
+// (Tool::update_particle_state). The derived arrays are indexed by particle like Particles.
+struct ParticleStateContext {
+  Particles& p;
+  const NeighbourList& neighbours;  // the current Verlet list (entries up to 2h + skin)
+  KernelType kernel;
+  double h;                          // smoothing length [m]
+  double K, rho0;                    // bulk modulus [Pa] and reference density [kg/m^3] of the EOS
+  double* c;                         // sound speed sqrt(K / rho) [m/s]
+  double* vol;                       // m / rho [m^2]
+  double* sexx;                      // S_xx - p [Pa]
+  double* seyy;                      // S_yy - p [Pa]
+};
 
 struct ToolDiagnostics {
   long contacts = 0;                    // workpiece particles in contact this step [-]
@@ -56,12 +72,12 @@ class Tool {
   // [m], flattened as x0, y0, x1, y1, ... Default: none (empty).
   virtual std::vector<double> outline_m() const { return {}; }
 
-  // If particle i of p is one of this tool's particles: its prescribed acceleration [m/s^2] at the
-  // current time, and true (the extrapolated wall state, sph/wall_state.hpp). Default: owns none.
-  virtual bool wall_acceleration(std::size_t i, const Particles& p, double& ax, double& ay) const {
-    (void)i, (void)p, (void)ax, (void)ay;
-    return false;
-  }
+  // Particle tools: set the state of this tool's own particles (p, rho, S and the derived arrays of the
+  // context) by the tool's wall-state rule. The solver calls it every step after its per-particle
+  // preparation (EOS with p >= 0 and S = 0 for Body::Tool particles, rule A1) and before the pair loop,
+  // at the mid-step time the tool was moved to. Gathers only (each particle written by one thread).
+  // Default: nothing (a mesh tool owns no particles; the SPH tool under rule A1 keeps the solver's state).
+  virtual void update_particle_state(const ParticleStateContext& ctx) { (void)ctx; }
 
   // Restart (drivers/checkpoint.*): the state the tool carries from one step to the next besides
   // its kinematics (which follow from the time), as named per-particle arrays. Default: none.

@@ -5,14 +5,14 @@
 
 namespace cc::sph {
 
-void extrapolate_wall_state(Particles& p, const NeighbourList& nl, KernelType kernel, double h, double K,
-                            double rho0, const WallAcceleration& accel, const WallDerived& out,
-                            std::vector<std::size_t>& walls) {
+void extrapolate_wall_state(const ParticleStateContext& ctx, const WallAcceleration& accel,
+                            const std::vector<std::size_t>& walls) {
   constexpr auto kTool = static_cast<std::uint8_t>(Body::Tool);
+  Particles& p = ctx.p;
+  const NeighbourList& nl = ctx.neighbours;
+  const KernelType kernel = ctx.kernel;
+  const double h = ctx.h, K = ctx.K, rho0 = ctx.rho0;
   const double supp2 = 4.0 * h * h;
-  if (walls.empty())
-    for (std::size_t i = 0; i < p.size(); ++i)
-      if (p.body[i] == kTool) walls.push_back(i);
   const long nw = static_cast<long>(walls.size());
 #pragma omp parallel for schedule(static)
   for (long k = 0; k < nw; ++k) {
@@ -39,10 +39,10 @@ void extrapolate_wall_state(Particles& p, const NeighbourList& nl, KernelType ke
     p.p[i] = pw;
     p.rho[i] = rho;
     p.sxx[i] = p.syy[i] = p.sxy[i] = p.szz[i] = 0.0;
-    out.c[i] = std::sqrt(K / rho);
-    out.vol[i] = p.m[i] / rho;
-    out.sexx[i] = -pw;
-    out.seyy[i] = -pw;
+    ctx.c[i] = std::sqrt(K / rho);
+    ctx.vol[i] = p.m[i] / rho;
+    ctx.sexx[i] = -pw;
+    ctx.seyy[i] = -pw;
   }
 }
 

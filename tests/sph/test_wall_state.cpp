@@ -44,11 +44,14 @@ struct Scene {
     c.assign(p.size(), 0), vol = c, sexx = c, seyy = c;
   }
   void apply(double ax, double ay) {
-    extrapolate_wall_state(p, nl, KernelType::CubicSpline, h, K, rho0,
-                           [ax, ay](std::size_t, double& x, double& y) { x = ax, y = ay; },
-                           {c.data(), vol.data(), sexx.data(), seyy.data()}, walls);
+    if (walls.empty())
+      for (std::size_t i = 0; i < p.size(); ++i)
+        if (p.body[i] == static_cast<std::uint8_t>(Body::Tool)) walls.push_back(i);
+    const ParticleStateContext ctx{p, nl, KernelType::CubicSpline, h, K, rho0,
+                                   c.data(), vol.data(), sexx.data(), seyy.data()};
+    extrapolate_wall_state(ctx, [ax, ay](std::size_t, double& x, double& y) { x = ax, y = ay; }, walls);
   }
-  std::vector<std::size_t> walls;  // tool-particle indices, filled by the first call
+  std::vector<std::size_t> walls;  // tool-particle indices
 };
 
 TEST(WallState, UniformPressureBlockGivesTheNeighbourAverage) {

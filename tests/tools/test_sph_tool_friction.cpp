@@ -108,7 +108,6 @@ SlideResult slide(double dx, bool av, double sigma_n = kSigmaN, ToolWallState st
   SolverConfig cfg;
   cfg.xsph_eps = 0.0;
   cfg.artificial_viscosity = av;
-  cfg.tool_state = state;
   cfg.tool_viscosity = tool_av;
   cfg.v_ref = kVc;
   const double h = cfg.h_over_dx * dx;
@@ -128,6 +127,7 @@ SlideResult slide(double dx, bool av, double sigma_n = kSigmaN, ToolWallState st
       Y.push_back(-(j + 0.5) * dx);
     }
   SphTool tool(X, Y, RigidMotion::translation(-kVc, 0.0, kRampT), m, mat.rho0, dx, h, p);
+  tool.set_wall_state(state);
   const double bn = sigma_n / (mat.rho0 * kH);
   BodyForce push(0.0, -bn, kRampT);
   // frictionless side wall: zero-rake profile, its face x = 0 from the floor surface (tip at y = 0) up
