@@ -38,7 +38,7 @@ enum class ContinuityForm {
 
 // How the pair loop visits the pairs (issue 18): Half = each pair once from a list of j > i, applied to
 // both particles (Newton's third law); Full = every pair from both sides (the gather loop).
-enum class PairList { Half, Full };  // default Full (SolverConfig::pair_list)
+enum class PairList { Half, Full };  // default Half (SolverConfig::pair_list); Full = the reference gather
 
 struct SolverConfig {
   KernelType kernel = KernelType::CubicSpline;
@@ -55,7 +55,7 @@ struct SolverConfig {
   // Verlet-list skin as a fraction of h [-]: the list holds pairs closer than 2h + skin h and is
   // rebuilt once a particle has moved more than skin h / 2 since the last build; 0 = every step.
   double neighbour_skin = 0.2;
-  PairList pair_list = PairList::Full;  // Half measured no faster (docs/performance.md, issue 18)
+  PairList pair_list = PairList::Half;  // Half measured 1.3x faster (docs/performance.md, issue 18)
   int health_every = 10;           // steps between health checks
   double rho_ratio_min = 0.9;      // density ratio bounds of the health check [-]
   double rho_ratio_max = 1.1;
