@@ -49,6 +49,8 @@ import math
 
 import numpy as np
 
+import cclib
+
 # ---------------------------------------------------------------- thresholds (documented above)
 APPROX_EQUAL_REL = 0.10
 SAME_TIME_FRAC = 0.10
@@ -289,19 +291,18 @@ def shear_plane_forces(sigma_y_Pa, width_m, feed_m, rake_deg, mu, model="merchan
     alpha = math.radians(rake_deg)
     beta = math.atan(mu)
     key = model.lower().replace("-", "_").replace(" ", "_")
-    if key == "merchant":
-        phi = math.pi / 4 + alpha / 2 - beta / 2
-    elif key in ("lee_shaffer", "leeshaffer"):
-        phi = math.pi / 4 + alpha - beta
-    else:
+    key = "lee_shaffer" if key == "leeshaffer" else key
+    try:
+        phi = cclib.shear_angle(rake_deg, mu, key)
+    except ValueError:
         raise ValueError("unknown shear-plane model %r (merchant or lee_shaffer)" % model)
     tau = sigma_y_Pa / math.sqrt(3.0)
     fs = tau * width_m * feed_m
     den = math.sin(phi) * math.cos(phi + beta - alpha)
     return {
-        "model": "merchant" if key == "merchant" else "lee_shaffer",
+        "model": key,
         "mu": mu, "rake_deg": rake_deg, "phi_deg": math.degrees(phi), "tau_s_Pa": tau,
-        "Fc_N": fs * math.cos(beta - alpha) / den,
+        "Fc_N": cclib.merchant_fc(tau, width_m, feed_m, rake_deg, mu, key),
         "Ff_N": fs * math.sin(beta - alpha) / den,
         "chip_thickness_m": feed_m * math.cos(phi - alpha) / math.sin(phi),
         "shear_strain": math.cos(alpha) / (math.sin(phi) * math.cos(phi - alpha)),

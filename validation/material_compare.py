@@ -31,18 +31,15 @@ driver, no run files, unreadable files, a refused output directory).
 import os
 import sys
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-if HERE not in sys.path:
-    sys.path.insert(0, HERE)
-import deps  # noqa: E402
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # validation/: cclib and the analysis modules
+import cclib  # noqa: E402
 
-deps.require()
+cclib.require()
 
 import argparse  # noqa: E402
 import glob  # noqa: E402
 import datetime  # noqa: E402
 import math  # noqa: E402
-import subprocess  # noqa: E402
 
 import numpy as np  # noqa: E402
 import h5py  # noqa: E402
@@ -52,6 +49,8 @@ import h5io  # noqa: E402
 import pipeline  # noqa: E402
 import refdata  # noqa: E402
 from pipeline import BadInput, EXIT_BAD_INPUT, EXIT_OK  # noqa: E402
+
+HERE = os.path.dirname(os.path.abspath(__file__))
 
 SCENE = "orthogonal"
 MATERIALS = ("epp", "jc")
@@ -494,12 +493,6 @@ def survive_rows(res):
     return rows
 
 
-def md_table(header, rows):
-    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    out += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
-    return "\n".join(out)
-
-
 def make_figure(path, res, sig):
     import matplotlib
     matplotlib.use("Agg")
@@ -552,22 +545,12 @@ def make_figure(path, res, sig):
     return path
 
 
-def git_commit():
-    try:
-        p = subprocess.run(["git", "-C", pipeline.PROJECT_ROOT, "rev-parse", "--short", "HEAD"], capture_output=True,
-                           text=True, timeout=10)
-        d = subprocess.run(["git", "-C", pipeline.PROJECT_ROOT, "status", "--porcelain", "--untracked-files=no"],
-                           capture_output=True, text=True, timeout=10)
-        return p.stdout.strip() + (" (with uncommitted changes)" if d.stdout.strip() else "")
-    except (OSError, subprocess.SubprocessError):
-        return "?"
-
-
 def write_report(path, a, directory, res, sig, fig, rcs, exp_text, messages):
     L = []
     L.append("# Workpiece material: elastic - perfectly plastic vs Johnson-Cook (orthogonal scene)\n")
     L.append("Generated %s UTC from project commit %s by:\n" % (
-        datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M"), git_commit()))
+        datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M"),
+        cclib.git_head(pipeline.PROJECT_ROOT, dirty=" (with uncommitted changes)") or "?"))
     L.append("```\n%s\n```\n" % pipeline.command_line())
     L.append("Run files: `%s` (grouped by the `material` attribute). Driver commands (the runs' `command_line`):\n"
              % os.path.relpath(directory, pipeline.PROJECT_ROOT))
@@ -596,7 +579,7 @@ def write_report(path, a, directory, res, sig, fig, rcs, exp_text, messages):
                  "(cutlib.window_stats; it ends where the shortest force series ends), as a check on the driver's "
                  "means when a run stopped early. Fc drift: mean Fc of its second half over that of its first half, "
                  "minus 1 (0 for a steady cut).\n" % (cw.t0 * 1e3, cw.t1 * 1e3))
-    L.append(md_table(RUN_HEADER, run_rows(res)) + "\n")
+    L.append(cclib.md_table(RUN_HEADER, run_rows(res)) + "\n")
     for mat in res:
         for r in res[mat].values():
             for n in r["notes"]:
@@ -628,7 +611,7 @@ def write_report(path, a, directory, res, sig, fig, rcs, exp_text, messages):
              % (sig.get("epp", (0, "-"))[1], sig.get("jc", (0, "-"))[1],
                 _f(sig.get("jc", (None,))[0] and sig["jc"][0] * 1e-6, "%.0f"),
                 ZONE_HALF_WIDTH_DX, ZONE_S_RANGE[0], ZONE_S_RANGE[1]))
-    L.append(md_table(BAND_HEADER, band_rows(res, sig)) + "\n")
+    L.append(cclib.md_table(BAND_HEADER, band_rows(res, sig)) + "\n")
     sens = []
     for mat in res:
         per = []
@@ -647,7 +630,7 @@ def write_report(path, a, directory, res, sig, fig, rcs, exp_text, messages):
         L.append(cross + "\n")
     L.append("## How much of the tool-model difference survives the realistic material\n")
     L.append("Relative differences between the tool models, per material: 100 (a - b) / |b|.\n")
-    L.append(md_table(DIFF_HEADER, diff_rows(res)) + "\n")
+    L.append(cclib.md_table(DIFF_HEADER, diff_rows(res)) + "\n")
     L.append(reading(res, sig) + "\n")
     with open(path, "w") as fh:
         fh.write("\n".join(L))
@@ -709,7 +692,7 @@ def cost_pair_section(directory, res, resolution):
             "while both run; the one that finishes first leaves the other with one competitor fewer for the rest, "
             "which pulls the ratio towards 1. The particle-step ratio also allows for a stopped run's fewer "
             "steps.\n\n%s\n"
-            % (os.path.relpath(directory, pipeline.PROJECT_ROOT), md_table(head, rows)))
+            % (os.path.relpath(directory, pipeline.PROJECT_ROOT), cclib.md_table(head, rows)))
 
 
 def fc_order(rows):
@@ -826,11 +809,11 @@ def main(argv=None):
     fig = a.figure or os.path.join(os.path.dirname(a.report), "fig_materials_r%d.png" % a.resolution)
     make_figure(fig, res, sig)
     write_report(a.report, a, directory, res, sig, fig, rcs, exp_text, driver_messages(directory))
-    pipeline.print_table(RUN_HEADER, run_rows(res))
+    cclib.text_table(RUN_HEADER, run_rows(res))
     print()
-    pipeline.print_table(BAND_HEADER, band_rows(res, sig))
+    cclib.text_table(BAND_HEADER, band_rows(res, sig))
     print()
-    pipeline.print_table(DIFF_HEADER, diff_rows(res))
+    cclib.text_table(DIFF_HEADER, diff_rows(res))
     print("\nwrote %s\n      %s" % (a.report, fig))
     return EXIT_OK
 

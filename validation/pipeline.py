@@ -5,10 +5,11 @@ import shlex
 import sys
 import time
 
+import cclib
 import h5io
 
 EXIT_OK, EXIT_CHECK_FAILED, EXIT_BAD_INPUT = 0, 1, 2
-PROJECT_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+PROJECT_ROOT = cclib.PROJECT_ROOT
 DEFAULT_DRIVER = os.path.join(PROJECT_ROOT, "build", "drivers", "cutcompare")
 
 
@@ -131,32 +132,6 @@ def command_line():
     args = [shlex.quote(a) for a in sys.argv[1:]]
     script = os.path.relpath(os.path.abspath(sys.argv[0]), PROJECT_ROOT)
     return "/usr/bin/python3 %s %s" % (script, " ".join(args))
-
-
-def run_table_rows(runs):
-    """Rows (label, resolution, dx_mm, n_particles, n_steps, wall_s, particle_steps_per_s, status, file)."""
-    rows = []
-    for r in runs:
-        rows.append((r.label, r.resolution, "%.4g" % (r.dx * 1e3), r.attr("n_particles", "?"), r.attr("n_steps", "?"),
-                     _g(r.attr("wall_s")), _g(r.attr("particle_steps_per_s")), r.status, r.path))
-    return rows
-
-
-def _g(v):
-    try:
-        return "%.4g" % float(v)
-    except (TypeError, ValueError):
-        return "?"
-
-
-def print_table(header, rows, out=sys.stdout):
-    cols = list(zip(*([header] + [[str(c) for c in r] for r in rows]))) if rows else [[h] for h in header]
-    widths = [max(len(c) for c in col) for col in cols]
-    fmt = "  ".join("%%-%ds" % w for w in widths)
-    out.write(fmt % tuple(header) + "\n")
-    out.write(fmt % tuple("-" * w for w in widths) + "\n")
-    for r in rows:
-        out.write(fmt % tuple(str(c) for c in r) + "\n")
 
 
 def parse_float_list(text, what):

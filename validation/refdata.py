@@ -271,6 +271,6 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    import deps
-    deps.require("numpy")
+    import cclib
+    cclib.require("numpy")
     sys.exit(main())

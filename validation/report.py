@@ -15,16 +15,13 @@ Exit codes: 0 ok; 1 --strict and a claim is not PASS at some resolution, or a ru
 import os
 import sys
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-if HERE not in sys.path:
-    sys.path.insert(0, HERE)
-import deps  # noqa: E402
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # validation/: cclib and the analysis modules
+import cclib  # noqa: E402
 
-deps.require()
+cclib.require()
 
 import argparse  # noqa: E402
 import datetime  # noqa: E402
-import subprocess  # noqa: E402
 
 import cutlib  # noqa: E402
 import h5io  # noqa: E402
@@ -34,25 +31,9 @@ import validate_orthogonal as vo  # noqa: E402
 import validate_rotational as vr  # noqa: E402
 from pipeline import BadInput, EXIT_BAD_INPUT, EXIT_CHECK_FAILED, EXIT_OK  # noqa: E402
 
+HERE = os.path.dirname(os.path.abspath(__file__))
+
 DEFAULT_OUT = os.path.join(HERE, "report")
-
-
-def _md_table(header, rows):
-    out = ["| " + " | ".join(str(h) for h in header) + " |", "|" + "---|" * len(header)]
-    for r in rows:
-        out.append("| " + " | ".join(str(c).replace("|", "\\|") for c in r) + " |")
-    return "\n".join(out)
-
-
-def _git_head():
-    try:
-        p = subprocess.run(["git", "-C", pipeline.PROJECT_ROOT, "rev-parse", "--short", "HEAD"],
-                           capture_output=True, text=True, timeout=10)
-        d = subprocess.run(["git", "-C", pipeline.PROJECT_ROOT, "status", "--porcelain", "--untracked-files=no"],
-                           capture_output=True, text=True, timeout=10)
-        return p.stdout.strip() + (" (with uncommitted changes)" if d.stdout.strip() else "")
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
 
 
 def collect(a, resolutions, scenes):
@@ -130,53 +111,52 @@ MODEL_DIFFERENCES = [
 
 
 def _status_problem(sel):
-    bad = [(r.label, r.status) for r in sel.values() if not r.completed]
-    return bad
+    """(label, status) of every run of ``sel`` ({key: Run}) that did not complete."""
+    return [(r.label, r.status) for r in sel.values() if not r.completed]
 
 
-def _ortho_numbers(res):
-    out = {}
-    for k, m in res["models"].items():
-        if "Fc" not in m:
-            continue
-        st = m.get("standoff") or {}
-        b = m["band"]["merchant"]["Fc_N"]
-        lo, hi, _ = m["own_band"]
-        out[m["label"]] = {
-            "Fc window mean [N]": m["Fc"]["mean"], "Fc window std [N]": m["Fc"]["std"],
-            "Fc fit F_inf [N]": (m.get("fit") or {}).get("F_inf"),
-            "Fc / Merchant (run CF; 0 for SPH.NO.F)": m["Fc"]["mean"] / b,
-            "Fc inside own band": "yes" if lo <= m["Fc"]["mean"] <= hi else "NO",
-            "Ff window mean [N]": m["Ff"]["mean"],
-            "chip thickness [mm]": (m.get("chip") or {}).get("thickness_m", float("nan")) * 1e3,
-            "chip length [mm]": (m.get("chip") or {}).get("length_m", float("nan")) * 1e3,
-            "contact length, driver [mm]": _f(m["run"].attr("contact_length_m"), 1e3),
-            "rake standoff [dx]": st.get("median_dx"),
-            "rake standoff [um]": _f(st.get("median_m"), 1e6),
-            "workpiece corner dy at end [mm]": _f(m.get("corner_dy"), 1e3),
-        }
-        vs = ["%.3f" % (x["chip_vc_median"] / m["params"]["speed_m_s"]) if x.get("chip_vc_median") is not None else "-"
-              for x in m.get("snapshots") or []]
-        if vs:
-            out[m["label"]]["chip median v_c / Vc at 0.05 / 0.14 / 0.2 ms"] = " / ".join(vs)
-        if m.get("tool_p"):
-            out[m["label"]]["tool particle pressure at end, max / 95th pct [GPa]"] = "%.3g / %.3g" % (
-                m["tool_p"][0] * 1e-9, m["tool_p"][1] * 1e-9)
-    return out
+def _per_model(res, needed, numbers_of):
+    """{model label: numbers_of(m)} over the analysed models ``res["models"]`` that have the key ``needed``."""
+    return {m["label"]: numbers_of(m) for m in res["models"].values() if needed in m}
 
 
-def _rot_numbers(res):
-    out = {}
-    for k, m in res["models"].items():
-        if "peak" not in m:
-            continue
-        out[m["label"]] = {"Fx fitted peak [N]": m["peak"]["F_peak"], "Fx fitted peak time [ms]": m["peak"]["t_peak"] * 1e3,
-                           "Fx raw max [N]": m["raw_peak"]["F_peak"], "Fx raw max time [ms]": m["raw_peak"]["t_peak"] * 1e3,
-                           "engagement (|Fx| > 2 % max) [ms]": "%.4g-%.4g" % (m["window"].t0 * 1e3, m["window"].t1 * 1e3)}
-    return out
+def _ortho_model_numbers(m):
+    """The orthogonal quantities of one analysed model (forces [N], lengths in the units named in the keys)."""
+    st = m.get("standoff") or {}
+    b = m["band"]["merchant"]["Fc_N"]
+    lo, hi, _ = m["own_band"]
+    d = {
+        "Fc window mean [N]": m["Fc"]["mean"], "Fc window std [N]": m["Fc"]["std"],
+        "Fc fit F_inf [N]": (m.get("fit") or {}).get("F_inf"),
+        "Fc / Merchant (run CF; 0 for SPH.NO.F)": m["Fc"]["mean"] / b,
+        "Fc inside own band": "yes" if lo <= m["Fc"]["mean"] <= hi else "NO",
+        "Ff window mean [N]": m["Ff"]["mean"],
+        "chip thickness [mm]": (m.get("chip") or {}).get("thickness_m", float("nan")) * 1e3,
+        "chip length [mm]": (m.get("chip") or {}).get("length_m", float("nan")) * 1e3,
+        "contact length, driver [mm]": _f(m["run"].attr("contact_length_m"), 1e3),
+        "rake standoff [dx]": st.get("median_dx"),
+        "rake standoff [um]": _f(st.get("median_m"), 1e6),
+        "workpiece corner dy at end [mm]": _f(m.get("corner_dy"), 1e3),
+    }
+    vs = ["%.3f" % (x["chip_vc_median"] / m["params"]["speed_m_s"]) if x.get("chip_vc_median") is not None else "-"
+          for x in m.get("snapshots") or []]
+    if vs:
+        d["chip median v_c / Vc at 0.05 / 0.14 / 0.2 ms"] = " / ".join(vs)
+    if m.get("tool_p"):
+        d["tool particle pressure at end, max / 95th pct [GPa]"] = "%.3g / %.3g" % (
+            m["tool_p"][0] * 1e-9, m["tool_p"][1] * 1e-9)
+    return d
+
+
+def _rot_model_numbers(m):
+    """The rotational quantities of one analysed model: fitted and raw Fx peaks [N] and their times [ms]."""
+    return {"Fx fitted peak [N]": m["peak"]["F_peak"], "Fx fitted peak time [ms]": m["peak"]["t_peak"] * 1e3,
+            "Fx raw max [N]": m["raw_peak"]["F_peak"], "Fx raw max time [ms]": m["raw_peak"]["t_peak"] * 1e3,
+            "engagement (|Fx| > 2 % max) [ms]": "%.4g-%.4g" % (m["window"].t0 * 1e3, m["window"].t1 * 1e3)}
 
 
 def _f(v, scale=1.0):
+    """float(v) * scale, NaN where v is not a number."""
     try:
         return float(v) * scale
     except (TypeError, ValueError):
@@ -184,22 +164,64 @@ def _f(v, scale=1.0):
 
 
 def _cell(v):
+    """A table cell: floats to 4 significant digits, None as '-'."""
     if isinstance(v, float):
         return "%.4g" % v
     return "-" if v is None else str(v)
 
 
-def build_report(a, found, rcs, out_dir, opts):
+def _ordered_runs(sel):
+    """The runs of one scene and resolution ({key: Run}), SPH.NO.F first, then the FE tool by CF."""
+    return [sel[k] for k in sorted(sel, key=lambda k: (k[0] != "sph", k[1] or 0))]
+
+
+# ---------------------------------------------------------------- the report's parts, in file order
+def _header_lines(found):
+    """Title, commit, the regenerating command and, for synthetic files, the warning."""
     L = ["# cutcompare validation report", ""]
-    L.append("Generated %s from project commit %s." % (datetime.datetime.now().strftime("%Y-%m-%d %H:%M"), _git_head()))
+    L.append("Generated %s from project commit %s." % (
+        datetime.datetime.now().strftime("%Y-%m-%d %H:%M"),
+        cclib.git_head(pipeline.PROJECT_ROOT, dirty=" (with uncommitted changes)") or "unknown"))
     L += ["", "Regenerate with (from the run files; drop `--from` to rerun the driver, which takes tens of minutes):",
           "", "```", pipeline.command_line(), "```", ""]
     synthetic = any(r.attr("synthetic") for s in found.values() for sel in s.values() for r in sel.values())
     if synthetic:
         L += ["> **SYNTHETIC INPUT**: these files were written by validation/synth.py with made-up numbers "
               "(pipeline test). Nothing below is a simulation result or an experiment.", ""]
-    # ---- analyse everything first (the summary comes first in the file)
-    sections, summary, numbers, all_problems, figs_all = [], {}, {}, [], []
+    return L
+
+
+def _orthogonal_section(sel, r, out_dir, opts):
+    """Analysis, Markdown lines, numbers and figures of the orthogonal runs ``sel`` at resolution r."""
+    res = vo.analyse(sel, opts)
+    figs = vo.make_figures(res, out_dir, "von_mises_Pa", "_r%s" % r)
+    S = [res["comparison"], "", cclib.md_table(vo.MODEL_HEADER, vo.model_rows(res)), "",
+         "rake standoff: median over 2 dx bins along the rake face of the nearest workpiece particle's "
+         "distance from the SPH.NO.F tool's outer particle layer at the last frame (1 dx = touching "
+         "particle lattices; the FE tool is placed as the SPH.NO.F tool). corner dy: vertical "
+         "displacement of the workpiece's bottom-left corner from the first to the last frame.", ""]
+    cc = vo.crosscheck_rows(res)
+    if cc:
+        S += ["Cross-check with the driver's own summary numbers (its window and chip definitions may "
+              "differ from these):", "", cclib.md_table(("model", "quantity", "driver", "validation",
+                                                         "rel. diff"), cc), ""]
+    return res, S, _per_model(res, "Fc", _ortho_model_numbers), figs
+
+
+def _rotational_section(sel, r, out_dir):
+    """Analysis, Markdown lines, numbers and figures of the rotational runs ``sel`` at resolution r."""
+    res = vr.analyse(sel)
+    figs = vr.make_figures(res, out_dir, "_r%s" % r)
+    S = [cclib.md_table(vr.MODEL_HEADER, vr.model_rows(res)), "",
+         "Fx is the x-component of the force on the tool; it is negative while the tool resists the +x "
+         "motion of its tip, so -Fx is plotted and fitted (column 'Fx sign used').", ""]
+    return res, S, _per_model(res, "peak", _rot_model_numbers), figs
+
+
+def _analyse_all(found, out_dir, opts):
+    """Every scene and resolution analysed: (section lines, summary {(scene, res): {check id: check} or None
+    when not analysed}, numbers {(scene, res, label): {quantity: value}}, problems)."""
+    sections, summary, numbers, problems = [], {}, {}, []
     for s in found:
         for r in sorted(found[s]):
             sel = found[s][r]
@@ -210,42 +232,26 @@ def build_report(a, found, rcs, out_dir, opts):
                              "; ".join("%s: %s" % b for b in bad), "",
                              "The claims of this scene are NOT CHECKED at this resolution.", ""]
                 summary[(s, r)] = None
-                all_problems += ["%s r%s: %s status %s" % (s, r, b[0], b[1]) for b in bad]
+                problems += ["%s r%s: %s status %s" % (s, r, b[0], b[1]) for b in bad]
                 continue
-            S = [title, ""]
             if s == "orthogonal":
-                res = vo.analyse(sel, opts)
-                figs = vo.make_figures(res, out_dir, "von_mises_Pa", "_r%s" % r)
-                S += [res["comparison"], "", _md_table(vo.MODEL_HEADER, vo.model_rows(res)), "",
-                      "rake standoff: median over 2 dx bins along the rake face of the nearest workpiece particle's "
-                      "distance from the SPH.NO.F tool's outer particle layer at the last frame (1 dx = touching "
-                      "particle lattices; the FE tool is placed as the SPH.NO.F tool). corner dy: vertical "
-                      "displacement of the workpiece's bottom-left corner from the first to the last frame.", ""]
-                cc = vo.crosscheck_rows(res)
-                if cc:
-                    S += ["Cross-check with the driver's own summary numbers (its window and chip definitions may "
-                          "differ from these):", "", _md_table(("model", "quantity", "driver", "validation",
-                                                               "rel. diff"), cc), ""]
-                for lab, d in _ortho_numbers(res).items():
-                    numbers[(s, r, lab)] = d
+                res, S, nums, figs = _orthogonal_section(sel, r, out_dir, opts)
             else:
-                res = vr.analyse(sel)
-                figs = vr.make_figures(res, out_dir, "_r%s" % r)
-                S += [_md_table(vr.MODEL_HEADER, vr.model_rows(res)), "",
-                      "Fx is the x-component of the force on the tool; it is negative while the tool resists the +x "
-                      "motion of its tip, so -Fx is plotted and fitted (column 'Fx sign used').", ""]
-                for lab, d in _rot_numbers(res).items():
-                    numbers[(s, r, lab)] = d
-            S += _claim_lines_md(res["claims"]) + [""]
+                res, S, nums, figs = _rotational_section(sel, r, out_dir)
+            numbers.update({(s, r, lab): d for lab, d in nums.items()})
+            S = [title, ""] + S + _claim_lines_md(res["claims"]) + [""]
             if res["problems"]:
                 S += ["Problems: " + "; ".join(res["problems"]), ""]
-            all_problems += ["%s r%s: %s" % (s, r, p) for p in res["problems"]]
+            problems += ["%s r%s: %s" % (s, r, p) for p in res["problems"]]
             for f in figs:
                 S += ["![%s](%s)" % (os.path.basename(f), os.path.relpath(f, out_dir)), ""]
-            figs_all += figs
             summary[(s, r)] = _flatten(res["claims"])
             sections += S
-    # ---- summary: claims x resolution
+    return sections, summary, numbers, problems
+
+
+def _summary_lines(summary):
+    """The claims x resolutions table."""
     cols = sorted(summary, key=lambda x: (x[0], x[1]))
     ids = []
     for d in summary.values():
@@ -260,10 +266,15 @@ def build_report(a, found, rcs, out_dir, opts):
             d = summary[sr]
             row.append("not run" if d is None else (d[i].verdict if i in d else "-"))
         rows.append(row)
-    L += ["## Summary: does each claim reproduce, and does it hold as the particles get finer?", "",
-          _md_table(hdr, rows), "",
-          "A claim PASSes only if every part PASSes; each part's numbers are in the per-resolution sections below.", ""]
-    # ---- quantities x resolution
+    return ["## Summary: does each claim reproduce, and does it hold as the particles get finer?", "",
+            cclib.md_table(hdr, rows), "",
+            "A claim PASSes only if every part PASSes; each part's numbers are in the per-resolution sections below.",
+            ""]
+
+
+def _numbers_lines(found, numbers):
+    """Per scene, the quantities x models x resolutions table."""
+    L = []
     for s in found:
         labs = []
         for (ss, r, lab) in numbers:
@@ -284,10 +295,14 @@ def build_report(a, found, rcs, out_dir, opts):
             for lab in labs:
                 trows.append([q, lab] + [_cell(numbers.get((s, r, lab), {}).get(q)) for r in rs])
         L += ["### %s: numbers per resolution" % s.capitalize(), "",
-              _md_table(["quantity", "model"] + ["r%s" % r for r in rs], trows), ""]
-    # ---- reference data and definitions
+              cclib.md_table(["quantity", "model"] + ["r%s" % r for r in rs], trows), ""]
+    return L
+
+
+def _reference_lines(opts):
+    """The experiment (or why there is none) and the analytical Merchant / Lee-Shaffer band of the reference."""
     exp, exp_value, why = refdata.experiment_reference(opts["table"], opts.get("experiment"))
-    L += ["## Reference data", ""]
+    L = ["## Reference data", ""]
     if exp is None and exp_value is None:
         L += ["- Experimental forces (Madaj & Piska 2013, 800 m/min, f 0.4 mm, b 4 mm): **not available** -- %s." % why,
               "- The orthogonal forces are therefore compared with the **analytical Merchant / Lee-Shaffer band** "
@@ -304,73 +319,99 @@ def build_report(a, found, rcs, out_dir, opts):
             band_rows.append((name.replace("_", "-").title(), "%g" % mu, "%.2f" % m["phi_deg"], "%.0f" % m["Fc_N"],
                               "%.0f" % m["Ff_N"], "%.3f" % (m["chip_thickness_m"] * 1e3),
                               "%.0f-%.0f" % b["Fc_plausible"]))
-    L += [_md_table(("model", "CF", "shear angle [deg]", "Fc [N]", "Ff [N]", "chip t [mm]", "plausibility band Fc [N]"),
-                    band_rows), "", "(analytical, not experimental; sigma_y 440 MPa, b 4 mm, f 0.4 mm, rake 17.5 deg). "
+    L += [cclib.md_table(("model", "CF", "shear angle [deg]", "Fc [N]", "Ff [N]", "chip t [mm]",
+                          "plausibility band Fc [N]"), band_rows), "",
+          "(analytical, not experimental; sigma_y 440 MPa, b 4 mm, f 0.4 mm, rake 17.5 deg). "
           "SPH.NO.F imposes no friction coefficient, so its band is the CF = 0 ... 0.17 envelope.", ""]
-    L += ["## Definitions", "",
-          "- Steady window: default [0.1, 0.2] ms, start raised to the entry time %g f / Vc (chip formed), clipped "
-          "to the run; a run too short for it uses its last half (flagged *fallback*: transient not excluded)."
-          % cutlib.ENTRY_FEEDS,
-          "- Claim 2 compares the steady-window mean of the raw Fc; the averaged curve of Fig. 6 is the least-squares "
-          "saturating exponential F(t) = F_inf (1 - exp(-(t - t0)/tau)) (rise from entry to a plateau; F_inf = "
-          "steady averaged force, tau = chip-formation time), printed next to it.",
-          "- Rotational: quadratic least-squares fit of Fx over each run's engagement (|Fx| > %g %% of its max); peak = "
-          "vertex. Claim 4 parts compare the fitted curves over the common engagement window (halves, first quarter)."
-          % (cutlib.ENGAGE_FRAC * 100),
-          "- Chip (Fig. 5): workpiece particles more than %g dx above the original surface (median column top of the "
-          "first frame); length = extent along the principal axis + dx; thickness = median cross-axis extent in "
-          "%g dx bins + dx." % (cutlib.CHIP_RISE_DX, cutlib.CHIP_BIN_DX),
-          "- Thresholds: approximately equal / agree / close = within %g %%; same time = within %g %% of the engagement; "
-          "earlier = by more than %g %% of the engagement; orderings strict; claim 3 = median chip speed along the "
-          "cutting direction in (0, Vc] (plausibility, the paper gives no numbers)."
-          % (cutlib.APPROX_EQUAL_REL * 100, cutlib.SAME_TIME_FRAC * 100, cutlib.EARLIER_MIN_FRAC * 100), ""]
-    # ---- every run
-    L += ["## Runs", ""]
+    return L
+
+
+def _definition_lines():
+    """How windows, fits, chips and thresholds are defined (the numbers come from cutlib)."""
+    return ["## Definitions", "",
+            "- Steady window: default [0.1, 0.2] ms, start raised to the entry time %g f / Vc (chip formed), clipped "
+            "to the run; a run too short for it uses its last half (flagged *fallback*: transient not excluded)."
+            % cutlib.ENTRY_FEEDS,
+            "- Claim 2 compares the steady-window mean of the raw Fc; the averaged curve of Fig. 6 is the least-squares "
+            "saturating exponential F(t) = F_inf (1 - exp(-(t - t0)/tau)) (rise from entry to a plateau; F_inf = "
+            "steady averaged force, tau = chip-formation time), printed next to it.",
+            "- Rotational: quadratic least-squares fit of Fx over each run's engagement (|Fx| > %g %% of its max); peak = "
+            "vertex. Claim 4 parts compare the fitted curves over the common engagement window (halves, first quarter)."
+            % (cutlib.ENGAGE_FRAC * 100),
+            "- Chip (Fig. 5): workpiece particles more than %g dx above the original surface (median column top of the "
+            "first frame); length = extent along the principal axis + dx; thickness = median cross-axis extent in "
+            "%g dx bins + dx." % (cutlib.CHIP_RISE_DX, cutlib.CHIP_BIN_DX),
+            "- Thresholds: approximately equal / agree / close = within %g %%; same time = within %g %% of the "
+            "engagement; earlier = by more than %g %% of the engagement; orderings strict; claim 3 = median chip speed "
+            "along the cutting direction in (0, Vc] (plausibility, the paper gives no numbers)."
+            % (cutlib.APPROX_EQUAL_REL * 100, cutlib.SAME_TIME_FRAC * 100, cutlib.EARLIER_MIN_FRAC * 100), ""]
+
+
+def _runs_lines(found, rcs):
+    """Every run: resolution, spacing, steps, wall time, density bound seen, status, command; driver exit codes."""
     rows = []
     for s in found:
         for r in sorted(found[s]):
-            for k in sorted(found[s][r], key=lambda k: (k[0] != "sph", k[1] or 0)):
-                run = found[s][r][k]
-                rows.append((s, run.label, run.resolution, "%.4g" % (run.dx * 1e3), _g(run.attr("h_m"), 1e3),
-                             _g(run.attr("dt_s"), 1e9), run.attr("n_particles", "?"), run.attr("n_steps", "?"),
-                             _g(run.attr("wall_s")), _g(run.attr("particle_steps_per_s")),
-                             _g(run.attr("rho_ratio_min_seen")), run.status,
-                             "`%s`" % run.attr("command_line", "?")))
-    L += [_md_table(("scene", "model", "res", "dx [mm]", "h [mm]", "dt [ns]", "particles", "steps", "wall [s]",
-                     "particle-steps/s", "min rho/rho0", "status", "command"), rows), "",
-          "min rho/rho0: the smallest workpiece density ratio the driver's health checks saw (every 10 steps; "
-          "'?' for files written before the attribute existed). The driver stops a run below --rho-ratio-min "
-          "(default 0.9); a run whose command sets another bound says so in its command.", "",
-          "Wall times depend on the machine's load while the runs ran (see the findings): compare them between "
-          "models only loosely; particle-steps/s of an idle machine are several times higher.", ""]
+            for run in _ordered_runs(found[s][r]):
+                rows.append((s, run.label, run.resolution, "%.4g" % (run.dx * 1e3), cclib.num(run.attr("h_m"), scale=1e3),
+                             cclib.num(run.attr("dt_s"), scale=1e9), run.attr("n_particles", "?"),
+                             run.attr("n_steps", "?"), cclib.num(run.attr("wall_s")),
+                             cclib.num(run.attr("particle_steps_per_s")), cclib.num(run.attr("rho_ratio_min_seen")),
+                             run.status, "`%s`" % run.attr("command_line", "?")))
+    L = ["## Runs", "",
+         cclib.md_table(("scene", "model", "res", "dx [mm]", "h [mm]", "dt [ns]", "particles", "steps", "wall [s]",
+                         "particle-steps/s", "min rho/rho0", "status", "command"), rows), "",
+         "min rho/rho0: the smallest workpiece density ratio the driver's health checks saw (every 10 steps; "
+         "'?' for files written before the attribute existed). The driver stops a run below --rho-ratio-min "
+         "(default 0.9); a run whose command sets another bound says so in its command.", "",
+         "Wall times depend on the machine's load while the runs ran (see the findings): compare them between "
+         "models only loosely; particle-steps/s of an idle machine are several times higher.", ""]
     for (s, r), rc in sorted(rcs.items()):
         if rc:
             L.append("- driver exit status %d for %s at resolution %d" % (rc, s, r))
-    L += ["## Parameters that differ between the models", "",
-          "How the tool models differ (the point of the comparison; the same at every resolution):", "",
-          _md_table(("aspect", "SPH.NO.F", "FE tool (CF = 0, 0.17)"), MODEL_DIFFERENCES), "",
-          "Set-up attributes of the run files whose values differ between the models (all others are equal):", ""]
+    return L
+
+
+def _differences_lines(found):
+    """How the tool models differ, and per scene and resolution the file attributes that differ."""
+    L = ["## Parameters that differ between the models", "",
+         "How the tool models differ (the point of the comparison; the same at every resolution):", "",
+         cclib.md_table(("aspect", "SPH.NO.F", "FE tool (CF = 0, 0.17)"), MODEL_DIFFERENCES), "",
+         "Set-up attributes of the run files whose values differ between the models (all others are equal):", ""]
     for s in found:
         for r in sorted(found[s]):
-            runs = [found[s][r][k] for k in sorted(found[s][r], key=lambda k: (k[0] != "sph", k[1] or 0))]
+            runs = _ordered_runs(found[s][r])
             diff = h5io.differing_attrs(runs)
             L.append("**%s, resolution %s**" % (s, r))
             L.append("")
             if diff:
-                L.append(_md_table(["attribute"] + [x.label for x in runs],
-                                   [[k] + [str(v) for v in vals] for k, vals in sorted(diff.items())]))
+                L.append(cclib.md_table(["attribute"] + [x.label for x in runs],
+                                        [[k] + [str(v) for v in vals] for k, vals in sorted(diff.items())]))
             else:
                 L.append("none besides the tool")
             L.append("")
+    return L
+
+
+NOT_COVERED = ["## Not covered", "",
+               "- Experimental Fc/Ff: not available offline; no number is invented. The comparison basis is stated "
+               "above.",
+               "- The FE tool mesh is not in the output contract; Fig. 5 draws the SPH.NO.F tool's particles at the "
+               "same time in light grey in the FE panels (same profile and prescribed motion).",
+               "- Fig. 7 has no numbers in the paper: claim 3 is a plausibility check of the figure.", ""]
+
+
+def build_report(a, found, rcs, out_dir, opts):
+    """Analyse every run of ``found`` ({scene: {resolution: {key: Run}}}) and write out_dir/REPORT.md with its
+    figures; return (path, failed [((scene, res), claim id or "not run")], problems)."""
+    sections, summary, numbers, all_problems = _analyse_all(found, out_dir, opts)
+    L = _header_lines(found) + _summary_lines(summary) + _numbers_lines(found, numbers)
+    L += _reference_lines(opts) + _definition_lines() + _runs_lines(found, rcs) + _differences_lines(found)
     L += sections
     if a.findings and os.path.isfile(a.findings):
         with open(a.findings) as fh:
             L += [fh.read().rstrip(), ""]
-    L += ["## Not covered", "",
-          "- Experimental Fc/Ff: not available offline; no number is invented. The comparison basis is stated above.",
-          "- The FE tool mesh is not in the output contract; Fig. 5 draws the SPH.NO.F tool's particles at the same "
-          "time in light grey in the FE panels (same profile and prescribed motion).",
-          "- Fig. 7 has no numbers in the paper: claim 3 is a plausibility check of the figure.", ""]
+    L += NOT_COVERED
     path = os.path.join(out_dir, "REPORT.md")
     with open(path, "w") as fh:
         fh.write("\n".join(L))
@@ -378,13 +419,6 @@ def build_report(a, found, rcs, out_dir, opts):
               if i.startswith("claim") and c.verdict != cutlib.PASS]
     failed += [(sr, "not run") for sr, d in summary.items() if d is None]
     return path, failed, all_problems
-
-
-def _g(v, scale=1.0):
-    try:
-        return "%.4g" % (float(v) * scale)
-    except (TypeError, ValueError):
-        return "?"
 
 
 def main(argv=None):

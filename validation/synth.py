@@ -218,6 +218,6 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    import deps
-    deps.require("numpy", "h5py")
+    import cclib
+    cclib.require("numpy", "h5py")
     sys.exit(main())

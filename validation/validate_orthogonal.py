@@ -17,12 +17,10 @@ bad experiment CSV, bad options).
 import os
 import sys
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-if HERE not in sys.path:
-    sys.path.insert(0, HERE)
-import deps  # noqa: E402
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # validation/: cclib and the analysis modules
+import cclib  # noqa: E402
 
-deps.require()
+cclib.require()
 
 import argparse  # noqa: E402
 import json  # noqa: E402
@@ -35,6 +33,8 @@ import h5io  # noqa: E402
 import pipeline  # noqa: E402
 import refdata  # noqa: E402
 from pipeline import BadInput, EXIT_BAD_INPUT, EXIT_CHECK_FAILED, EXIT_OK  # noqa: E402
+
+HERE = os.path.dirname(os.path.abspath(__file__))
 
 SCENE = "orthogonal"
 MODEL_KEYS = (("sph", None), ("fem", 0.0), ("fem", 0.17))
@@ -264,30 +264,16 @@ def model_rows(result):
                      "%.0f-%.0f %s" % (lo, hi, "inside" if lo <= fc <= hi else "OUTSIDE"),
                      "%.3f / %.3f" % ((m["chip"] or {}).get("thickness_m", float("nan")) * 1e3,
                                       (m["chip"] or {}).get("length_m", float("nan")) * 1e3),
-                     _mm(m["run"].attr("contact_length_m")),
+                     cclib.num(m["run"].attr("contact_length_m"), "%.3f", 1e3, "-"),
                      "%.2f" % (m.get("standoff") or {}).get("median_dx", float("nan")),
-                     _mm(m.get("corner_dy")),
-                     _fmt_wall(m["run"].attr("wall_s"))))
+                     cclib.num(m.get("corner_dy"), "%.3f", 1e3, "-"),
+                     cclib.num(m["run"].attr("wall_s"), "%.3g")))
     return rows
 
 
 MODEL_HEADER = ("model", "res", "particles", "window [ms]", "Fc mean+-std [N]", "fit F_inf [N]", "fit tau [ms]",
                 "Ff mean+-std [N]", "Merchant/L-S Fc [N]", "band (analytical) [N]", "chip t / L [mm]", "contact (driver) [mm]", "rake standoff [dx]",
                 "corner dy [mm]", "wall [s]")
-
-
-def _mm(v):
-    try:
-        return "%.3f" % (float(v) * 1e3)
-    except (TypeError, ValueError):
-        return "-"
-
-
-def _fmt_wall(v):
-    try:
-        return "%.3g" % float(v)
-    except (TypeError, ValueError):
-        return "?"
 
 
 def make_figures(result, fig_dir, colour_field="von_mises_Pa", tag=""):
@@ -380,11 +366,11 @@ def print_report(result, directory):
         if m.get("window") is not None and m["window"].note:
             print("  %s: window %r: %s" % (m["label"], m["window"], m["window"].note))
     print()
-    pipeline.print_table(MODEL_HEADER, model_rows(result))
+    cclib.text_table(MODEL_HEADER, model_rows(result))
     cc = crosscheck_rows(result)
     if cc:
         print("\nCross-check with the driver's own numbers (different window/chip definitions may differ):")
-        pipeline.print_table(("model", "quantity", "driver", "validation", "rel. diff"), cc)
+        cclib.text_table(("model", "quantity", "driver", "validation", "rel. diff"), cc)
     print("\nForce comparison: " + result["comparison"])
     print("Thresholds: approximately equal = within %g %%; orderings strict; bands 0.9-1.4 x Merchant "
           "(analytical, not experimental)" % (cutlib.APPROX_EQUAL_REL * 100))

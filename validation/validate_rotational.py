@@ -16,12 +16,10 @@ Exit codes as validate_orthogonal.py: 0 ok; 1 an enforced check failed (--strict
 import os
 import sys
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-if HERE not in sys.path:
-    sys.path.insert(0, HERE)
-import deps  # noqa: E402
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # validation/: cclib and the analysis modules
+import cclib  # noqa: E402
 
-deps.require()
+cclib.require()
 
 import argparse  # noqa: E402
 import json  # noqa: E402
@@ -33,6 +31,8 @@ import figures  # noqa: E402
 import h5io  # noqa: E402
 import pipeline  # noqa: E402
 from pipeline import BadInput, EXIT_BAD_INPUT  # noqa: E402
+
+HERE = os.path.dirname(os.path.abspath(__file__))
 
 SCENE = "rotational"
 MODEL_KEYS = (("sph", None), ("fem", 0.0), ("fem", 0.17))
@@ -101,15 +101,8 @@ def model_rows(result):
                      "%.4g, %.4g, %.4g" % (a * 1e-6, b * 1e-3, c),
                      "%.4g at %.4g%s" % (pk["F_peak"], pk["t_peak"] * 1e3, " (boundary)" if pk["at_boundary"] else ""),
                      "%.4g at %.4g" % (rp["F_peak"], rp["t_peak"] * 1e3), "%.3g" % m["fit"]["rms"],
-                     _g(m["run"].attr("wall_s"))))
+                     cclib.num(m["run"].attr("wall_s"), "%.3g")))
     return rows
-
-
-def _g(v):
-    try:
-        return "%.3g" % float(v)
-    except (TypeError, ValueError):
-        return "?"
 
 
 def make_figures(result, fig_dir, tag=""):
@@ -123,7 +116,7 @@ def make_figures(result, fig_dir, tag=""):
 
 def print_report(result, directory):
     print("\nRotational cut validation: runs under %s" % directory)
-    pipeline.print_table(MODEL_HEADER, model_rows(result))
+    cclib.text_table(MODEL_HEADER, model_rows(result))
     print("\nFit: Fx(t) ~ a t^2 + b t + c, least squares over each run's engagement window; peak = vertex.")
     print("Thresholds: close = within %g %% of the CF=0.17 fitted peak; same time = within %g %% of the "
           "engagement; earlier = by > %g %%; orderings strict (means of the fitted curves)."

@@ -11,21 +11,17 @@ import os
 import sys
 import tempfile
 
-import numpy as np
-
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "regression"))
-import cclib  # noqa: E402
+import regress  # noqa: E402  (its coarse cases; it puts validation/ on sys.path for cclib)
 
-O = ["--scene", "orthogonal", "--resolution", "4", "--t-end-ms", "0.01", "--frames", "1"]
-R = ["--scene", "rotational", "--resolution", "4", "--radial-depth-mm", "0.4", "--tool-radius-mm", "1",
-     "--tip-speed-m-s", "60",
-     "--t-end-ms", "0.01", "--frames", "1"]
-CASES = {
-    "orthogonal_sph": O + ["--tool", "sph"],
-    "orthogonal_fem_cf0.17": O + ["--tool", "fem", "--cf", "0.17"],
-    "rotational_sph": R + ["--tool", "sph"],
-    "rotational_fem_cf0.17": R + ["--tool", "fem", "--cf", "0.17"],
-}
+import numpy as np  # noqa: E402
+
+import cclib  # noqa: E402
+from cclib import curves  # noqa: E402
+
+# The golden cases of tests/regression at 0.01 ms; the thread count is set per run.
+CASES = {name: regress.with_opt(regress.CASES[name], "--t-end-ms", "0.01")
+         for name in ("orthogonal_sph", "orthogonal_fem_cf0.17", "rotational_sph", "rotational_fem_cf0.17")}
 
 
 def main():
@@ -40,12 +36,12 @@ def main():
             res = {}
             for th in (1, 2):
                 out = os.path.join(tmp, f"{name}_t{th}.h5")
-                rc, wall, text, _ = cclib.run_driver(driver, CASES[name] + ["--threads", str(th)], out)
+                rc, wall, text, _ = cclib.run_driver(driver, regress.with_opt(CASES[name], "--threads", str(th)), out)
                 if rc != 0:
                     print(f"{name} threads {th}: exit {rc}\n{text}")
                     ok_all = False
                     break
-                res[th] = cclib.read_force(out)
+                res[th] = curves.read_force(out)
             if len(res) != 2:
                 continue
             (s1, a1), (s2, a2) = res[1], res[2]

@@ -19,15 +19,16 @@ import concurrent.futures
 import datetime
 import math
 import os
-import subprocess
 import sys
 import tempfile
 
-import h5py
-import numpy as np
-
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "validation"))
 import cclib  # noqa: E402
+
+cclib.require("numpy", "h5py")
+
+import h5py  # noqa: E402
+import numpy as np  # noqa: E402
 
 ENERGY_MAX = 0.05
 PENETRATION_MAX_DX = 0.5
@@ -237,6 +238,10 @@ def fmt(x, f):
     return "" if x is None or (isinstance(x, float) and math.isnan(x)) else format(x, f)
 
 
+TABLE_HEADER = ("case", "axis", "arguments (plus `--out F --overwrite --quiet`)", "exit", "outcome",
+                "reason / message / result", "max abs Fc [N]", "energy_error", "max pen. / dx")
+
+
 def write_table(path, results, command, cases=None):
     rows = []
     if cases is not None:  # cases not finished (yet) are listed as such
@@ -244,9 +249,8 @@ def write_table(path, results, command, cases=None):
                                                  detail="sweep not finished", fc_max=None, ee=None, pen=None)
                    for r, c in zip(results, cases)]
     for r in results:
-        rows.append(f"| {r['name']} | {r['axis']} | `{' '.join(r['args'])}` | {r['rc']} | **{r['outcome']}** | "
-                    f"{r['detail'].replace('|', '/')} | {fmt(r['fc_max'], '.4g')} | {fmt(r['ee'], '.2e')} | "
-                    f"{fmt(r['pen'], '.3f')} |")
+        rows.append((r["name"], r["axis"], f"`{' '.join(r['args'])}`", r["rc"], f"**{r['outcome']}**",
+                     r["detail"].replace("|", "/"), fmt(r["fc_max"], ".4g"), fmt(r["ee"], ".2e"), fmt(r["pen"], ".3f")))
     n = {k: sum(r["outcome"] == k for r in results) for k in ("stable", "detected", "refused", "FAIL")}
     begin, end = "<!-- BEGIN extremes table (generated) -->", "<!-- END extremes table (generated) -->"
     table = "\n".join([
@@ -256,9 +260,7 @@ def write_table(path, results, command, cases=None):
         f"{n['refused']} refused up front, {n['FAIL']} FAIL"
         + (f", {len(results) - sum(n.values())} not run." if len(results) > sum(n.values()) else "."),
         "",
-        "| case | axis | arguments (plus `--out F --overwrite --quiet`) | exit | outcome | reason / message / result | max abs Fc [N] | energy_error | max pen. / dx |",
-        "|---|---|---|---|---|---|---|---|---|",
-        *rows,
+        cclib.md_table(TABLE_HEADER, rows),
         end,
     ])
     if os.path.exists(path):

@@ -20,14 +20,17 @@ import argparse
 import datetime
 import math
 import os
-import subprocess
 import sys
 import tempfile
 
-import numpy as np
-
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "validation"))
 import cclib  # noqa: E402
+
+cclib.require("numpy", "h5py")
+
+import numpy as np  # noqa: E402
+
+from cclib import curves  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 GOLDEN_DIR = os.path.join(HERE, "golden")
@@ -74,14 +77,6 @@ def golden_path(name):
     return os.path.join(GOLDEN_DIR, name + ".txt")
 
 
-def git_rev():
-    try:
-        return subprocess.run(["git", "-C", HERE, "rev-parse", "--short", "HEAD"], capture_output=True,
-                              text=True).stdout.strip() or "unknown"
-    except OSError:
-        return "unknown"
-
-
 def load_golden(name):
     meta, rows, cols = {}, [], None
     with open(golden_path(name)) as f:
@@ -108,7 +103,7 @@ def write_golden(name, args, series, attrs):
                 f"--regenerate --case {name}\n")
         f.write(f"# command = {cclib.command_string(args)} --out OUT.h5 --overwrite --quiet\n")
         f.write(f"# generated = {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M UTC} "
-                f"git {git_rev()} cutcompare {attrs.get('cutcompare_version', '?')}\n")
+                f"git {cclib.git_head(HERE) or 'unknown'} cutcompare {attrs.get('cutcompare_version', '?')}\n")
         for k in ("steady_window_start_s", "steady_window_end_s", "dx_m", "dt_s", "n_steps",
                   "energy_error", "max_penetration_m", "Fc_mean_N", "Ff_mean_N"):
             f.write(f"# {k} = {attrs[k]!r}\n")
@@ -119,10 +114,10 @@ def write_golden(name, args, series, attrs):
 
 def metrics(series, t0, t1):
     t = series["t_s"]
-    m = {"mean_Fc": cclib.window_mean(t, series["Fc_N"], t0, t1),
-         "mean_Ff": cclib.window_mean(t, series["Ff_N"], t0, t1)}
+    m = {"mean_Fc": curves.window_mean(t, series["Fc_N"], t0, t1),
+         "mean_Ff": curves.window_mean(t, series["Ff_N"], t0, t1)}
     if "Fx_N" in series:
-        m["t_peak"], m["F_peak"] = cclib.peak(t, series["Fx_N"], SMOOTH_W)
+        m["t_peak"], m["F_peak"] = curves.peak(t, series["Fx_N"], SMOOTH_W)
     return m
 
 
@@ -136,10 +131,10 @@ def compare(gold, new, meta):
     out.append(("mean_Fc", d, TOL["mean_Fc"]))
     d = abs(mn["mean_Ff"] - mg["mean_Ff"]) / max(abs(mg["mean_Ff"]), 0.1 * fc_scale)
     out.append(("mean_Ff", d, TOL["mean_Ff"]))
-    rms_fc = math.sqrt(float(np.mean(cclib.smooth(gold["Fc_N"], SMOOTH_W) ** 2)))
+    rms_fc = math.sqrt(float(np.mean(curves.smooth(gold["Fc_N"], SMOOTH_W) ** 2)))
     for comp, key in (("Fc_N", "nrms_Fc"), ("Ff_N", "nrms_Ff")):
-        r = cclib.smooth(gold[comp], SMOOTH_W)
-        n = np.interp(gold["t_s"], new["t_s"], cclib.smooth(new[comp], SMOOTH_W))
+        r = curves.smooth(gold[comp], SMOOTH_W)
+        n = np.interp(gold["t_s"], new["t_s"], curves.smooth(new[comp], SMOOTH_W))
         den = max(math.sqrt(float(np.mean(r * r))), 0.1 * rms_fc)
         out.append((key, math.sqrt(float(np.mean((n - r) ** 2))) / den, TOL[key]))
     if "t_peak" in mg:
@@ -178,7 +173,7 @@ def run_case(driver, name, args, tmp):
     rc, wall, text, _ = cclib.run_driver(driver, args, out)
     if not os.path.exists(out):
         raise RuntimeError(f"{name}: no output file (exit {rc}):\n{text}")
-    series, attrs = cclib.read_force(out)
+    series, attrs = curves.read_force(out)
     return rc, wall, text, series, attrs
 
 

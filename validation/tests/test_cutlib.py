@@ -9,12 +9,10 @@ import sys
 import tempfile
 import unittest
 
-VALIDATION = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-if VALIDATION not in sys.path:
-    sys.path.insert(0, VALIDATION)
-import deps  # noqa: E402
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))  # validation/
+import cclib  # noqa: E402
 
-deps.require()
+cclib.require()
 
 import numpy as np  # noqa: E402
 
@@ -22,6 +20,8 @@ import cutlib  # noqa: E402
 import h5io  # noqa: E402
 import refdata  # noqa: E402
 import synth  # noqa: E402
+
+VALIDATION = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 PY = "/usr/bin/python3"
 ENV = dict(os.environ, MPLBACKEND="Agg")

@@ -9,12 +9,10 @@ import sys
 import tempfile
 import unittest
 
-VALIDATION = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-if VALIDATION not in sys.path:
-    sys.path.insert(0, VALIDATION)
-import deps  # noqa: E402
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))  # validation/
+import cclib  # noqa: E402
 
-deps.require()
+cclib.require()
 
 import h5py  # noqa: E402
 import numpy as np  # noqa: E402
