@@ -19,27 +19,28 @@ drivers/wait_policy.hpp). --load runs everything with one competing CPU-bound pr
 import argparse
 import os
 import statistics as st
-import subprocess
 import sys
 import tempfile
 
-from e2e import competing_load
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "validation"))
+import cclib  # noqa: E402
 
-try:
-    import h5py
-except ImportError:
-    sys.exit("bench/ab_e2e.py needs h5py: apt-get install python3-h5py, and run it with /usr/bin/python3")
+cclib.require("h5py")
+
+import h5py  # noqa: E402
+
+from e2e import competing_load  # noqa: E402
 
 
 def run(binary, res, model, t_end_ms, threads, out, env=None):
+    """One orthogonal run; returns its particle-steps/s [M/s] and the pair-loop, tool and total cost per
+    particle-step [ns] from the driver's attributes. Exits with the command and its output if it fails."""
     tool = ["--tool", "fem", "--cf", "0.17"] if model == "fem" else ["--tool", "sph"]
-    cmd = [binary, "--scene", "orthogonal", *tool, "--resolution", str(res), "--t-end-ms", str(t_end_ms),
-           "--frames", "0", "--threads", str(threads), "--out", out, "--overwrite", "--quiet"]
-    if res < 10:
-        cmd += ["--length-mm", "3.2"]
-    p = subprocess.run(cmd, capture_output=True, text=True, env=env)
-    if p.returncode != 0:
-        sys.exit(f"{' '.join(cmd)} failed ({p.returncode}):\n{p.stdout}\n{p.stderr}")
+    args = ["--scene", "orthogonal", *tool, "--resolution", str(res), "--t-end-ms", str(t_end_ms),
+            "--frames", "0", "--threads", str(threads)] + (["--length-mm", "3.2"] if res < 10 else [])
+    rc, _, text, argv = cclib.run_driver(binary, args, out, env=env)
+    if rc != 0:
+        sys.exit(f"{' '.join(argv)} failed ({rc}):\n{text}")
     with h5py.File(out, "r") as f:
         a = f.attrs
         per = 1e9 / float(a["n_steps"]) / float(a["n_particles"])
@@ -58,8 +59,7 @@ def parse_cases(text):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0], epilog=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = cclib.arg_parser(__doc__)
     ap.add_argument("--a", required=True, help="driver executable A (e.g. the old build)")
     ap.add_argument("--b", required=True, help="driver executable B (e.g. the new build)")
     ap.add_argument("--rounds", type=int, default=6, help="alternations (default 6)")
@@ -97,17 +97,19 @@ def main(argv=None):
         print(f"# {name} = {binary} {getattr(a, name.lower() + '_env')}")
     if a.load:
         print("# with one competing CPU-bound process (yes > /dev/null)")
-    print("| case | build | 1 thread [M/s] | 2 threads [M/s] | 1->2 per round: median (min-max) | "
-          "pair loop [ns] 1/2 thr | tool [ns] 1/2 thr | total [ns] 1/2 thr |")
-    print("|---|---|---|---|---|---|---|---|")
+    rows = []
     for (res, model, t_end) in a.cases:
         for name, _ in bins:
             one, two = samples[(res, model, name, 1)], samples[(res, model, name, 2)]
             sp = [y["psps"] / x["psps"] for x, y in zip(one, two)]
             med = lambda runs, k: st.median(x[k] for x in runs)
-            print(f"| res {res} {model} {t_end} ms | {name} | {med(one, 'psps'):.2f} | {med(two, 'psps'):.2f} | "
-                  f"{st.median(sp):.2f} ({min(sp):.2f}-{max(sp):.2f}) | {med(one, 'pair'):.0f} / {med(two, 'pair'):.0f} | "
-                  f"{med(one, 'tool'):.1f} / {med(two, 'tool'):.1f} | {med(one, 'total'):.0f} / {med(two, 'total'):.0f} |")
+            rows.append((f"res {res} {model} {t_end} ms", name, f"{med(one, 'psps'):.2f}", f"{med(two, 'psps'):.2f}",
+                         f"{st.median(sp):.2f} ({min(sp):.2f}-{max(sp):.2f})",
+                         f"{med(one, 'pair'):.0f} / {med(two, 'pair'):.0f}",
+                         f"{med(one, 'tool'):.1f} / {med(two, 'tool'):.1f}",
+                         f"{med(one, 'total'):.0f} / {med(two, 'total'):.0f}"))
+    print(cclib.md_table(("case", "build", "1 thread [M/s]", "2 threads [M/s]", "1->2 per round: median (min-max)",
+                          "pair loop [ns] 1/2 thr", "tool [ns] 1/2 thr", "total [ns] 1/2 thr"), rows))
     return 0
 
 

@@ -12,11 +12,14 @@ Build the old side from a worktree, e.g. `git worktree add /tmp/old <commit>` an
 `cmake -S /tmp/old -B /tmp/old/build -DCMAKE_BUILD_TYPE=Release && cmake --build /tmp/old/build --target bench_solver`.
 Counters that one build does not report are printed for the other only.
 """
-import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "validation"))
+import cclib  # noqa: E402
 
 
 def run_once(binary, filt, min_time):
@@ -26,8 +29,7 @@ def run_once(binary, filt, min_time):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0], epilog=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = cclib.arg_parser(__doc__)
     ap.add_argument("--a", required=True, help="bench_solver executable A (e.g. the old build)")
     ap.add_argument("--b", required=True, help="bench_solver executable B (e.g. the new build)")
     ap.add_argument("--filter", default="side:100/threads:[12]/skin_pct:20", help="--benchmark_filter regex")

@@ -24,8 +24,9 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "study"))
-import study  # noqa: E402  (bench/study: the runs are the jobs of a study, run one after the other)
-import studylib  # noqa: E402
+import study  # noqa: E402  (bench/study: the runs are the jobs of a study, run one after the other; it puts
+import studylib  # noqa: E402  validation/ on sys.path for cclib)
+import cclib  # noqa: E402
 
 
 @contextlib.contextmanager
@@ -97,15 +98,16 @@ def main():
         print(f"# {r['command']}: {rows[-1]['psps'] / 1e6:.2f} M particle-steps/s", file=sys.stderr, flush=True)
     if a.load:
         print("(with one competing CPU-bound process: yes > /dev/null)")
-    print("| resolution | model | particles | simulated [us] | steps | threads | M particle-steps/s | "
-          "1->2 speedup | pair loop share | tool share | peak RSS [KiB/particle] |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    cells = []
     for r in rows:
         one = [q for q in rows if q["res"] == r["res"] and q["model"] == r["model"] and q["threads"] == 1]
         sp = f"{r['psps'] / one[0]['psps']:.2f}" if one and r["threads"] != 1 else ""
-        print(f"| {r['res']} | {r['model']} | {r['n']} | {r['t_end_us']:.1f} | {r['steps']} | {r['threads']} | "
-              f"{r['psps'] / 1e6:.2f} | {sp} | {100 * r['pair']:.0f} % | {100 * r['tool']:.1f} % | "
-              f"{r['rss_kib'] / r['n']:.2f} |")
+        cells.append((r["res"], r["model"], r["n"], f"{r['t_end_us']:.1f}", r["steps"], r["threads"],
+                      f"{r['psps'] / 1e6:.2f}", sp, f"{100 * r['pair']:.0f} %", f"{100 * r['tool']:.1f} %",
+                      f"{r['rss_kib'] / r['n']:.2f}"))
+    print(cclib.md_table(("resolution", "model", "particles", "simulated [us]", "steps", "threads",
+                          "M particle-steps/s", "1->2 speedup", "pair loop share", "tool share",
+                          "peak RSS [KiB/particle]"), cells))
 
 
 if __name__ == "__main__":

@@ -131,15 +131,9 @@ def force_curves(path, series, bands, experiment=None, window=None, title=""):
         ax.axvspan(window.t0 * 1e3, window.t1 * 1e3, color="0.5", alpha=0.12,
                    label="steady window%s" % (" (fallback)" if window.fallback else ""))
     ax.set_xlim(0, tmax * 1e3 if tmax > 0 else 1)
-    ax.set_xlabel("t [ms]")
-    ax.set_ylabel("cutting force Fc [N]")
-    ax.set_title(title or "Orthogonal cutting force (cf. paper Fig. 6); shaded bands: 0.9-1.4 x Merchant", fontsize=10)
-    ax.legend(fontsize=7, loc="lower right")
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save_time_plot(fig, ax, path, "cutting force Fc [N]",
+                           title or "Orthogonal cutting force (cf. paper Fig. 6); shaded bands: 0.9-1.4 x Merchant",
+                           legend_fontsize=7, legend_loc="lower right")
 
 
 def velocity_snapshots(path, rows, labels, dx, speed_m_s, title=""):
@@ -189,6 +183,20 @@ def _fx_label(series):
     return "horizontal force Fx [N]" if signs == {1.0} else "horizontal force +-Fx [N] (see table)"
 
 
+def _save_time_plot(fig, ax, path, ylabel, title, legend_fontsize=8, legend_loc="best"):
+    """Label a plot over time (x axis t [ms]), add the title, legend and grid, write it to ``path`` (PNG, 110 dpi),
+    close it; return ``path``."""
+    ax.set_xlabel("t [ms]")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=legend_fontsize, loc=legend_loc)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def rotational_raw(path, series, title=""):
     """Fig. 8: horizontal force from entry to exit, raw, with the engagement window marked."""
     fig, ax = plt.subplots(figsize=(8.0, 4.8))
@@ -198,15 +206,8 @@ def rotational_raw(path, series, title=""):
         if s.get("window") is not None:
             ax.axvline(s["window"].t0 * 1e3, color=colour(k), ls=":", lw=0.7)
             ax.axvline(s["window"].t1 * 1e3, color=colour(k), ls=":", lw=0.7)
-    ax.set_xlabel("t [ms]")
-    ax.set_ylabel(_fx_label(series))
-    ax.set_title(title or "Rotational cut, horizontal force entry to exit (cf. paper Fig. 8)", fontsize=10)
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save_time_plot(fig, ax, path, _fx_label(series),
+                           title or "Rotational cut, horizontal force entry to exit (cf. paper Fig. 8)")
 
 
 def rotational_fits(path, series, title=""):
@@ -222,12 +223,5 @@ def rotational_fits(path, series, title=""):
         ax.plot(tt * 1e3, cutlib.eval_polynomial(f, tt), color=colour(k), lw=2.2,
                 label="%s: peak %.3g N at %.4f ms" % (s["label"], s["peak"]["F_peak"], s["peak"]["t_peak"] * 1e3))
         ax.plot([s["peak"]["t_peak"] * 1e3], [s["peak"]["F_peak"]], "o", color=colour(k))
-    ax.set_xlabel("t [ms]")
-    ax.set_ylabel(_fx_label(series) + ", quadratic fit")
-    ax.set_title(title or "Rotational cut, second-order polynomial fits (cf. paper Fig. 9)", fontsize=10)
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save_time_plot(fig, ax, path, _fx_label(series) + ", quadratic fit",
+                           title or "Rotational cut, second-order polynomial fits (cf. paper Fig. 9)")

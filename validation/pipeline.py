@@ -1,5 +1,7 @@
 #!/usr/bin/python3
-"""Shared plumbing of the validation scripts: exit codes, the driver jobs (as studies of bench/study), the run table."""
+"""Shared plumbing of the validation scripts: exit codes, the driver jobs (as studies of bench/study), the options
+and the common skeleton (analysis loop, figures, --json, exit status) of validate_orthogonal/validate_rotational."""
+import json
 import os
 import shlex
 import sys
@@ -208,3 +210,76 @@ def exit_status(a, claims, problems, figs_ok):
     mode = "smoke (pipeline only)" if a.smoke else ("strict" if a.strict else "report only (use --strict to enforce)")
     print("\nEXIT 0 (%s)" % mode)
     return EXIT_OK
+
+
+# ---------------------------------------------------------------- the common skeleton of the scene validations
+def run_problems(run):
+    """The pipeline problems of one run file: a status other than "completed", non-finite force samples."""
+    problems = []
+    if not run.completed:
+        problems.append("status is %r, not 'completed'" % run.status)
+    if not run.forces_finite():
+        problems.append("non-finite force samples")
+    return problems
+
+
+def analyse_runs(models, model_keys, analyse_model):
+    """{"models": {key: analyse_model(run)}, "problems": [...]} over ``models`` ({key: Run}); a key of
+    ``model_keys`` without a run and each run's own problems (prefixed with its label) are problems."""
+    out = {"models": {}, "problems": []}
+    for key in model_keys:
+        if key not in models:
+            out["problems"].append("missing run: %s" % h5io.model_label(key))
+    for key, run in models.items():
+        out["models"][key] = analyse_model(run)
+        out["problems"] += ["%s: %s" % (run.label, p) for p in out["models"][key]["problems"]]
+    return out
+
+
+def analysed(result, model_keys, needed):
+    """The analysed models of ``result`` in the order of ``model_keys``, those that have an entry ``needed``."""
+    return [m for m in (result["models"].get(k) for k in model_keys) if m is not None and needed in m]
+
+
+def print_verdicts(result):
+    """Print every claim check of ``result`` with its parts and numbers, then the pipeline problems if any."""
+    for c in result["claims"]:
+        print("\n".join(c.lines()))
+    if result["problems"]:
+        print("\nPipeline problems:\n  " + "\n  ".join(result["problems"]))
+
+
+def claims_json(claims):
+    """The claim checks (cutlib.Check) as JSON-ready dicts: id, verdict, numbers and the parts."""
+    return [{"id": c.id, "verdict": c.verdict, "numbers": c.numbers,
+             "parts": [{"id": p.id, "text": p.text, "verdict": p.verdict, "numbers": p.numbers} for p in c.parts]}
+            for c in claims]
+
+
+def validate(a, scene, analyse, report, make_figures, n_figures, summary_json, errors=()):
+    """The main of a scene validation after its options ``a`` are parsed: obtain the runs (``obtain_runs``),
+    ``analyse(models)`` -> result, ``report(result, directory)``, ``make_figures(result, fig_dir)`` -> paths
+    (fig_dir: --figures or validation/out/<scene>_r<res>), --json ``summary_json(result)``; return the exit
+    status (``exit_status``; the figures are complete when all ``n_figures`` exist). Bad input -- also one of
+    ``errors`` -- exits EXIT_BAD_INPUT with its message."""
+    try:
+        models, rc, directory = obtain_runs(a, scene)
+        result = analyse(models)
+    except (BadInput, h5io.ContractError, ValueError) + tuple(errors) as e:
+        sys.stderr.write("error: %s\n" % e)
+        return EXIT_BAD_INPUT
+    if rc not in (None, 0):
+        result["problems"].append("driver exit status %d" % rc)
+    report(result, directory)
+    res = next(iter(models.values())).resolution
+    paths = make_figures(result, a.figures or os.path.join(PROJECT_ROOT, "validation", "out", "%s_r%s" % (scene, res)))
+    figs_ok = len(paths) == n_figures and all(os.path.isfile(p) for p in paths)
+    print("\nFigures:\n  " + "\n  ".join(paths))
+    if a.json:
+        with open(a.json, "w") as fh:
+            json.dump(summary_json(result), fh, indent=1, default=str)
+    try:
+        return exit_status(a, result["claims"], result["problems"], figs_ok)
+    except BadInput as e:
+        sys.stderr.write("error: %s\n" % e)
+        return EXIT_BAD_INPUT

@@ -20,7 +20,6 @@ import cclib  # noqa: E402
 
 cclib.require()
 
-import argparse  # noqa: E402
 import datetime  # noqa: E402
 
 import cutlib  # noqa: E402
@@ -422,8 +421,7 @@ def build_report(a, found, rcs, out_dir, opts):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0],
-                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
+    ap = cclib.arg_parser(__doc__)
     ap.add_argument("--resolutions", default="10", help="comma list, e.g. 6,10 (default 10)")
     ap.add_argument("--rot-resolutions", help="rotational resolutions if not --resolutions, e.g. 4,5")
     ap.add_argument("--scenes", default="orthogonal,rotational")

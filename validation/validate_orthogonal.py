@@ -22,8 +22,6 @@ import cclib  # noqa: E402
 
 cclib.require()
 
-import argparse  # noqa: E402
-import json  # noqa: E402
 
 import numpy as np  # noqa: E402
 
@@ -32,9 +30,7 @@ import figures  # noqa: E402
 import h5io  # noqa: E402
 import pipeline  # noqa: E402
 import refdata  # noqa: E402
-from pipeline import BadInput, EXIT_BAD_INPUT, EXIT_CHECK_FAILED, EXIT_OK  # noqa: E402
-
-HERE = os.path.dirname(os.path.abspath(__file__))
+from pipeline import BadInput, EXIT_BAD_INPUT  # noqa: E402
 
 SCENE = "orthogonal"
 MODEL_KEYS = (("sph", None), ("fem", 0.0), ("fem", 0.17))
@@ -82,10 +78,7 @@ def analyse_model(run, opts):
     par, defaulted = scene_params(run)
     t, fc, ff = run.force["t_s"], run.force["Fc_N"], run.force["Ff_N"]
     res = {"label": run.label, "run": run, "params": par, "defaulted": defaulted, "problems": []}
-    if not run.completed:
-        res["problems"].append("status is %r, not 'completed'" % run.status)
-    if not run.forces_finite():
-        res["problems"].append("non-finite force samples")
+    res["problems"] += pipeline.run_problems(run)
     if t.size < 3:
         res["problems"].append("fewer than 3 force samples")
         return res
@@ -153,10 +146,7 @@ DRIVER_NUMBERS = ("Fc_mean_N", "Ff_mean_N", "chip_thickness_m", "chip_length_m",
 def crosscheck_rows(result):
     """(model, quantity, driver, validation, rel. diff) where the driver wrote its own number."""
     rows = []
-    for key in MODEL_KEYS:
-        m = result["models"].get(key)
-        if m is None or not m.get("driver"):
-            continue
+    for m in pipeline.analysed(result, MODEL_KEYS, "driver"):
         d = m["driver"]
         mine = {"Fc_mean_N": (m.get("Fc") or {}).get("mean"), "Ff_mean_N": (m.get("Ff") or {}).get("mean"),
                 "chip_thickness_m": (m.get("chip") or {}).get("thickness_m"),
@@ -195,13 +185,7 @@ def add_standoff(M):
 
 def analyse(models, opts):
     """Per-model analysis plus the claim checks. models: {key: Run}."""
-    out = {"models": {}, "problems": []}
-    for key in MODEL_KEYS:
-        if key not in models:
-            out["problems"].append("missing run: %s" % h5io.model_label(key))
-    for key, run in models.items():
-        out["models"][key] = analyse_model(run, opts)
-        out["problems"] += ["%s: %s" % (run.label, p) for p in out["models"][key]["problems"]]
+    out = pipeline.analyse_runs(models, MODEL_KEYS, lambda run: analyse_model(run, opts))
     M = out["models"]
     add_standoff(M)
 
@@ -247,10 +231,7 @@ def analyse(models, opts):
 
 def model_rows(result):
     rows = []
-    for key in MODEL_KEYS:
-        m = result["models"].get(key)
-        if m is None or "Fc" not in m:
-            continue
+    for m in pipeline.analysed(result, MODEL_KEYS, "Fc"):
         fit = m.get("fit") or {}
         lo, hi, what = m["own_band"]
         fc = m["Fc"]["mean"]
@@ -307,27 +288,26 @@ def make_figures(result, fig_dir, colour_field="von_mises_Pa", tag=""):
     return paths
 
 
-def summary_json(result):
-    d = {"comparison": result.get("comparison"), "problems": result["problems"], "models": {}, "claims": []}
-    for k, m in result["models"].items():
-        d["models"][m["label"]] = {
-            "file": m["run"].path, "resolution": m["run"].resolution, "status": m["run"].status,
+def _model_json(m):
+    """One analysed model in the --json summary (SI units: N, m)."""
+    return {"file": m["run"].path, "resolution": m["run"].resolution, "status": m["run"].status,
             "Fc_mean_N": (m.get("Fc") or {}).get("mean"), "Fc_std_N": (m.get("Fc") or {}).get("std"),
             "Ff_mean_N": (m.get("Ff") or {}).get("mean"),
             "fit": {kk: vv for kk, vv in (m.get("fit") or {}).items()},
             "chip": m.get("chip") and {kk: m["chip"][kk] for kk in ("length_m", "thickness_m", "area_m2", "n")},
             "contact_length_m": m["run"].attr("contact_length_m"), "rake_standoff": m.get("standoff"),
             "corner_dy_m": m.get("corner_dy")}
-    for c in result["claims"]:
-        d["claims"].append({"id": c.id, "verdict": c.verdict, "numbers": c.numbers,
-                            "parts": [{"id": p.id, "text": p.text, "verdict": p.verdict, "numbers": p.numbers}
-                                      for p in c.parts]})
-    return d
+
+
+def summary_json(result):
+    """The --json summary: the comparison basis, problems, per model its numbers, the claims."""
+    return {"comparison": result.get("comparison"), "problems": result["problems"],
+            "models": {m["label"]: _model_json(m) for m in result["models"].values()},
+            "claims": pipeline.claims_json(result["claims"])}
 
 
 def build_parser():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0],
-                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
+    ap = cclib.arg_parser(__doc__)
     src = pipeline.add_source_args(ap, SCENE, 0.2)
     src.add_argument("--length-mm", type=float,
                      help="workpiece length L passed to the driver (an assumption of the scene; default: the "
@@ -376,37 +356,20 @@ def print_report(result, directory):
           "(analytical, not experimental)" % (cutlib.APPROX_EQUAL_REL * 100))
     print("Averaged curve: F(t) = F_inf (1 - exp(-(t - t0)/tau)), least squares; claim 2 uses the steady-window mean.")
     print()
-    for c in result["claims"]:
-        print("\n".join(c.lines()))
-    if result["problems"]:
-        print("\nPipeline problems:\n  " + "\n  ".join(result["problems"]))
+    pipeline.print_verdicts(result)
 
 
 def main(argv=None):
     a = build_parser().parse_args(argv)
     try:
         opts = load_options(a)
-        models, rc, directory = pipeline.obtain_runs(a, SCENE)
-        result = analyse(models, opts)
-    except (BadInput, h5io.ContractError, refdata.ReferenceError, ValueError) as e:
+    except (BadInput, refdata.ReferenceError, ValueError) as e:
         sys.stderr.write("error: %s\n" % e)
         return EXIT_BAD_INPUT
-    if rc not in (None, 0):
-        result["problems"].append("driver exit status %d" % rc)
-    print_report(result, directory)
-    res = next(iter(models.values())).resolution
-    fig_dir = a.figures or os.path.join(HERE, "out", "%s_r%s" % (SCENE, res))
-    paths = make_figures(result, fig_dir, "von_mises_Pa" if a.colour == "von_mises" else "eps_p")
-    figs_ok = len(paths) == 3 and all(os.path.isfile(p) for p in paths)
-    print("\nFigures:\n  " + "\n  ".join(paths))
-    if a.json:
-        with open(a.json, "w") as fh:
-            json.dump(summary_json(result), fh, indent=1, default=str)
-    try:
-        return pipeline.exit_status(a, result["claims"], result["problems"], figs_ok)
-    except BadInput as e:
-        sys.stderr.write("error: %s\n" % e)
-        return EXIT_BAD_INPUT
+    colour = "von_mises_Pa" if a.colour == "von_mises" else "eps_p"
+    return pipeline.validate(a, SCENE, lambda models: analyse(models, opts), print_report,
+                             lambda result, fig_dir: make_figures(result, fig_dir, colour), 3, summary_json,
+                             errors=(refdata.ReferenceError,))
 
 
 if __name__ == "__main__":

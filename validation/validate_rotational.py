@@ -21,18 +21,12 @@ import cclib  # noqa: E402
 
 cclib.require()
 
-import argparse  # noqa: E402
-import json  # noqa: E402
 
 import numpy as np  # noqa: E402
 
 import cutlib  # noqa: E402
 import figures  # noqa: E402
-import h5io  # noqa: E402
 import pipeline  # noqa: E402
-from pipeline import BadInput, EXIT_BAD_INPUT  # noqa: E402
-
-HERE = os.path.dirname(os.path.abspath(__file__))
 
 SCENE = "rotational"
 MODEL_KEYS = (("sph", None), ("fem", 0.0), ("fem", 0.17))
@@ -42,10 +36,7 @@ def analyse_model(run, force_name="Fx_N"):
     t = run.force["t_s"]
     f = run.force[force_name]
     res = {"label": run.label, "run": run, "problems": [], "sign": 1.0}
-    if not run.completed:
-        res["problems"].append("status is %r, not 'completed'" % run.status)
-    if not run.forces_finite():
-        res["problems"].append("non-finite force samples")
+    res["problems"] += pipeline.run_problems(run)
     try:
         w = cutlib.engagement_window(t, f)
     except ValueError as e:
@@ -68,13 +59,7 @@ def analyse_model(run, force_name="Fx_N"):
 
 
 def analyse(models, force_name="Fx_N"):
-    out = {"models": {}, "problems": []}
-    for key in MODEL_KEYS:
-        if key not in models:
-            out["problems"].append("missing run: %s" % h5io.model_label(key))
-    for key, run in models.items():
-        out["models"][key] = analyse_model(run, force_name)
-        out["problems"] += ["%s: %s" % (run.label, p) for p in out["models"][key]["problems"]]
+    out = pipeline.analyse_runs(models, MODEL_KEYS, lambda run: analyse_model(run, force_name))
     fits = [out["models"].get(k, {}).get("fit") for k in MODEL_KEYS]
     out["claims"] = [cutlib.check_claim4(*fits)]
     signs = {m["sign"] for m in out["models"].values()}
@@ -89,10 +74,7 @@ MODEL_HEADER = ("model", "res", "particles", "engagement [ms]", "Fx sign used", 
 
 def model_rows(result):
     rows = []
-    for key in MODEL_KEYS:
-        m = result["models"].get(key)
-        if m is None or "fit" not in m:
-            continue
+    for m in pipeline.analysed(result, MODEL_KEYS, "fit"):
         a, b, c = m["fit"]["coef"]
         pk, rp = m["peak"], m["raw_peak"]
         rows.append((m["label"], m["run"].resolution, m["run"].attr("n_particles", "?"),
@@ -121,28 +103,19 @@ def print_report(result, directory):
     print("Thresholds: close = within %g %% of the CF=0.17 fitted peak; same time = within %g %% of the "
           "engagement; earlier = by > %g %%; orderings strict (means of the fitted curves)."
           % (cutlib.APPROX_EQUAL_REL * 100, cutlib.SAME_TIME_FRAC * 100, cutlib.EARLIER_MIN_FRAC * 100))
-    for c in result["claims"]:
-        print("\n".join(c.lines()))
-    if result["problems"]:
-        print("\nPipeline problems:\n  " + "\n  ".join(result["problems"]))
+    pipeline.print_verdicts(result)
 
 
 def summary_json(result):
-    d = {"problems": result["problems"], "models": {}, "claims": []}
-    for k, m in result["models"].items():
-        d["models"][m["label"]] = {"file": m["run"].path, "status": m["run"].status, "sign": m["sign"],
-                                   "fit_coef": list(m["fit"]["coef"]) if "fit" in m else None,
-                                   "peak": m.get("peak")}
-    for c in result["claims"]:
-        d["claims"].append({"id": c.id, "verdict": c.verdict, "numbers": c.numbers,
-                            "parts": [{"id": p.id, "text": p.text, "verdict": p.verdict, "numbers": p.numbers}
-                                      for p in c.parts]})
-    return d
+    """The --json summary: problems, per model its file, status, Fx sign, fit coefficients and peak, the claims."""
+    models = {m["label"]: {"file": m["run"].path, "status": m["run"].status, "sign": m["sign"],
+                           "fit_coef": list(m["fit"]["coef"]) if "fit" in m else None, "peak": m.get("peak")}
+              for m in result["models"].values()}
+    return {"problems": result["problems"], "models": models, "claims": pipeline.claims_json(result["claims"])}
 
 
 def build_parser():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0],
-                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
+    ap = cclib.arg_parser(__doc__)
     pipeline.add_source_args(ap, SCENE, None)
     an = ap.add_argument_group("analysis")
     an.add_argument("--force", default="Fx_N", choices=["Fx_N", "Fc_N"],
@@ -153,28 +126,8 @@ def build_parser():
 
 def main(argv=None):
     a = build_parser().parse_args(argv)
-    try:
-        models, rc, directory = pipeline.obtain_runs(a, SCENE)
-        result = analyse(models, a.force)
-    except (BadInput, h5io.ContractError, ValueError) as e:
-        sys.stderr.write("error: %s\n" % e)
-        return EXIT_BAD_INPUT
-    if rc not in (None, 0):
-        result["problems"].append("driver exit status %d" % rc)
-    print_report(result, directory)
-    res = next(iter(models.values())).resolution
-    fig_dir = a.figures or os.path.join(HERE, "out", "%s_r%s" % (SCENE, res))
-    paths = make_figures(result, fig_dir)
-    print("\nFigures:\n  " + "\n  ".join(paths))
-    if a.json:
-        with open(a.json, "w") as fh:
-            json.dump(summary_json(result), fh, indent=1, default=str)
-    try:
-        return pipeline.exit_status(a, result["claims"], result["problems"],
-                                    len(paths) == 2 and all(os.path.isfile(p) for p in paths))
-    except BadInput as e:
-        sys.stderr.write("error: %s\n" % e)
-        return EXIT_BAD_INPUT
+    return pipeline.validate(a, SCENE, lambda models: analyse(models, a.force), print_report, make_figures, 2,
+                             summary_json)
 
 
 if __name__ == "__main__":

@@ -38,6 +38,8 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, HERE)
+sys.path.insert(1, os.path.join(REPO, "validation"))  # cclib
+import cclib  # noqa: E402
 import studylib as sl  # noqa: E402
 
 PY = "/usr/bin/python3"
@@ -97,15 +99,7 @@ def sha256_file(path):
 
 def git_commit(repo=REPO):
     """HEAD of the runner's checkout, '-dirty' when tracked files differ, None outside git."""
-    try:
-        p = subprocess.run(["git", "-C", repo, "rev-parse", "HEAD"], capture_output=True, text=True, timeout=10)
-        if p.returncode != 0:
-            return None
-        d = subprocess.run(["git", "-C", repo, "status", "--porcelain", "--untracked-files=no"],
-                           capture_output=True, text=True, timeout=10)
-        return p.stdout.strip() + ("-dirty" if d.stdout.strip() else "")
-    except (OSError, subprocess.SubprocessError):
-        return None
+    return cclib.git_head(repo, short=False, dirty="-dirty")
 
 
 # ------------------------------------------------------------------------------------------------ planning
@@ -491,8 +485,7 @@ def markdown(study, rows, jobs, ci_cols, figs, out, command):
     L += [""]
     head = coords + ["outcome", "Fc [N]", "Ff [N]", "chip t [mm]", "chip l [mm]", "contact [mm]", "wall [s]",
                      "reason"]
-    L.append("| " + " | ".join(head) + " |")
-    L.append("|" + "---|" * len(head))
+    cells = []
     for r in rows:
         def pm(col):
             v = sl.fmt(r[col], "%.1f")
@@ -500,11 +493,11 @@ def markdown(study, rows, jobs, ci_cols, figs, out, command):
             if v and ci and r.get(ci) is not None:
                 v += " ± %.1f" % r[ci]
             return v
-        cells = [sl.fmt(r[k], "%g") for k in coords] + [
+        cells.append([sl.fmt(r[k], "%g") for k in coords] + [
             r["outcome"], pm("Fc_N"), pm("Ff_N"), sl.fmt(r["chip_thickness_mm"], "%.3f"),
             sl.fmt(r["chip_length_mm"], "%.3f"), sl.fmt(r["contact_length_mm"], "%.3f"),
-            sl.fmt(r["wall_s"], "%.1f"), r["reason"].replace("|", "/")]
-        L.append("| " + " | ".join(cells) + " |")
+            sl.fmt(r["wall_s"], "%.1f"), r["reason"].replace("|", "/")])
+    L.append(cclib.md_table(head, cells))
     bad = [r for r in rows if r["outcome"] != sl.COMPLETED]
     L += ["", "Not counted (no result values are taken from these jobs): %s." % (
         "none" if not bad else "; ".join("`%s` %s%s" % (r["job"], r["outcome"], (": " + r["reason"]) if r["reason"]

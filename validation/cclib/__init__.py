@@ -11,6 +11,7 @@ package before numpy, h5py or matplotlib are imported. The numpy/h5py helpers of
 
 Contents
     require(*modules)             import check with the apt-get line (exit 2)
+    arg_parser(doc)               an argparse parser whose --help is the script's docstring
     md_table(header, rows)        a Markdown table as text
     text_table(header, rows, out) an aligned plain-text table, written to ``out``
     num(v, spec, scale, missing)  one formatted number, ``missing`` where v is not a number
@@ -19,6 +20,7 @@ Contents
     command_string(args)          the reproducible part of a driver command line
     shear_plane(...), merchant_fc(...)   Merchant / Lee-Shaffer shear-plane cutting forces
 """
+import argparse
 import importlib
 import math
 import os
@@ -57,6 +59,13 @@ def require(*modules):
             "  run the scripts with /usr/bin/python3 (Debian's interpreter), and install with:\n"
             "    apt-get install %s\n" % (sys.executable, ", ".join(missing), pkgs))
         sys.exit(2)
+
+
+def arg_parser(doc):
+    """An argparse.ArgumentParser described by the first line of ``doc`` (the script's docstring) with the
+    whole docstring, as written, after the options in --help."""
+    return argparse.ArgumentParser(description=doc.split("\n")[0], epilog=doc,
+                                   formatter_class=argparse.RawDescriptionHelpFormatter)
 
 
 # ---------------------------------------------------------------- tables and numbers
@@ -111,15 +120,17 @@ def git_head(repo=PROJECT_ROOT, short=True, dirty=None):
 
 
 # ---------------------------------------------------------------- the driver
-def run_driver(driver, args, out, timeout=None):
-    """Run ``driver args --out out --overwrite --quiet``; return (rc, wall_s, stdout+stderr, argv).
+def run_driver(driver, args, out, timeout=None, env=None):
+    """Run ``driver args --out out --overwrite --quiet`` (in environment ``env``, default this process's);
+    return (rc, wall_s, stdout+stderr, argv).
 
     rc is the exit status, "oserror" when the executable cannot start (e.g. it is being relinked: a failed
     run, not a crashed sweep) or "timeout" after ``timeout`` seconds; wall_s is the elapsed time [s]."""
     argv = [driver] + list(args) + ["--out", out, "--overwrite", "--quiet"]
     t0 = time.monotonic()
     try:
-        cp = subprocess.run(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=timeout)
+        cp = subprocess.run(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=timeout,
+                            env=env)
         rc, text = cp.returncode, cp.stdout
     except OSError as e:
         rc, text = "oserror", f"could not start {driver}: {e}"
