@@ -28,7 +28,8 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, HERE)
-import study as runner  # noqa: E402
+import study as runner  # noqa: E402  (it puts validation/ on sys.path for cclib)
+import cclib  # noqa: E402
 import studylib  # noqa: E402
 import sweeplib as sl  # noqa: E402
 
@@ -334,9 +335,7 @@ def markdown(rows, summaries, command):
     L.append("")
     L.append("### Converged values and cheapest resolutions (Fc)")
     L.append("")
-    L.append("| scene | model | completed resolutions | Fc ref [N] | p (Fc) | Ff ref [N] | p (Ff) | chip ref [mm] |"
-             " p (chip) | within 10 % | within 5 % | Pareto front | cost ~ res^k | note |")
-    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    cells = []
     for s in summaries:
         note = s["Fc"]["note"]
         if s["Fc"]["status"] == sl.EXTRAPOLATED:
@@ -350,7 +349,7 @@ def markdown(rows, summaries, command):
         if s["not_run"]:
             note += "; not run: r%s" % ", r".join(str(r) for r in s["not_run"])
         caveat = " (vs finest run)" if s["Fc"]["ref_is_finest"] else ""
-        L.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+        cells.append((
             s["scene"], s["label"], ", ".join(str(r) for r in s["completed"]) or "—",
             _conv_cell(s["Fc"], "%.1f"), _p_cell(s["Fc"]), _conv_cell(s["Ff"], "%.1f"), _p_cell(s["Ff"]),
             _conv_cell(s["chip"], "%.3f") if s["scene"] == "orthogonal" else "—",
@@ -358,24 +357,28 @@ def markdown(rows, summaries, command):
             (s["cheapest_0.1"] or "none") + (caveat if s["cheapest_0.1"] else ""),
             (s["cheapest_0.05"] or "none") + (caveat if s["cheapest_0.05"] else ""),
             ", ".join(s["pareto"]) or "—", fmt(s["cost_exponent"], "%.2f", "—"), note))
+    L.append(cclib.md_table(("scene", "model", "completed resolutions", "Fc ref [N]", "p (Fc)", "Ff ref [N]", "p (Ff)",
+                             "chip ref [mm]", "p (chip)", "within 10 %", "within 5 %", "Pareto front", "cost ~ res^k",
+                             "note"), cells))
     L.append("")
     L.append("### Runs")
     L.append("")
-    L.append("| scene | model | res. | dx [µm] | outcome | particles | steps | wall [s] | CPU [s] |"
-             " M particle-steps/s | peak RSS [MiB] | Fc [N] | Ff [N] | chip [mm] | Fc error | reason / estimate |")
-    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    cells = []
     for r in rows:
         reason = r["reason"]
         if r["est_wall_s"] is not None:
             reason = (reason + "; " if reason else "") + "est. %.0f s on one core" % r["est_wall_s"]
         dx = r["dx_um"] if r["dx_um"] is not None else (
             (0.4e3 if r["scene"] == "orthogonal" else 0.2e3) / r["resolution"])
-        L.append("| %s | %s | %d | %.2f | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
-            r["scene"], r["label"], r["resolution"], dx, r["outcome"], fmt(r["n_particles"], "%d"),
+        cells.append((
+            r["scene"], r["label"], "%d" % r["resolution"], "%.2f" % dx, r["outcome"], fmt(r["n_particles"], "%d"),
             fmt(r["n_steps"], "%d"), fmt(r["wall_s"], "%.1f"), fmt(r["cpu_s"], "%.1f"), fmt(r["Mpsps"], "%.3f"),
             fmt(r["max_rss_mib"], "%.1f"), fmt(r["Fc_N"], "%.1f"), fmt(r["Ff_N"], "%.1f"),
             fmt(r["chip_mm"], "%.3f"), fmt(r["err_Fc"] * 100 if r["err_Fc"] is not None else None, "%.1f %%"),
             reason.replace("|", "/")))
+    L.append(cclib.md_table(("scene", "model", "res.", "dx [µm]", "outcome", "particles", "steps", "wall [s]", "CPU [s]",
+                             "M particle-steps/s", "peak RSS [MiB]", "Fc [N]", "Ff [N]", "chip [mm]", "Fc error",
+                             "reason / estimate"), cells))
     L.append("")
     L.append("Fc ref: the Richardson extrapolation from the three finest completed resolutions when they are "
              "monotone with an observed order p in [%g, %g]; otherwise the finest completed run, marked "
