@@ -23,13 +23,17 @@ import glob
 import os
 import sys
 
-import matplotlib
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # validation/: cclib and h5io
+import cclib  # noqa: E402
+
+cclib.require()
+
+import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import h5py  # noqa: E402
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from h5io import BODY_FIXED, BODY_TOOL, BODY_WORKPIECE, ContractError, Run  # noqa: E402
 
 COLOURS = {("sph", None): "tab:green", ("fem", 0.0): "tab:blue", ("fem", 0.17): "tab:orange"}

@@ -22,8 +22,13 @@ import subprocess
 import sys
 import tempfile
 
-import h5py
-import numpy as np
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "validation"))
+import cclib  # noqa: E402
+
+cclib.require("numpy", "h5py")
+
+import h5py  # noqa: E402
+import numpy as np  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 READERS = ("XDMFReader", "Xdmf3ReaderS", "Xdmf3ReaderT", "OpenDataFile")
