@@ -331,11 +331,11 @@ def _definition_lines():
             "- Steady window: default [0.1, 0.2] ms, start raised to the entry time %g f / Vc (chip formed), clipped "
             "to the run; a run too short for it uses its last half (flagged *fallback*: transient not excluded)."
             % cutlib.ENTRY_FEEDS,
-            "- Claim 2 compares the steady-window mean of the raw Fc; the averaged curve of Fig. 6 is the least-squares "
-            "saturating exponential F(t) = F_inf (1 - exp(-(t - t0)/tau)) (rise from entry to a plateau; F_inf = "
+            "- Claim 2 compares the steady-window mean of the raw Fc; the averaged curve of Fig. 6 is the "
+            "least-squares saturating exponential F(t) = F_inf (1 - exp(-(t - t0)/tau)) (rise from entry to a plateau; F_inf = "
             "steady averaged force, tau = chip-formation time), printed next to it.",
-            "- Rotational: quadratic least-squares fit of Fx over each run's engagement (|Fx| > %g %% of its max); peak = "
-            "vertex. Claim 4 parts compare the fitted curves over the common engagement window (halves, first quarter)."
+            "- Rotational: quadratic least-squares fit of Fx over each run's engagement (|Fx| > %g %% of its max); "
+            "peak = vertex. Claim 4 parts compare the fitted curves over the common engagement window (halves, first quarter)."
             % (cutlib.ENGAGE_FRAC * 100),
             "- Chip (Fig. 5): workpiece particles more than %g dx above the original surface (median column top of the "
             "first frame); length = extent along the principal axis + dx; thickness = median cross-axis extent in "
@@ -352,8 +352,8 @@ def _runs_lines(found, rcs):
     for s in found:
         for r in sorted(found[s]):
             for run in _ordered_runs(found[s][r]):
-                rows.append((s, run.label, run.resolution, "%.4g" % (run.dx * 1e3), cclib.num(run.attr("h_m"), scale=1e3),
-                             cclib.num(run.attr("dt_s"), scale=1e9), run.attr("n_particles", "?"),
+                rows.append((s, run.label, run.resolution, "%.4g" % (run.dx * 1e3),
+                             cclib.num(run.attr("h_m"), scale=1e3), cclib.num(run.attr("dt_s"), scale=1e9), run.attr("n_particles", "?"),
                              run.attr("n_steps", "?"), cclib.num(run.attr("wall_s")),
                              cclib.num(run.attr("particle_steps_per_s")), cclib.num(run.attr("rho_ratio_min_seen")),
                              run.status, "`%s`" % run.attr("command_line", "?")))

@@ -376,8 +376,8 @@ def markdown(rows, summaries, command):
             fmt(r["max_rss_mib"], "%.1f"), fmt(r["Fc_N"], "%.1f"), fmt(r["Ff_N"], "%.1f"),
             fmt(r["chip_mm"], "%.3f"), fmt(r["err_Fc"] * 100 if r["err_Fc"] is not None else None, "%.1f %%"),
             reason.replace("|", "/")))
-    L.append(cclib.md_table(("scene", "model", "res.", "dx [µm]", "outcome", "particles", "steps", "wall [s]", "CPU [s]",
-                             "M particle-steps/s", "peak RSS [MiB]", "Fc [N]", "Ff [N]", "chip [mm]", "Fc error",
+    L.append(cclib.md_table(("scene", "model", "res.", "dx [µm]", "outcome", "particles", "steps", "wall [s]",
+                             "CPU [s]", "M particle-steps/s", "peak RSS [MiB]", "Fc [N]", "Ff [N]", "chip [mm]", "Fc error",
                              "reason / estimate"), cells))
     L.append("")
     L.append("Fc ref: the Richardson extrapolation from the three finest completed resolutions when they are "

@@ -121,9 +121,9 @@ def main():
     try:
         for tag, args in CASES:
             h5 = os.path.join(work, tag + ".h5")
-            cmd = [a.driver, *args, "--resolution", "4", "--frames", "2", "--threads", "2", "--quiet",
-                   "--overwrite", "--out", h5]
-            subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+            rc, _, text, argv = cclib.run_driver(a.driver, [*args, "--resolution", "4", "--frames", "2",
+                                                            "--threads", "2"], h5)
+            check(rc == 0, "%s: the driver failed (exit %s): %s\n%s" % (tag, rc, " ".join(argv), text[-3000:]))
             frames = h5_frames(h5)
             check(len(frames) == 3, "%s: %d frames, expected 3 (t = 0 and --frames 2)" % (tag, len(frames)))
             check(frames[0]["t_s"] == 0.0, "%s: the first frame is at t = %r, not 0" % (tag, frames[0]["t_s"]))

@@ -134,8 +134,9 @@ def run_driver(driver, args, out, timeout=None, env=None):
         rc, text = cp.returncode, cp.stdout
     except OSError as e:
         rc, text = "oserror", f"could not start {driver}: {e}"
-    except subprocess.TimeoutExpired as e:
-        rc, text = "timeout", (e.stdout or b"").decode(errors="replace") if isinstance(e.stdout, bytes) else (e.stdout or "")
+    except subprocess.TimeoutExpired as e:  # e.stdout: what it wrote so far (bytes, whatever text=True says)
+        out = e.stdout or b""
+        rc, text = "timeout", out.decode(errors="replace") if isinstance(out, bytes) else out
     return rc, time.monotonic() - t0, text, argv
 
 

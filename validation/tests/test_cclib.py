@@ -80,6 +80,19 @@ class RunDriverTest(unittest.TestCase):
         self.assertEqual(argv[-4:], ["--out", "x.h5", "--overwrite", "--quiet"])
         self.assertGreaterEqual(wall, 0.0)
 
+    def test_timeout_and_exit_status(self):
+        with tempfile.TemporaryDirectory() as d:
+            drv = os.path.join(d, "fake_driver")
+            with open(drv, "w") as fh:
+                fh.write("#!/bin/sh\necho \"args: $*\"\n[ \"$1\" = slow ] && sleep 5\nexit 3\n")
+            os.chmod(drv, 0o755)
+            rc, _, text, _ = cclib.run_driver(drv, ["fast"], "o.h5")
+            self.assertEqual((rc, text), (3, "args: fast --out o.h5 --overwrite --quiet\n"))
+            rc, wall, text, _ = cclib.run_driver(drv, ["slow"], "o.h5", timeout=0.5)
+            self.assertEqual(rc, "timeout")
+            self.assertIn("args: slow", text)
+            self.assertLess(wall, 4.0)
+
     def test_command_string_quotes(self):
         self.assertEqual(cclib.command_string(["--scene", "a b"]), "cutcompare --scene 'a b'")
 
