@@ -18,7 +18,7 @@ Contents
     git_head(repo, ...)           the checkout's HEAD (and whether tracked files differ), None outside git
     run_driver(driver, args, out) one driver run as a subprocess: (rc, wall_s, output, argv)
     command_string(args)          the reproducible part of a driver command line
-    shear_plane(...), merchant_fc(...)   Merchant / Lee-Shaffer shear-plane cutting forces
+    shear_angle(...), merchant_fc(...)   Merchant / Lee-Shaffer shear angle [rad] and cutting force [N]
 """
 import argparse
 import importlib
@@ -146,7 +146,8 @@ def command_string(args):
 
 
 # ---------------------------------------------------------------- shear-plane (Merchant) forces
-# The reference material (docs/numerics.md §0): yield stress sigma_y [Pa]; shear flow stress tau_s = sigma_y/sqrt(3).
+# The reference material (docs/numerics.md §0): yield stress sigma_y [Pa]; shear flow stress tau_s = sigma_y/sqrt(3)
+# (von Mises). The shear-plane formulas below are those of docs/numerics.md §8.
 SIGMA_Y = 440e6
 TAU_S = SIGMA_Y / math.sqrt(3.0)
 
@@ -154,7 +155,7 @@ TAU_S = SIGMA_Y / math.sqrt(3.0)
 def shear_angle(rake_deg, mu, model="merchant"):
     """Shear angle phi [rad] of a sharp tool: Merchant phi = 45 deg + alpha/2 - beta/2, Lee-Shaffer
     phi = 45 deg + alpha - beta, with alpha the rake angle and beta = atan(mu) the friction angle
-    (M. E. Merchant, J. Appl. Phys. 16, 1945; E. H. Lee and B. W. Shaffer, J. Appl. Mech. 18, 1951)."""
+    (Merchant 1945, J. Appl. Phys. 16; Lee and Shaffer 1951, J. Appl. Mech. 18; docs/numerics.md §8)."""
     alpha, beta = math.radians(rake_deg), math.atan(mu)
     if model == "merchant":
         return math.pi / 4 + alpha / 2 - beta / 2

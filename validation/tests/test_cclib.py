@@ -48,7 +48,7 @@ class GitHeadTest(unittest.TestCase):
 
 class MerchantTest(unittest.TestCase):
     def test_reference_scene(self):
-        # docs/scenes.md: Merchant Fc = 596 N at CF 0 and 708-709 N at CF 0.17 (b 4 mm, f 0.4 mm, rake 17.5 deg)
+        # docs/numerics.md §8: Merchant Fc = 596 N at CF 0 and 709 N at CF 0.17 (b 4 mm, f 0.4 mm, rake 17.5 deg)
         self.assertAlmostEqual(cclib.merchant_fc(cclib.TAU_S, 4e-3, 0.4e-3, 17.5, 0.0), 596.0, delta=1.0)
         self.assertAlmostEqual(cclib.merchant_fc(cclib.TAU_S, 4e-3, 0.4e-3, 17.5, 0.17), 708.5, delta=1.0)
 
