@@ -22,8 +22,13 @@ import subprocess
 import sys
 import tempfile
 
-import h5py
-import numpy as np
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "validation"))
+import cclib  # noqa: E402
+
+cclib.require("numpy", "h5py")
+
+import h5py  # noqa: E402
+import numpy as np  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 READERS = ("XDMFReader", "Xdmf3ReaderS", "Xdmf3ReaderT", "OpenDataFile")
@@ -116,9 +121,9 @@ def main():
     try:
         for tag, args in CASES:
             h5 = os.path.join(work, tag + ".h5")
-            cmd = [a.driver, *args, "--resolution", "4", "--frames", "2", "--threads", "2", "--quiet",
-                   "--overwrite", "--out", h5]
-            subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+            rc, _, text, argv = cclib.run_driver(a.driver, [*args, "--resolution", "4", "--frames", "2",
+                                                            "--threads", "2"], h5)
+            check(rc == 0, "%s: the driver failed (exit %s): %s\n%s" % (tag, rc, " ".join(argv), text[-3000:]))
             frames = h5_frames(h5)
             check(len(frames) == 3, "%s: %d frames, expected 3 (t = 0 and --frames 2)" % (tag, len(frames)))
             check(frames[0]["t_s"] == 0.0, "%s: the first frame is at t = %r, not 0" % (tag, frames[0]["t_s"]))
