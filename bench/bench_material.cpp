@@ -11,9 +11,7 @@
 
 #include <vector>
 
-#include "sph/rigid_motion.hpp"
-#include "sph/solver.hpp"
-#include "sph/sph_tool.hpp"
+#include "compressed_block.hpp"
 
 using namespace cc::sph;
 
@@ -28,23 +26,14 @@ void BM_MaterialStep(benchmark::State& state) {
   cfg.health_every = 10;
   if (model >= 1) cfg.material = MaterialModel::JohnsonCook;
   if (model == 2) cfg.damage = DamageModel::JohnsonCook;
-  const double dx = 1e-5, h = cfg.h_over_dx * dx, L = n * dx;
+  const double dx = 1e-5, L = n * dx;
   Solver s(cfg, mat, dx, -10 * dx, L + 10 * dx, -10 * dx, L + 10 * dx);
   auto& p = s.particles();
   const double m = mat.rho0 * dx * dx;
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n + 3; ++i)
       p.add((i + 0.5) * dx, (j + 0.5) * dx, m, mat.rho0, i >= n ? Body::Fixed : Body::Workpiece);
-  std::vector<double> X, Y;
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < 3; ++i) {
-      X.push_back(-(i + 0.5) * dx);
-      Y.push_back((j + 0.5) * dx);
-    }
-  SphTool wall(X, Y, RigidMotion::translation(20.0, 0.0, 20 * s.h() / mat.c_p_wave()), m, mat.rho0, dx, h, p);
-  s.add_tool(&wall);
-  s.initialize();
-  for (int k = 0; k < 200; ++k) s.step();  // warm-up: plastic zone established
+  const auto wall = cc::bench::push_wall_and_warm_up(s, n, dx, m);
   for (auto _ : state) s.step();
   long plastic = 0;
   double tmax = 0;

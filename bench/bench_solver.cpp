@@ -15,27 +15,16 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <numeric>
 #include <random>
 #include <string>
 #include <vector>
 
-#include "sph/rigid_motion.hpp"
-#include "sph/solver.hpp"
-#include "sph/sph_tool.hpp"
+#include "compressed_block.hpp"
 
 using namespace cc::sph;
 
 namespace {
-
-double vm_hwm_mib() {  // peak resident set size of this process [MiB]
-  std::ifstream f("/proc/self/status");
-  std::string line;
-  while (std::getline(f, line))
-    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
-  return 0.0;
-}
 
 // interleaves the bits of the cell coordinates: Morton (Z-order) key
 std::uint64_t morton(std::uint32_t cx, std::uint32_t cy) {
@@ -75,17 +64,7 @@ void BM_SolverStep(benchmark::State& state) {
     std::stable_sort(sites.begin(), sites.end(), [&](const Site& a, const Site& b) { return key(a) < key(b); });
   }
   for (const Site& q : sites) p.add(q.x, q.y, m, mat.rho0, q.b);
-  std::vector<double> X, Y;
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < 3; ++i) {
-      X.push_back(-(i + 0.5) * dx);
-      Y.push_back((j + 0.5) * dx);
-    }
-  // 20 m/s wall with a short ramp: the first rows yield within ~100 steps (rho c v ~ 340 MPa + pile-up)
-  SphTool wall(X, Y, RigidMotion::translation(20.0, 0.0, 20 * s.h() / mat.c_p_wave()), m, mat.rho0, dx, h, p);
-  s.add_tool(&wall);
-  s.initialize();
-  for (int k = 0; k < 200; ++k) s.step();  // warm-up: plastic zone established
+  const auto wall = cc::bench::push_wall_and_warm_up(s, n, dx, m);
   const long builds0 = s.neighbour_builds();
   s.reset_phase_times();
   for (auto _ : state) s.step();
@@ -114,7 +93,7 @@ void BM_SolverStep(benchmark::State& state) {
   state.counters["particle_steps/s"] =
       benchmark::Counter(static_cast<double>(p.size()) * state.iterations(), benchmark::Counter::kIsRate);
   state.counters["plastic_particles"] = static_cast<double>(plastic);
-  state.counters["VmHWM_MiB"] = vm_hwm_mib();
+  state.counters["VmHWM_MiB"] = cc::bench::vm_hwm_mib();
   state.counters["solver_bytes_per_particle"] = static_cast<double>(s.memory_bytes()) / p.size();
 }
 

@@ -24,27 +24,32 @@ struct ParticleField {
 // Frame datasets of derived or vector quantities (x_m, v_m_s, von_mises_Pa) are written by the output
 // code from these fields; the rows below with a frame_name are written as they are.
 inline constexpr std::array<ParticleField, 20> kParticleFields{{
-    {"x", &Particles::x, "m", true, nullptr, false},
-    {"y", &Particles::y, "m", true, nullptr, false},
-    {"vx", &Particles::vx, "m/s", true, nullptr, false},
-    {"vy", &Particles::vy, "m/s", true, nullptr, false},
-    {"rho", &Particles::rho, "kg/m^3", true, "rho_kg_m3", false},
-    {"m", &Particles::m, "kg/m", true, nullptr, false},
-    {"sxx", &Particles::sxx, "Pa", true, nullptr, false},
-    {"syy", &Particles::syy, "Pa", true, nullptr, false},
-    {"sxy", &Particles::sxy, "Pa", true, nullptr, false},
-    {"szz", &Particles::szz, "Pa", true, nullptr, false},
-    {"p", &Particles::p, "Pa", true, "p_Pa", false},
-    {"eps_p", &Particles::eps_p, "1", true, "eps_p", false},
-    {"e", &Particles::e, "J/kg", true, nullptr, false},
-    {"ax", &Particles::ax, "m/s^2", true, nullptr, false},
-    {"ay", &Particles::ay, "m/s^2", true, nullptr, false},
-    {"drho", &Particles::drho, "kg/m^3/s", true, nullptr, false},
-    {"de", &Particles::de, "W/kg", true, nullptr, false},
+    // name   member            unit        restart frame name   optional
+    // kinematics
+    {"x",     &Particles::x,     "m",        true,  nullptr,     false},
+    {"y",     &Particles::y,     "m",        true,  nullptr,     false},
+    {"vx",    &Particles::vx,    "m/s",      true,  nullptr,     false},
+    {"vy",    &Particles::vy,    "m/s",      true,  nullptr,     false},
+    // density and mass
+    {"rho",   &Particles::rho,   "kg/m^3",   true,  "rho_kg_m3", false},
+    {"m",     &Particles::m,     "kg/m",     true,  nullptr,     false},
+    // deviatoric stress, pressure, plastic strain, specific internal energy
+    {"sxx",   &Particles::sxx,   "Pa",       true,  nullptr,     false},
+    {"syy",   &Particles::syy,   "Pa",       true,  nullptr,     false},
+    {"sxy",   &Particles::sxy,   "Pa",       true,  nullptr,     false},
+    {"szz",   &Particles::szz,   "Pa",       true,  nullptr,     false},
+    {"p",     &Particles::p,     "Pa",       true,  "p_Pa",      false},
+    {"eps_p", &Particles::eps_p, "1",        true,  "eps_p",     false},
+    {"e",     &Particles::e,     "J/kg",     true,  nullptr,     false},
+    // rates of the last step (the corrector of the next step starts from them)
+    {"ax",    &Particles::ax,    "m/s^2",    true,  nullptr,     false},
+    {"ay",    &Particles::ay,    "m/s^2",    true,  nullptr,     false},
+    {"drho",  &Particles::drho,  "kg/m^3/s", true,  nullptr,     false},
+    {"de",    &Particles::de,    "W/kg",     true,  nullptr,     false},
     // optional material state (Johnson-Cook; sph/material_jc.hpp)
-    {"T", &Particles::T, "K", true, "T_K", true},
-    {"epsdot_p", &Particles::epsdot_p, "1/s", true, nullptr, true},
-    {"damage", &Particles::damage, "1", true, "damage", true},
+    {"T",        &Particles::T,        "K",   true, "T_K",    true},
+    {"epsdot_p", &Particles::epsdot_p, "1/s", true, nullptr,  true},
+    {"damage",   &Particles::damage,   "1",   true, "damage", true},
 }};
 
 }  // namespace cc::sph
