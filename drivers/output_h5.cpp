@@ -1,5 +1,7 @@
 #include "drivers/output_h5.hpp"
 
+#include "sph/particle_fields.hpp"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -346,13 +348,12 @@ std::size_t RunWriter::write_frame(double t_s, const cc::sph::Particles& P,
   check_size(P.y.size(), "y");
   check_size(P.vx.size(), "vx");
   check_size(P.vy.size(), "vy");
-  check_size(P.rho.size(), "rho");
-  check_size(P.p.size(), "p");
+  for (const cc::sph::ParticleField& f : cc::sph::kParticleFields)  // optional fields: empty or full
+    if (f.frame_name && !(f.optional && (P.*f.member).empty())) check_size((P.*f.member).size(), f.name);
   check_size(P.sxx.size(), "sxx");
   check_size(P.syy.size(), "syy");
   check_size(P.szz.size(), "szz");
   check_size(P.sxy.size(), "sxy");
-  check_size(P.eps_p.size(), "eps_p");
   check_size(P.body.size(), "body");
   if (tool_outline_m.size() % 2 != 0 || (!tool_outline_m.empty() && tool_outline_m.size() < 6)) {
     fail_output(current_.h5, "write_frame: the tool outline has " +
@@ -370,6 +371,8 @@ std::size_t RunWriter::write_frame(double t_s, const cc::sph::Particles& P,
   std::snprintf(name, sizeof name, "%04zu", index);
   const std::string group = std::string("/frames/") + name;
 
+  // XDMF attributes of the frame: the derived fields, then the table's, then body (filled below)
+  std::vector<XdmfField> fields = {{"v_m_s", 3, "Float", 8, "v_xyz_m_s"}, {"von_mises_Pa", 1, "Float", 8, ""}};
   guarded(current_.h5, "cannot write frame", [&] {
     H5::Group g = file_->createGroup(group);
     H5::Attribute a = g.createAttribute("t_s", H5::PredType::NATIVE_DOUBLE,
@@ -397,11 +400,6 @@ std::size_t RunWriter::write_frame(double t_s, const cc::sph::Particles& P,
     }
     write_2d(g, "v_xyz_m_s", scratch_.data(), n, 3, "m/s");
 
-    note_non_finite(P.rho, group + "/rho_kg_m3", t_s);
-    write_1d(g, "rho_kg_m3", P.rho.data(), n, "kg/m^3");
-    note_non_finite(P.p, group + "/p_Pa", t_s);
-    write_1d(g, "p_Pa", P.p.data(), n, "Pa");
-
     scratch_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       scratch_[i] = std::sqrt(1.5 * (P.sxx[i] * P.sxx[i] + P.syy[i] * P.syy[i] +
@@ -409,8 +407,21 @@ std::size_t RunWriter::write_frame(double t_s, const cc::sph::Particles& P,
     }
     note_non_finite(scratch_, group + "/von_mises_Pa", t_s);
     write_1d(g, "von_mises_Pa", scratch_.data(), n, "Pa");
-    note_non_finite(P.eps_p, group + "/eps_p", t_s);
-    write_1d(g, "eps_p", P.eps_p.data(), n, "1");
+    // the fields of the particle-field table with a frame name (sph/particle_fields.hpp), as they are;
+    // optional ones (T_K, damage) only when the material model has them
+    for (const cc::sph::ParticleField& f : cc::sph::kParticleFields) {
+      const std::vector<double>& v = P.*f.member;
+      if (!f.frame_name || v.empty()) continue;
+      note_non_finite(v, group + "/" + f.frame_name, t_s);
+      write_1d(g, f.frame_name, v.data(), n, f.unit);
+      fields.push_back({f.frame_name, 1, "Float", 8, ""});
+    }
+    fields.push_back({"body", 1, "UChar", 1, ""});
+    // the names of this frame's per-particle datasets, for readers (validation/h5io.py)
+    std::string names = "x_m";
+    for (const XdmfField& x : fields) names += "," + x.name;
+    H5::StrType st(H5::PredType::C_S1, names.size() > 0 ? names.size() : 1);
+    g.createAttribute("particle_fields", st, H5::DataSpace(H5S_SCALAR)).write(st, names);
 
     hsize_t dims[1] = {static_cast<hsize_t>(n)};
     H5::DataSet b = g.createDataSet("body", H5::PredType::NATIVE_UINT8, H5::DataSpace(1, dims));
@@ -439,9 +450,7 @@ std::size_t RunWriter::write_frame(double t_s, const cc::sph::Particles& P,
   f.n_points = n;
   f.connectivity_dataset = ids;
   f.n_tool_vertices = k_tool;
-  f.fields = {{"v_m_s", 3, "Float", 8, "v_xyz_m_s"}, {"rho_kg_m3", 1, "Float", 8, ""},
-              {"p_Pa", 1, "Float", 8, ""},      {"von_mises_Pa", 1, "Float", 8, ""},
-              {"eps_p", 1, "Float", 8, ""},     {"body", 1, "UChar", 1, ""}};
+  f.fields = std::move(fields);
   frames_.push_back(std::move(f));
   flush();
   rewrite_xdmf();

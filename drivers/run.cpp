@@ -209,9 +209,7 @@ RunResult run_simulation(const Options& opt, const PlannedRun& plan) {
   for (int k = 1; k <= opt.frames; ++k) frame_times.push_back(scene.t_end_s * k / opt.frames);
   std::size_t next_frame = 0;
   const auto write_frame = [&] {
-    out.write_frame(solver.time(), p, tb.tool->outline_m());
-    if (p.has_temperature()) out.add_frame_dataset("T_K", p.T);  // JC runs only
-    if (p.has_damage()) out.add_frame_dataset("damage", p.damage);
+    out.write_frame(solver.time(), p, tb.tool->outline_m());  // incl. T_K, damage where the model has them
   };
 
   std::vector<double> ts, fcs, ffs, fxs, fys, mzs;  // every force sample written (also for checkpoints)

@@ -10,7 +10,9 @@ Contract (one file per run):
   /force/t_s, /force/Fc_N, /force/Ff_N (full width, N); rotational also /force/Fx_N, /force/Fy_N,
     /force/torque_Nm;
   /frames/NNNN/ with x_m (N x 2), v_m_s (N x 2), rho_kg_m3, p_Pa, von_mises_Pa, eps_p, body
-    (0 workpiece, 1 fixed, 2 tool) and attribute t_s.
+    (0 workpiece, 1 fixed, 2 tool), T_K and damage where the material model has them, and attributes
+    t_s and particle_fields (the comma-separated names of the frame's per-particle datasets, written
+    from the driver's particle-field table, sph/particle_fields.hpp; each dataset has a `units` attribute).
 Files are classified by their attributes, never by their names.
 """
 import glob
@@ -23,6 +25,7 @@ import h5py
 REQUIRED_ATTRS = ("scene", "tool", "resolution", "dx_m", "status")
 REQUIRED_FORCE = ("t_s", "Fc_N", "Ff_N")
 ROTATIONAL_FORCE = ("Fx_N", "Fy_N", "torque_Nm")
+# per-particle datasets of a frame in files written before frames listed them (attribute particle_fields)
 FRAME_FIELDS = ("x_m", "v_m_s", "rho_kg_m3", "p_Pa", "von_mises_Pa", "eps_p", "body")
 BODY_WORKPIECE, BODY_FIXED, BODY_TOOL = 0, 1, 2
 # Which root attributes describe a run's set-up: the resolved options the driver writes as
@@ -151,7 +154,11 @@ class Run:
             miss = [f for f in ("x_m", "body") if f not in g]
             if miss:
                 raise ContractError("%s: frame %s lacks %s" % (self.path, name, ", ".join(miss)))
-            out = {k: np.asarray(g[k][()]) for k in g if k in FRAME_FIELDS}
+            listed = g.attrs.get("particle_fields")
+            if isinstance(listed, bytes):
+                listed = listed.decode()
+            names = listed.split(",") if listed else FRAME_FIELDS
+            out = {k: np.asarray(g[k][()]) for k in g if k in names}
         out["t_s"] = t
         x = out["x_m"]
         if x.ndim != 2 or x.shape[1] != 2:
