@@ -128,8 +128,8 @@ std::string run_fingerprint(const Options& o, const PlannedRun& run) {
     if (restart_free_keys().count(line.substr(0, eq))) continue;
     out << line << "\n";
   }
-  out << "run tool = " << (run.tool == ToolChoice::Fem ? "fem" : "sph") << "\n";
-  if (run.tool == ToolChoice::Fem) out << "run cf = " << format_cf(run.cf) << "\n";
+  out << "run tool = " << run.model->name << "\n";
+  if (run.model->uses_cf) out << "run cf = " << format_cf(run.cf) << "\n";
   return out.str();
 }
 
@@ -152,10 +152,11 @@ void write_checkpoint(const std::string& path, const RunCheckpoint& c) {
   o.named(c.solver_arrays);
   o.vec(c.body);
   o.named(c.tool_arrays);
-  for (double v : {c.acc_fc, c.acc_ff, c.acc_fx, c.acc_fy, c.acc_mz}) o.pod(v);
-  o.pod<std::int64_t>(c.acc_n);
+  for (double v : {c.acc.fc, c.acc.ff, c.acc.fx, c.acc.fy, c.acc.mz}) o.pod(v);
+  o.pod<std::int64_t>(c.acc.n);
   for (double v : {c.next_sample_s, c.next_checkpoint_s, c.max_penetration_m, c.wall_s, c.loop_s}) o.pod(v);
-  for (const auto* v : {&c.t_s, &c.Fc_N, &c.Ff_N, &c.Fx_N, &c.Fy_N, &c.torque_Nm, &c.depth_of_cut_m}) o.vec(*v);
+  const ForceSeries& f = c.series;
+  for (const auto* v : {&f.t_s, &f.Fc_N, &f.Ff_N, &f.Fx_N, &f.Fy_N, &f.torque_Nm, &f.depth_of_cut_m}) o.vec(*v);
   o.pod(fnv1a(o.buf.data(), o.buf.size()));
 
   const std::string tmp = path + ".tmp";
@@ -229,11 +230,12 @@ RunCheckpoint read_checkpoint(const std::string& path) {
   c.solver_arrays = body.named();
   c.body = body.vec<std::uint8_t>();
   c.tool_arrays = body.named();
-  for (double* v : {&c.acc_fc, &c.acc_ff, &c.acc_fx, &c.acc_fy, &c.acc_mz}) *v = body.pod<double>();
-  c.acc_n = static_cast<long>(body.pod<std::int64_t>());
+  for (double* v : {&c.acc.fc, &c.acc.ff, &c.acc.fx, &c.acc.fy, &c.acc.mz}) *v = body.pod<double>();
+  c.acc.n = static_cast<long>(body.pod<std::int64_t>());
   for (double* v : {&c.next_sample_s, &c.next_checkpoint_s, &c.max_penetration_m, &c.wall_s, &c.loop_s})
     *v = body.pod<double>();
-  for (auto* v : {&c.t_s, &c.Fc_N, &c.Ff_N, &c.Fx_N, &c.Fy_N, &c.torque_Nm, &c.depth_of_cut_m}) *v = body.vec<double>();
+  ForceSeries& s = c.series;
+  for (auto* v : {&s.t_s, &s.Fc_N, &s.Ff_N, &s.Fx_N, &s.Fy_N, &s.torque_Nm, &s.depth_of_cut_m}) *v = body.vec<double>();
   if (!body.at_end()) body.corrupt();
   return c;
 }

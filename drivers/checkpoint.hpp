@@ -39,6 +39,20 @@ namespace cc::drivers {
 
 inline constexpr std::uint32_t kCheckpointFormat = 2;
 
+// Sums of the per-step forces of the sample interval being accumulated [N, N m] and their step count.
+struct ForceAccumulator {
+  double fc = 0, ff = 0, fx = 0, fy = 0, mz = 0;
+  long n = 0;
+  void add(double c, double f, double x, double y, double z) {
+    fc += c; ff += f; fx += x; fy += y; mz += z; ++n;
+  }
+};
+
+// Every force sample written so far [s, N, N m] and its depth-of-cut sample [m] (NaN where not measured).
+struct ForceSeries {
+  std::vector<double> t_s, Fc_N, Ff_N, Fx_N, Fy_N, torque_Nm, depth_of_cut_m;
+};
+
 struct RunCheckpoint {
   std::string version;      // cutcompare version that wrote it
   std::string fingerprint;  // run_fingerprint() of the run
@@ -47,12 +61,9 @@ struct RunCheckpoint {
   std::vector<std::uint8_t> body;
   std::vector<std::pair<std::string, std::vector<double>>> tool_arrays;
   // run loop
-  double acc_fc = 0, acc_ff = 0, acc_fx = 0, acc_fy = 0, acc_mz = 0;
-  long acc_n = 0;
+  ForceAccumulator acc;
   double next_sample_s = 0, next_checkpoint_s = 0, max_penetration_m = 0, wall_s = 0, loop_s = 0;
-  // every force sample written so far
-  std::vector<double> t_s, Fc_N, Ff_N, Fx_N, Fy_N, torque_Nm;
-  std::vector<double> depth_of_cut_m;  // per force sample (format 2; NaN where not measured)
+  ForceSeries series;  // depth_of_cut_m since format 2
 };
 
 // <stem>.restart for the HDF5 path <stem>.h5.

@@ -52,7 +52,7 @@ void check_output_targets(const std::string& h5) {
 std::string table_stem(const cc::drivers::Options& o) {
   const auto runs = cc::drivers::planned_runs(o);
   const std::filesystem::path dir = std::filesystem::path(runs.front().out_path).parent_path();
-  return (dir / (std::string(cc::drivers::to_string(o.scene)) + "_comparison")).string();
+  return (dir / (o.scene + "_comparison")).string();
 }
 }  // namespace
 
@@ -117,7 +117,7 @@ int main(int argc, char** argv) {
     }
     rows.push_back(res.row);
     std::printf("%s %s: %s, %ld steps, dt %.3g s, %.3g particle-steps/s, %s, wall %.1f s -> %s\n",
-                to_string(opt.scene), res.row.model.c_str(), res.status.c_str(), res.n_steps, res.dt_s,
+                opt.scene.c_str(), res.row.model.c_str(), res.status.c_str(), res.n_steps, res.dt_s,
                 res.particle_steps_per_s, mean_forces_text(res.row).c_str(), res.row.wall_s,
                 res.h5_path.c_str());
     std::fflush(stdout);

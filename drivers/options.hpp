@@ -28,20 +28,17 @@
 #include <string>
 #include <vector>
 
+#include "drivers/tool_model.hpp"
 #include "sph/kernel.hpp"
 
 namespace cc::drivers {
 
-enum class Scene { Orthogonal, Rotational };
-enum class ToolChoice { Sph, Fem, All };            // which tool model(s) to run; All = SPH tool + FE tool per CF
 enum class Continuity { Volume, Mass };              // density-rate form of the SPH solver (see sph/solver.hpp)
 enum class MaterialChoice { Epp, Jc };               // workpiece plasticity (sph/material_jc.hpp)
 enum class DamageChoice { None, Jc };                // workpiece failure model (JC only)
 enum class Support { Right, RightBottom };           // orthogonal workpiece clamp: 3 fixed layers each
 enum class SphToolState { Evolved, Extrapolated };   // SPH.NO.F wall state (sph/wall_state.hpp)
 
-const char* to_string(Scene s);
-const char* to_string(ToolChoice t);
 const char* to_string(Continuity c);
 const char* to_string(MaterialChoice m);
 const char* to_string(DamageChoice d);
@@ -52,8 +49,10 @@ const char* to_string(SphToolState s);
 // Defaults marked (assumption) are values the paper does not give (docs/scenes.md).
 struct Options {
   // --- scene and tool -----------------------------------------------------------------------------------------
-  Scene scene = Scene::Orthogonal;        // --scene orthogonal|rotational
-  ToolChoice tool = ToolChoice::All;      // --tool sph|fem|all (default all: SPH.NO.F and the FE tool per CF)
+  std::string scene = "orthogonal";      // --scene: a name of the scene table (scene_models(), scene.hpp)
+  std::string tool = "all";               // --tool: a name of the tool-model registry, or all (default: every
+                                          //   model; those with uses_cf once per CF)
+  const ToolRegistry* tool_models = &builtin_tool_models();  // the registry --tool chooses from (parse_options)
   std::vector<double> cf_list;            // --cf  Coulomb coefficients of the FE tool runs [-], each in [0, 2].
                                           //   fem: one value, default {0.17}; all: default {0, 0.17}; sph: empty
   bool cf_given = false;                  // --cf came from the command line or the config file
@@ -149,10 +148,12 @@ struct Options {
   std::string command_line;               // argv joined with spaces (arguments with blanks quoted)
   std::vector<std::string> explicit_options;  // names (without dashes) set by the command line or the config
 
-  // Initial particle spacing dx [mm]: feed / resolution (orthogonal) or radial depth / resolution (rotational).
+  // Initial particle spacing dx [mm]: the scene's depth (feed or radial depth) / resolution.
   double dx_mm() const;
   // Smoothing length h = h_over_dx * dx [mm].
   double h_mm() const;
+  // The tool models this run runs (--tool: one, or all of the registry), in run order.
+  std::vector<const ToolModel*> chosen_tools() const { return tool_models->chosen(tool); }
 };
 
 struct ParseResult {
@@ -163,17 +164,18 @@ struct ParseResult {
   Options options;                        // valid only when action == Run (or after --print-config)
 };
 
-// Parses argv (argv[0] = program name). Never prints, never calls exit().
-ParseResult parse_options(int argc, const char* const* argv);
+// Parses argv (argv[0] = program name). Never prints, never calls exit(). --tool chooses from `tools`
+// (which must outlive the options and the runs planned from them).
+ParseResult parse_options(int argc, const char* const* argv, const ToolRegistry& tools = builtin_tool_models());
 
 // Every option as TOML, one `key = value` per line in --help order, readable back with --config. Options the
 // run does not use (the other scene's parameters, cf with --tool sph, an unset t-end-ms) are written as comments.
 std::string options_to_toml(const Options&);
 
-// One planned simulation: the SPH tool or the FE tool with one Coulomb coefficient, and its output file.
+// One planned simulation: one tool model (with one Coulomb coefficient where it uses one) and its output file.
 struct PlannedRun {
-  ToolChoice tool = ToolChoice::Sph;      // Sph or Fem, never All
-  double cf = 0.0;                        // Coulomb coefficient [-]; unused (0) for Sph
+  const ToolModel* model = nullptr;       // an entry of Options::tool_models
+  double cf = 0.0;                        // Coulomb coefficient [-]; 0 for a model without one
   std::string out_path;                   // HDF5 file
 };
 std::vector<PlannedRun> planned_runs(const Options&);
@@ -182,12 +184,6 @@ std::vector<PlannedRun> planned_runs(const Options&);
 //   orthogonal: (L/dx + 6) (H/dx + 3) + tool;  rotational: ((arc + 4a)/dx + 6) (2a/dx + 3) + tool,
 //   arc = 2 sqrt(2 R a - a^2) the engaged chord; tool = (3 * resolution + 3)^2 particles.
 double estimate_particles(const Options&);
-// Orthogonal default workpiece length [mm]: the tool tip's end position (travel v (t_end - ramp/2) from
-// 1 dx left of the workpiece) + the depth-of-cut band 2.5 feed ahead of it + 3 h + 3 dx (fixed columns),
-// rounded up to 0.1 mm.
-double default_length_mm(const Options&);
-// Duration of the rotational engagement, tip below the surface [ms]: R * 2 acos((R - a)/R) / v_tip.
-double rotational_engagement_ms(const Options&);
 // Shortest decimal text for a coefficient, as used in file names: 0 -> "0", 0.17 -> "0.17".
 std::string format_cf(double cf);
 

@@ -17,6 +17,7 @@
 //   m = d = max(a, 10 h); left, bottom and right boundaries 3 layers fixed. The tool starts 3 dx of arc
 //   before entry and the default run ends 3 dx of arc after exit. Fc/Ff at the tip: e_c = e_theta,
 //   e_f = -e_r (docs/numerics.md §5.3); Fx, Fy, torque about O are written too.
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -28,8 +29,11 @@
 
 namespace cc::drivers {
 
+struct SceneModel;
+
 struct SceneSetup {
   std::string name;                      // "orthogonal" | "rotational"
+  const SceneModel* model = nullptr;     // the scene-table entry that built it
   double dx_m = 0, h_m = 0, width_m = 0;
   double xmin_m = 0, xmax_m = 0, ymin_m = 0, ymax_m = 0;  // neighbour-grid domain
   std::vector<double> x, y;              // workpiece and fixed particle centres [m]
@@ -44,17 +48,71 @@ struct SceneSetup {
   double feed_m = 0;                     // uncut chip thickness (orthogonal) / radial depth (rotational)
   double t_window0_s = 0, t_window1_s = 0;  // window of the comparison table's means
   std::vector<std::pair<std::string, double>> parameters;  // scene parameters, unit in the name
+  std::vector<std::pair<std::string, std::string>> text_parameters;  // scene choices, e.g. support
 
   // World position of the tool tip and the unit cutting / feed directions at time t.
   void tip(double t, double& x, double& y) const;
   void directions(double t, double& ecx, double& ecy, double& efx, double& efy) const;
   // Maps a tool-frame point to world coordinates at t = 0.
   void tool_to_world0(double X, double Y, double& x, double& y) const;
-  bool rotational() const { return motion.is_rotation(); }
+  // Adds a lattice of nx x ny particles with lower-left cell corner (x0, y0) [m]; fixed(i, j) marks
+  // the clamped ones.
+  template <class Fixed>
+  void add_block(double x0, double y0, int nx, int ny, Fixed fixed) {
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        x.push_back(x0 + (i + 0.5) * dx_m);
+        y.push_back(y0 + (j + 0.5) * dx_m);
+        body.push_back(fixed(i, j) ? cc::sph::Body::Fixed : cc::sph::Body::Workpiece);
+      }
+  }
 };
 
-// Throws std::invalid_argument with a message naming the field when the geometry cannot be built.
+// One entry of the scene table: what the options, the size guard, the driver and the output ask of
+// a scene. Adding a scene: its own file with a function returning its SceneModel, its options in
+// the option table (options.cpp) and one line in scene_models() (scene.cpp).
+struct SceneModel {
+  std::string name;                     // --scene value, file-name part, root attribute "scene"
+  std::vector<std::string> options;     // option names (no dashes) that only this scene reads
+  // The length --resolution divides [mm]: dx = depth_mm / resolution; depth_option names it (no dashes).
+  std::function<double(const Options&)> depth_mm;
+  std::string depth_option;
+  // Scene defaults of the options the user did not give (after every given value is set).
+  std::function<void(Options&)> apply_defaults;
+  // Simulated time [ms] when --t-end-ms is unset (NaN); NaN for a scene that always sets it.
+  std::function<double(const Options&)> unset_time_ms;
+  // The scene's own geometry rules; throws std::invalid_argument naming the option (see check_scene).
+  std::function<void(const Options&, std::vector<std::string>& warnings)> check;
+  // Rough workpiece + fixed particle count (the size guard; the tool is added by estimate_particles).
+  std::function<double(const Options&)> workpiece_particles;
+  std::function<SceneSetup(const Options&)> build;  // options checked by check_scene
+  bool force_xy_torque = false;  // /force also holds Fx_N, Fy_N, torque_Nm
+  bool chip_metrics = false;     // chip, contact length, rake stand-off, depth-of-cut error are measured
+};
+
+// The scene table (orthogonal, rotational) and its lookup; scene_model() throws
+// std::invalid_argument for an unknown name.
+const std::vector<SceneModel>& scene_models();
+const SceneModel& scene_model(const std::string& name);
+
+// Every geometry rule of the options, in one place: the tool profile (wedge angle, edge radius,
+// what contact::ToolProfile can build), the start ramp against the simulated time, then the scene's
+// own check. Throws std::invalid_argument naming the option(s); notes go to `warnings`.
+void check_scene(const Options& opt, std::vector<std::string>& warnings);
+
+// Simulated time [ms]: --t-end-ms, or the scene's time when it is unset.
+double simulated_time_ms(const Options& opt);
+
+// Checks (check_scene) and builds the scene of the options. Throws std::invalid_argument with a
+// message naming the field when the geometry cannot be built.
 SceneSetup build_scene(const Options& opt);
+
+// Orthogonal default workpiece length [mm]: the tool tip's end position (travel v (t_end - ramp/2) from
+// 1 dx left of the workpiece) + the depth-of-cut band 2.5 feed ahead of it + 3 h + 3 dx (fixed columns),
+// rounded up to 0.1 mm.
+double default_length_mm(const Options&);
+// Duration of the rotational engagement, tip below the surface [ms]: R * 2 acos((R - a)/R) / v_tip.
+double rotational_engagement_ms(const Options&);
 
 // The tool profile the scene builds from the options (rake, clearance, edge radius, face lengths:
 // rake face max(3 depth, 12 dx) + 2 r, flank max(1.5 depth, 8 dx) + 2 r).

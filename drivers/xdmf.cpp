@@ -6,25 +6,11 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "drivers/text.hpp"
+
 namespace cc::drivers {
 
 namespace {
-
-std::string escape_xml(const std::string& s) {
-  std::string out;
-  out.reserve(s.size());
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 std::string fmt_double(double v) {
   char buf[64];

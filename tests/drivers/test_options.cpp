@@ -17,13 +17,12 @@
 
 #include "cutcompare_version.hpp"
 #include "drivers/options.hpp"
+#include "drivers/scene.hpp"
 
 namespace fs = std::filesystem;
 using cc::drivers::Continuity;
 using cc::drivers::Options;
 using cc::drivers::ParseResult;
-using cc::drivers::Scene;
-using cc::drivers::ToolChoice;
 using cc::drivers::Support;
 using cc::drivers::SphToolState;
 using Action = ParseResult::Action;
@@ -252,8 +251,8 @@ TEST_F(OptionsTest, OrthogonalDefaultsMatchScenesMd) {
   const ParseResult r = parse({});
   ASSERT_EQ(r.action, Action::Run) << r.message;
   const Options& o = r.options;
-  EXPECT_EQ(o.scene, Scene::Orthogonal);
-  EXPECT_EQ(o.tool, ToolChoice::All);
+  EXPECT_EQ(o.scene, "orthogonal");
+  EXPECT_EQ(o.tool, "all");
   EXPECT_EQ(o.cf_list, (std::vector<double>{0.0, 0.17}));
   EXPECT_FALSE(o.cf_given);
   EXPECT_EQ(o.resolution, 10);
@@ -340,7 +339,7 @@ TEST_F(OptionsTest, OutputNamesAndPlannedRuns) {
   auto runs = cc::drivers::planned_runs(parse({"--tool", "fem"}).options);
   ASSERT_EQ(runs.size(), 1u);
   EXPECT_EQ(runs[0].out_path, "runs/orthogonal_fem_cf0.17.h5");
-  EXPECT_EQ(runs[0].tool, ToolChoice::Fem);
+  EXPECT_EQ(runs[0].model->name, "fem");
   EXPECT_DOUBLE_EQ(runs[0].cf, 0.17);
 
   runs = cc::drivers::planned_runs(parse({"--tool", "sph", "--scene", "rotational"}).options);
@@ -350,7 +349,7 @@ TEST_F(OptionsTest, OutputNamesAndPlannedRuns) {
   runs = cc::drivers::planned_runs(parse({"--out", "study"}).options);
   ASSERT_EQ(runs.size(), 3u);
   EXPECT_EQ(runs[0].out_path, "study/orthogonal_sph.h5");
-  EXPECT_EQ(runs[0].tool, ToolChoice::Sph);
+  EXPECT_EQ(runs[0].model->name, "sph");
   EXPECT_EQ(runs[1].out_path, "study/orthogonal_fem_cf0.h5");
   EXPECT_EQ(runs[2].out_path, "study/orthogonal_fem_cf0.17.h5");
   EXPECT_DOUBLE_EQ(runs[2].cf, 0.17);

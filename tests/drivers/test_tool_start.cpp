@@ -15,7 +15,7 @@
 #include "drivers/options.hpp"
 #include "drivers/run.hpp"
 #include "drivers/scene.hpp"
-#include "drivers/tool_factory.hpp"
+#include "drivers/tool_model.hpp"
 #include "sph/material.hpp"
 #include "sph/particles.hpp"
 
