@@ -53,6 +53,15 @@ struct ForceSeries {
   std::vector<double> t_s, Fc_N, Ff_N, Fx_N, Fy_N, torque_Nm, depth_of_cut_m;
 };
 
+// The run loop's own state: what a checkpoint keeps besides the solver's and the tool's.
+struct LoopState {
+  ForceAccumulator acc;
+  double next_sample_s = 0, next_checkpoint_s = 0;  // simulated times [s]
+  double max_penetration_m = 0;
+  double wall_s = 0, loop_s = 0;  // wall time of the run (all its parts) and of its steps alone [s]
+  ForceSeries series;             // depth_of_cut_m since format 2
+};
+
 struct RunCheckpoint {
   std::string version;      // cutcompare version that wrote it
   std::string fingerprint;  // run_fingerprint() of the run
@@ -60,10 +69,7 @@ struct RunCheckpoint {
   std::vector<std::pair<std::string, std::vector<double>>> solver_arrays;
   std::vector<std::uint8_t> body;
   std::vector<std::pair<std::string, std::vector<double>>> tool_arrays;
-  // run loop
-  ForceAccumulator acc;
-  double next_sample_s = 0, next_checkpoint_s = 0, max_penetration_m = 0, wall_s = 0, loop_s = 0;
-  ForceSeries series;  // depth_of_cut_m since format 2
+  LoopState loop;
 };
 
 // <stem>.restart for the HDF5 path <stem>.h5.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "drivers/scene.hpp"
 #include "drivers/text.hpp"
@@ -59,18 +60,26 @@ class TableBuilder {
     t_.push_back(std::move(s));
     return t_.back();
   }
+  // `given`, if any, records that the value was set (a default depends on it).
   OptionSpec& real(std::string name, double Options::*m, std::string unit, std::string what, std::string def,
-                   Range r) {
+                   Range r, bool Options::*given = nullptr) {
     OptionSpec& s = row(std::move(name), OptionKind::Real, std::move(unit), std::move(what), std::move(def));
     s.range = r;
-    s.set = [m](Options& o, const OptionValue& v) { o.*m = std::get<double>(v); };
+    s.set = [m, given](Options& o, const OptionValue& v) {
+      o.*m = std::get<double>(v);
+      if (given) o.*given = true;
+    };
     s.toml = [m](const Options& o) { return toml_real(o.*m); };
     return s;
   }
-  OptionSpec& integer(std::string name, int Options::*m, std::string what, std::string def, Range r) {
+  OptionSpec& integer(std::string name, int Options::*m, std::string what, std::string def, Range r,
+                      bool Options::*given = nullptr) {
     OptionSpec& s = row(std::move(name), OptionKind::Integer, "count", std::move(what), std::move(def));
     s.range = r;
-    s.set = [m](Options& o, const OptionValue& v) { o.*m = static_cast<int>(std::get<long long>(v)); };
+    s.set = [m, given](Options& o, const OptionValue& v) {
+      o.*m = static_cast<int>(std::get<long long>(v));
+      if (given) o.*given = true;
+    };
     s.toml = [m](const Options& o) { return std::to_string(o.*m); };
     return s;
   }
@@ -88,6 +97,23 @@ class TableBuilder {
     s.set = [set](Options& o, const OptionValue& v) { set(o, std::get<std::string>(v)); };
     s.toml = [get](const Options& o) { return toml_quote(get(o)); };
     return s;
+  }
+  // A choice between named values of one Options member (an enum or a bool), in --help order.
+  template <class E>
+  OptionSpec& named(std::string name, std::vector<std::pair<std::string, E>> values, std::string what,
+                    std::string def, E Options::*m) {
+    std::vector<std::string> names;
+    for (const auto& [text, v] : values) names.push_back(text);
+    const auto set = [values, m](Options& o, const std::string& text) {
+      for (const auto& [t, v] : values)
+        if (t == text) o.*m = v;
+    };
+    const auto get = [values, m](const Options& o) {
+      for (const auto& [t, v] : values)
+        if (o.*m == v) return t;
+      return std::string();
+    };
+    return choice(std::move(name), std::move(names), std::move(what), std::move(def), set, get);
   }
   OptionSpec& cli_only(std::string name, OptionKind kind, std::string unit, std::string what) {
     OptionSpec& s = row(std::move(name), kind, std::move(unit), std::move(what),
@@ -144,11 +170,7 @@ void scene_and_tool_rows(TableBuilder& t, const ToolRegistry& tools) {
             closed(4, 200));
   // t-end-ms also records that it was given (the rotational default depends on it).
   t.real("t-end-ms", &Options::t_end_ms, "ms", "simulated time", "0.2 (orthogonal), whole engagement (rotational)",
-         open_lo(0, 100))
-      .set = [](Options& o, const OptionValue& v) {
-    o.t_end_ms = std::get<double>(v);
-    o.t_end_given = true;
-  };
+         open_lo(0, 100), &Options::t_end_given);
 }
 
 void orthogonal_rows(TableBuilder& t) {
@@ -158,18 +180,12 @@ void orthogonal_rows(TableBuilder& t) {
   t.real("length-mm", &Options::length_mm, "mm",
          "workpiece length L (assumption); the default follows the cut: tool travel + 2.5 feed (the depth-of-cut "
          "band ahead of the tool) + 3 h + 3 dx, rounded up to 0.1 mm (4.0 at the defaults)",
-         "follows the cut", open_lo(0, 1000))
-      .set = [](Options& o, const OptionValue& v) {
-    o.length_mm = std::get<double>(v);
-    o.length_given = true;
-  };
+         "follows the cut", open_lo(0, 1000), &Options::length_given);
   t.real("height-mm", &Options::height_mm, "mm", "workpiece height H (assumption)", "1", open_lo(0, 1000));
-  t.choice("support", {"right", "right-bottom"},
-           "workpiece clamp (3 fixed particle layers each): right = the right end only (the paper's condition; the "
-           "free end swings), right-bottom = the right end and the bottom",
-           "right-bottom",
-           [](Options& o, const std::string& v) { o.support = v == "right" ? Support::Right : Support::RightBottom; },
-           [](const Options& o) { return std::string(to_string(o.support)); });
+  t.named<Support>("support", {{"right", Support::Right}, {"right-bottom", Support::RightBottom}},
+                   "workpiece clamp (3 fixed particle layers each): right = the right end only (the paper's "
+                   "condition; the free end swings), right-bottom = the right end and the bottom",
+                   "right-bottom", &Options::support);
 }
 
 void profile_rows(TableBuilder& t) {
@@ -179,28 +195,20 @@ void profile_rows(TableBuilder& t) {
   t.real("edge-radius-um", &Options::edge_radius_um, "um", "cutting-edge radius, 0 = sharp (assumption)", "0",
          closed(0, 1000));
   t.real("width-mm", &Options::width_mm, "mm", "out-of-plane width b = depth of cut (plane strain; force x b)",
-         "4 (orthogonal), 0.1 (rotational)", open_lo(0, 1000))
-      .set = [](Options& o, const OptionValue& v) {
-    o.width_mm = std::get<double>(v);
-    o.width_given = true;
-  };
+         "4 (orthogonal), 0.1 (rotational)", open_lo(0, 1000), &Options::width_given);
 }
 
 void sph_tool_rows(TableBuilder& t) {
   t.group("SPH.NO.F tool (--tool sph or all)");
-  t.choice("sph-tool-state", {"evolved", "extrapolated"},
-           "SPH.NO.F wall state: evolved = tool density from the continuity equation, p = max(0, K(rho/rho0 - 1)) "
-           "(rule A1); extrapolated = p from the workpiece neighbours plus the acceleration term (Adami, Hu & "
-           "Adams 2012), p >= 0, density from the EOS inverse, p = 0 without workpiece neighbours",
-           "evolved",
-           [](Options& o, const std::string& v) {
-             o.sph_tool_state = v == "evolved" ? SphToolState::Evolved : SphToolState::Extrapolated;
-           },
-           [](const Options& o) { return std::string(to_string(o.sph_tool_state)); });
-  t.choice("sph-tool-viscosity", {"on", "off"},
-           "SPH.NO.F: artificial viscosity on tool-workpiece particle pairs (workpiece pairs keep it either way)",
-           "on", [](Options& o, const std::string& v) { o.sph_tool_viscosity = v == "on"; },
-           [](const Options& o) { return std::string(o.sph_tool_viscosity ? "on" : "off"); });
+  t.named<SphToolState>(
+      "sph-tool-state", {{"evolved", SphToolState::Evolved}, {"extrapolated", SphToolState::Extrapolated}},
+      "SPH.NO.F wall state: evolved = tool density from the continuity equation, p = max(0, K(rho/rho0 - 1)) "
+      "(rule A1); extrapolated = p from the workpiece neighbours plus the acceleration term (Adami, Hu & "
+      "Adams 2012), p >= 0, density from the EOS inverse, p = 0 without workpiece neighbours",
+      "evolved", &Options::sph_tool_state);
+  t.named<bool>("sph-tool-viscosity", {{"on", true}, {"off", false}},
+                "SPH.NO.F: artificial viscosity on tool-workpiece particle pairs (workpiece pairs keep it either way)",
+                "on", &Options::sph_tool_viscosity);
 }
 
 void rotational_rows(TableBuilder& t) {
@@ -248,15 +256,13 @@ void solver_rows(TableBuilder& t) {
          "tool start ramp of the orthogonal scene: velocity rises from 0 to full over this time (the rotational "
          "tool is already spinning at full speed when it starts, 3 dx of arc before the workpiece)", "2",
          closed(0, 1000));
-  t.choice("continuity", {"volume", "mass"},
-           "density-rate form: volume (rho_i sum V_j ...) or mass (sum m_j ..., paper Eq. 10)", "volume",
-           [](Options& o, const std::string& v) { o.continuity = v == "volume" ? Continuity::Volume : Continuity::Mass; },
-           [](const Options& o) { return std::string(to_string(o.continuity)); });
-  t.choice("contact-query", {"fcl", "exact"},
-           "proximity query of the FE tool: fcl = FCL mesh distance (exact 2D routine as guarded fallback), "
-           "exact = the exact 2D point-to-profile routine only",
-           "fcl", [](Options& o, const std::string& v) { o.contact_fcl = v == "fcl"; },
-           [](const Options& o) { return std::string(o.contact_fcl ? "fcl" : "exact"); });
+  t.named<Continuity>("continuity", {{"volume", Continuity::Volume}, {"mass", Continuity::Mass}},
+                      "density-rate form: volume (rho_i sum V_j ...) or mass (sum m_j ..., paper Eq. 10)", "volume",
+                      &Options::continuity);
+  t.named<bool>("contact-query", {{"fcl", true}, {"exact", false}},
+                "proximity query of the FE tool: fcl = FCL mesh distance (exact 2D routine as guarded fallback), "
+                "exact = the exact 2D point-to-profile routine only",
+                "fcl", &Options::contact_fcl);
   t.real("sample-us", &Options::sample_us, "us",
          "force sample interval: each sample is the mean per-step force over this much simulated time", "0.5",
          open_lo(0, 1000));
@@ -274,18 +280,14 @@ void solver_rows(TableBuilder& t) {
 
 void material_rows(TableBuilder& t) {
   t.group("Workpiece material (--material jc: Johnson-Cook; defaults A2024-T351, validation/data/materials.csv)");
-  t.choice("material", {"epp", "jc"},
-           "workpiece plasticity: epp = elastic-perfectly plastic, sigma_y 440 MPa (paper Table 2); jc = Johnson-Cook "
-           "with adiabatic heating (frames get T_K)",
-           "epp",
-           [](Options& o, const std::string& v) { o.material = v == "jc" ? MaterialChoice::Jc : MaterialChoice::Epp; },
-           [](const Options& o) { return std::string(to_string(o.material)); });
-  t.choice("damage", {"none", "jc"},
-           "workpiece failure: jc = Johnson-Cook damage D1-D5 (needs --material jc); failed material (D >= 1) keeps "
-           "no deviatoric stress and no tension",
-           "none",
-           [](Options& o, const std::string& v) { o.damage = v == "jc" ? DamageChoice::Jc : DamageChoice::None; },
-           [](const Options& o) { return std::string(to_string(o.damage)); });
+  t.named<MaterialChoice>("material", {{"epp", MaterialChoice::Epp}, {"jc", MaterialChoice::Jc}},
+                          "workpiece plasticity: epp = elastic-perfectly plastic, sigma_y 440 MPa (paper Table 2); "
+                          "jc = Johnson-Cook with adiabatic heating (frames get T_K)",
+                          "epp", &Options::material);
+  t.named<DamageChoice>("damage", {{"none", DamageChoice::None}, {"jc", DamageChoice::Jc}},
+                        "workpiece failure: jc = Johnson-Cook damage D1-D5 (needs --material jc); failed material "
+                        "(D >= 1) keeps no deviatoric stress and no tension",
+                        "none", &Options::damage);
   const auto jc = [&t](std::string name, double Options::*m, std::string unit, std::string what, std::string def,
                        Range r, OptionUse use = OptionUse::Jc) {
     t.real(std::move(name), m, std::move(unit), std::move(what), std::move(def), r).use = use;
@@ -312,11 +314,7 @@ void material_rows(TableBuilder& t) {
 
 void run_rows(TableBuilder& t) {
   t.group("Run");
-  OptionSpec& threads = t.integer("threads", &Options::threads, "worker threads", "all cores", closed(1, 256));
-  threads.set = [](Options& o, const OptionValue& v) {
-    o.threads = static_cast<int>(std::get<long long>(v));
-    o.threads_given = true;
-  };
+  t.integer("threads", &Options::threads, "worker threads", "all cores", closed(1, 256), &Options::threads_given);
   t.flag("quiet", &Options::quiet, "no progress output");
   t.real("checkpoint-every-ms", &Options::checkpoint_every_ms, "ms",
          "write the restart file <out stem>.restart every this much simulated time; 0 = only when "

@@ -41,6 +41,16 @@ auto guarded(const std::string& path, const char* action, F&& f) -> decltype(f()
   }
 }
 
+// Every value of a dataset, row-major, converted to T (the HDF5 memory type `type`).
+template <class T>
+std::vector<T> read_all(H5::H5File& file, const std::string& dataset_path, const H5::PredType& type) {
+  H5::DataSet ds = file.openDataSet(dataset_path);
+  const hssize_t n = ds.getSpace().getSimpleExtentNpoints();
+  std::vector<T> v(static_cast<std::size_t>(n));
+  if (n > 0) ds.read(v.data(), type);
+  return v;
+}
+
 std::string stem_of(const std::string& h5_path) {
   fs::path p(h5_path);
   const std::string ext = p.extension().string();
@@ -591,13 +601,8 @@ std::string RunReader::object_attribute_string(const std::string& object_path,
 }
 
 std::vector<std::int32_t> RunReader::read_i32(const std::string& dataset_path) const {
-  return guarded(path_, ("dataset '" + dataset_path + "'").c_str(), [&] {
-    H5::DataSet ds = file_->openDataSet(dataset_path);
-    const hssize_t n = ds.getSpace().getSimpleExtentNpoints();
-    std::vector<std::int32_t> v(static_cast<std::size_t>(n));
-    if (n > 0) ds.read(v.data(), H5::PredType::NATIVE_INT32);
-    return v;
-  });
+  return guarded(path_, ("dataset '" + dataset_path + "'").c_str(),
+                 [&] { return read_all<std::int32_t>(*file_, dataset_path, H5::PredType::NATIVE_INT32); });
 }
 
 bool RunReader::exists(const std::string& path) const {
@@ -640,23 +645,13 @@ bool RunReader::chunked(const std::string& dataset_path) const {
 }
 
 std::vector<double> RunReader::read_doubles(const std::string& dataset_path) const {
-  return guarded(path_, ("dataset '" + dataset_path + "'").c_str(), [&] {
-    H5::DataSet ds = file_->openDataSet(dataset_path);
-    const hssize_t n = ds.getSpace().getSimpleExtentNpoints();
-    std::vector<double> v(static_cast<std::size_t>(n));
-    if (n > 0) ds.read(v.data(), H5::PredType::NATIVE_DOUBLE);
-    return v;
-  });
+  return guarded(path_, ("dataset '" + dataset_path + "'").c_str(),
+                 [&] { return read_all<double>(*file_, dataset_path, H5::PredType::NATIVE_DOUBLE); });
 }
 
 std::vector<std::uint8_t> RunReader::read_u8(const std::string& dataset_path) const {
-  return guarded(path_, ("dataset '" + dataset_path + "'").c_str(), [&] {
-    H5::DataSet ds = file_->openDataSet(dataset_path);
-    const hssize_t n = ds.getSpace().getSimpleExtentNpoints();
-    std::vector<std::uint8_t> v(static_cast<std::size_t>(n));
-    if (n > 0) ds.read(v.data(), H5::PredType::NATIVE_UINT8);
-    return v;
-  });
+  return guarded(path_, ("dataset '" + dataset_path + "'").c_str(),
+                 [&] { return read_all<std::uint8_t>(*file_, dataset_path, H5::PredType::NATIVE_UINT8); });
 }
 
 std::vector<std::string> RunReader::frame_groups() const {

@@ -274,7 +274,7 @@ class Simulation {
   void write_frame();
   void save_checkpoint();
   double wall_s() const {
-    return wall_before_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
+    return state_.wall_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
   }
   RunResult finish();
 
@@ -294,10 +294,7 @@ class Simulation {
   // Frames: the start state at t = 0, then --frames N evenly spread up to t_end (N = 0: none at all).
   std::vector<double> frame_times_;
   std::size_t next_frame_ = 0;
-  ForceSeries series_;  // every force sample written (also for checkpoints)
-  ForceAccumulator acc_;
-  double max_pen_ = 0.0, next_sample_ = 0.0, next_ckpt_ = 0.0;
-  double wall_before_ = 0.0, loop_s_ = 0.0;  // wall time of the runs this one continues; stepping time
+  LoopState state_;  // every force sample written, the schedule; wall_s: of the runs this one continues
   double t_eps_ = 0.0;
   std::string status_ = "completed";
   int code_ = kExitCompleted;
@@ -333,7 +330,7 @@ void Simulation::open_output() {
     out_->set_attribute("restarted_from", opt_.restart_path);
     out_->set_attribute("restart_step", ck_.solver.step);
     out_->set_attribute("restart_t_s", ck_.solver.t);
-    const ForceSeries& f = ck_.series;
+    const ForceSeries& f = ck_.loop.series;
     for (std::size_t k = 0; k < f.t_s.size(); ++k)
       out_->append_force(f.t_s[k], f.Fc_N[k], f.Ff_N[k], f.Fx_N[k], f.Fy_N[k], f.torque_Nm[k]);
   }
@@ -344,20 +341,17 @@ void Simulation::open_output() {
 // checkpoint (the frames a run at this time has written already: all those due up to its time).
 void Simulation::schedule() {
   for (int k = 1; k <= opt_.frames; ++k) frame_times_.push_back(scene_.t_end_s * k / opt_.frames);
-  next_sample_ = sample_s_;
-  next_ckpt_ = ckpt_s_ > 0 ? ckpt_s_ : std::numeric_limits<double>::infinity();
-  if (restarted_) {
-    series_ = ck_.series;
-    acc_ = ck_.acc;
-    next_sample_ = ck_.next_sample_s;
-    max_pen_ = ck_.max_penetration_m;
-    wall_before_ = ck_.wall_s;
-    loop_s_ = ck_.loop_s;
-    const double t0 = solver_->time(), te = 1e-3 * solver_->dt();
-    while (next_frame_ < frame_times_.size() && frame_times_[next_frame_] <= t0 + te) ++next_frame_;
-    if (ckpt_s_ > 0) next_ckpt_ = ckpt_s_ * (std::floor(t0 / ckpt_s_) + 1.0);
-  }
+  state_.next_sample_s = sample_s_;
+  const double t0 = solver_->time();
   t_eps_ = 1e-3 * solver_->dt();
+  if (restarted_) {
+    state_ = ck_.loop;
+    while (next_frame_ < frame_times_.size() && frame_times_[next_frame_] <= t0 + t_eps_) ++next_frame_;
+  }
+  // the next multiple of --checkpoint-every-ms after the start
+  state_.next_checkpoint_s = ckpt_s_ <= 0   ? std::numeric_limits<double>::infinity()
+                             : restarted_ ? ckpt_s_ * (std::floor(t0 / ckpt_s_) + 1.0)
+                                          : ckpt_s_;
 }
 
 void Simulation::write_frame() {
@@ -373,28 +367,25 @@ void Simulation::save_checkpoint() {
   RunCheckpoint c;
   capture_state(c, *solver_, *tb_.tool);
   c.fingerprint = fingerprint_;
-  c.acc = acc_;
-  c.next_sample_s = next_sample_;
-  c.next_checkpoint_s = next_ckpt_;
-  c.max_penetration_m = max_pen_;
-  c.wall_s = wall_s();
-  c.loop_s = loop_s_;
-  c.series = series_;
+  c.loop = state_;
+  c.loop.wall_s = wall_s();
   write_checkpoint(checkpoint_path(plan_.out_path), c);
 }
 
 void Simulation::record_sample(double t) {
-  const double n = static_cast<double>(acc_.n);
-  out_->append_force(t, acc_.fc / n, acc_.ff / n, acc_.fx / n, acc_.fy / n, acc_.mz / n);
-  series_.t_s.push_back(t);
-  series_.Fc_N.push_back(acc_.fc / n);
-  series_.Ff_N.push_back(acc_.ff / n);
-  series_.Fx_N.push_back(acc_.fx / n);
-  series_.Fy_N.push_back(acc_.fy / n);
-  series_.torque_Nm.push_back(acc_.mz / n);
-  series_.depth_of_cut_m.push_back(doc_->sample(t, solver_->particles()));
-  acc_ = ForceAccumulator{};
-  next_sample_ += sample_s_;
+  ForceAccumulator& acc = state_.acc;
+  ForceSeries& f = state_.series;
+  const double n = static_cast<double>(acc.n);
+  out_->append_force(t, acc.fc / n, acc.ff / n, acc.fx / n, acc.fy / n, acc.mz / n);
+  f.t_s.push_back(t);
+  f.Fc_N.push_back(acc.fc / n);
+  f.Ff_N.push_back(acc.ff / n);
+  f.Fx_N.push_back(acc.fx / n);
+  f.Fy_N.push_back(acc.fy / n);
+  f.torque_Nm.push_back(acc.mz / n);
+  f.depth_of_cut_m.push_back(doc_->sample(t, solver_->particles()));
+  acc = ForceAccumulator{};
+  state_.next_sample_s += sample_s_;
 }
 
 // Forces of the step (Fc, Ff along the scene's directions, for the full width b), then whatever
@@ -404,18 +395,18 @@ void Simulation::after_step() {
   double ecx, ecy, efx, efy;
   scene_.directions(t, ecx, ecy, efx, efy);
   const double Fx = tb_.tool->force_x(), Fy = tb_.tool->force_y();
-  acc_.add(-(Fx * ecx + Fy * ecy) * b, (Fx * efx + Fy * efy) * b, Fx * b, Fy * b, tb_.tool->torque() * b);
-  max_pen_ = std::max(max_pen_, tb_.tool->diagnostics().max_penetration_m);
+  state_.acc.add(-(Fx * ecx + Fy * ecy) * b, (Fx * efx + Fy * efy) * b, Fx * b, Fy * b, tb_.tool->torque() * b);
+  state_.max_penetration_m = std::max(state_.max_penetration_m, tb_.tool->diagnostics().max_penetration_m);
   const bool last = t >= scene_.t_end_s - t_eps_;
-  if (t >= next_sample_ - t_eps_ || last) record_sample(t);
+  if (t >= state_.next_sample_s - t_eps_ || last) record_sample(t);
   if (next_frame_ < frame_times_.size() && (t >= frame_times_[next_frame_] - t_eps_ || last)) {
     solver_->check_health();  // never write a snapshot that a health check would reject
     write_frame();
     while (next_frame_ < frame_times_.size() && frame_times_[next_frame_] <= t + t_eps_) ++next_frame_;
   }
-  if (t >= next_ckpt_ - t_eps_ && !last) {
+  if (t >= state_.next_checkpoint_s - t_eps_ && !last) {
     save_checkpoint();
-    while (next_ckpt_ <= t + t_eps_) next_ckpt_ += ckpt_s_;
+    while (state_.next_checkpoint_s <= t + t_eps_) state_.next_checkpoint_s += ckpt_s_;
   }
   const auto now = std::chrono::steady_clock::now();
   if (now - last_flush_ > std::chrono::seconds(2)) {
@@ -438,7 +429,7 @@ void Simulation::loop() {
       }
       const auto s0 = std::chrono::steady_clock::now();
       solver_->step();
-      loop_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
+      state_.loop_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
       after_step();
     }
   } catch (const cc::sph::UnstableError& e) {
@@ -465,13 +456,14 @@ RunResult Simulation::finish() {
   RunWriter& out = *out_;
   const auto& p = solver_->particles();
   const double wall = wall_s();
-  const double psps = loop_s_ > 0 ? static_cast<double>(p.size()) * solver_->step_count() / loop_s_ : 0.0;
+  const double loop_s = state_.loop_s;
+  const double psps = loop_s > 0 ? static_cast<double>(p.size()) * solver_->step_count() / loop_s : 0.0;
   RunResult r;
   r.n_steps = solver_->step_count();
   r.dt_s = solver_->dt();
   r.particle_steps_per_s = psps;
   out.set_attribute("n_steps", r.n_steps);
-  set_attributes(out, {{"wall_s", wall}, {"particle_steps_per_s", psps}, {"max_penetration_m", max_pen_},
+  set_attributes(out, {{"wall_s", wall}, {"particle_steps_per_s", psps}, {"max_penetration_m", state_.max_penetration_m},
                        {"energy_error", solver_->budgets().energy_error()},
                        {"momentum_residual", solver_->budgets().momentum_residual()}});
   out.set_attribute("fcl_fallbacks", tb_.tool->diagnostics().fallbacks);
@@ -480,15 +472,15 @@ RunResult Simulation::finish() {
   ComparisonRow& row = r.row;
   row.model = plan_.model->run_label(plan_.cf);
   row.cf = plan_.model->uses_cf ? plan_.cf : ComparisonRow::nan;
-  write_window_statistics(out, row, series_, scene_);
+  write_window_statistics(out, row, state_.series, scene_);
   if (doc_->on()) {
     long n = 0;
-    const double doc = doc_->window_mean(series_, n);
+    const double doc = doc_->window_mean(state_.series, n);
     row.depth_of_cut_error_um = doc * 1e6;
     set_if_finite(out, "depth_of_cut_error_m", doc);
     out.set_attribute("depth_of_cut_samples", n);
   }
-  row.max_penetration_um = max_pen_ * 1e6;
+  row.max_penetration_um = state_.max_penetration_m * 1e6;
   row.n_particles = static_cast<long>(p.size());
   row.wall_s = wall;
   if (scene_.model->chip_metrics && code_ == kExitCompleted) write_chip_metrics(out, row, scene_, *solver_);

@@ -138,6 +138,14 @@ cc::contact::ToolProfileParams tool_profile_params(const Options& o) {
   return pp;
 }
 
+void SceneSetup::set_tool_profile(const cc::contact::ToolProfileParams& pp) {
+  rake_deg = pp.rake_deg;
+  clearance_deg = pp.clearance_deg;
+  edge_radius_m = pp.edge_radius;
+  rake_length_m = pp.rake_length;
+  flank_length_m = pp.flank_length;
+}
+
 void SceneSetup::tool_to_world0(double X, double Y, double& x, double& y) const {
   const double c = std::cos(tool_angle0_rad), s = std::sin(tool_angle0_rad);
   x = tool_x0_m + c * X - s * Y;

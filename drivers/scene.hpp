@@ -53,6 +53,8 @@ struct SceneSetup {
   // World position of the tool tip and the unit cutting / feed directions at time t.
   void tip(double t, double& x, double& y) const;
   void directions(double t, double& ecx, double& ecy, double& efx, double& efy) const;
+  // Copies the profile's angles [deg], edge radius and face lengths [m] into the fields above.
+  void set_tool_profile(const cc::contact::ToolProfileParams& pp);
   // Maps a tool-frame point to world coordinates at t = 0.
   void tool_to_world0(double X, double Y, double& x, double& y) const;
   // Adds a lattice of nx x ny particles with lower-left cell corner (x0, y0) [m]; fixed(i, j) marks

@@ -70,11 +70,7 @@ SceneSetup build_orthogonal(const Options& o) {
   s.v_ref_m_s = V;
   s.t_end_s = (o.t_end_given ? o.t_end_ms : 0.2) * 1e-3;
   const cc::contact::ToolProfileParams pp = tool_profile_params(o);
-  s.rake_deg = pp.rake_deg;
-  s.clearance_deg = pp.clearance_deg;
-  s.edge_radius_m = pp.edge_radius;
-  s.rake_length_m = pp.rake_length;
-  s.flank_length_m = pp.flank_length;
+  s.set_tool_profile(pp);
   const int nx = static_cast<int>(std::lround(L / s.dx_m)), ny = static_cast<int>(std::lround(H / s.dx_m));
   // clamp: the last 3 columns (the paper's right boundary), with --support right-bottom also the 3 bottom rows
   const bool bottom = o.support == Support::RightBottom;
@@ -134,19 +130,17 @@ double orthogonal_tool_start_x(const cc::contact::ToolProfile& prof, double dx, 
 }
 
 SceneModel orthogonal_scene_model() {
-  SceneModel m;
-  m.name = "orthogonal";
-  m.options = {"speed-m-min", "feed-mm", "length-mm", "height-mm", "support", "ramp-us"};
-  m.depth_mm = [](const Options& o) { return o.feed_mm; };
-  m.depth_option = "feed-mm";
-  m.apply_defaults = orthogonal_defaults;
-  m.unset_time_ms = [](const Options&) { return std::numeric_limits<double>::quiet_NaN(); };
-  m.check = check_orthogonal;
-  m.workpiece_particles = orthogonal_particles;
-  m.build = build_orthogonal;
-  m.force_xy_torque = false;
-  m.chip_metrics = true;
-  return m;
+  return {.name = "orthogonal",
+          .options = {"speed-m-min", "feed-mm", "length-mm", "height-mm", "support", "ramp-us"},
+          .depth_mm = [](const Options& o) { return o.feed_mm; },
+          .depth_option = "feed-mm",
+          .apply_defaults = orthogonal_defaults,
+          .unset_time_ms = [](const Options&) { return std::numeric_limits<double>::quiet_NaN(); },
+          .check = check_orthogonal,
+          .workpiece_particles = orthogonal_particles,
+          .build = build_orthogonal,
+          .force_xy_torque = false,
+          .chip_metrics = true};
 }
 
 }  // namespace cc::drivers

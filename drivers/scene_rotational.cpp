@@ -43,11 +43,7 @@ SceneSetup build_rotational(const Options& o) {
   s.y_surface_m = 0.0;
   s.v_ref_m_s = V;
   const cc::contact::ToolProfileParams pp = tool_profile_params(o);
-  s.rake_deg = pp.rake_deg;
-  s.clearance_deg = pp.clearance_deg;
-  s.edge_radius_m = pp.edge_radius;
-  s.rake_length_m = pp.rake_length;
-  s.flank_length_m = pp.flank_length;
+  s.set_tool_profile(pp);
   const double th_e = std::acos((R - a) / R);
   const double x_e = R * std::sin(th_e);
   const double margin = std::max(a, 10.0 * s.h_m);
@@ -94,19 +90,11 @@ double rotational_engagement_ms(const Options& o) {
 }
 
 SceneModel rotational_scene_model() {
-  SceneModel m;
-  m.name = "rotational";
-  m.options = {"tip-speed-m-s", "radial-depth-mm", "tool-radius-mm"};
-  m.depth_mm = [](const Options& o) { return o.radial_depth_mm; };
-  m.depth_option = "radial-depth-mm";
-  m.apply_defaults = rotational_defaults;
-  m.unset_time_ms = rotational_engagement_ms;
-  m.check = check_rotational;
-  m.workpiece_particles = rotational_particles;
-  m.build = build_rotational;
-  m.force_xy_torque = true;
-  m.chip_metrics = false;
-  return m;
+  return {.name = "rotational", .options = {"tip-speed-m-s", "radial-depth-mm", "tool-radius-mm"},
+          .depth_mm = [](const Options& o) { return o.radial_depth_mm; }, .depth_option = "radial-depth-mm",
+          .apply_defaults = rotational_defaults, .unset_time_ms = rotational_engagement_ms,
+          .check = check_rotational, .workpiece_particles = rotational_particles, .build = build_rotational,
+          .force_xy_torque = true, .chip_metrics = false};
 }
 
 }  // namespace cc::drivers

@@ -33,17 +33,15 @@ void write_fe_attributes(RunWriter& out, const Options& o) {
 }  // namespace
 
 ToolModel fem_tool_model() {
-  ToolModel m;
-  m.name = "fem";
-  m.label = "FE";
-  m.description = "FE tool with Coulomb friction";
-  m.long_name = "the FE tool";
-  m.uses_cf = true;
-  m.options = {"penalty-alpha", "contact-query"};  // and cf (uses_cf)
-  m.element_count_attribute = "n_tool_segments";
-  m.build = build_fe_tool;
-  m.write_attributes = write_fe_attributes;
-  return m;
+  return {.name = "fem",
+          .label = "FE",
+          .description = "FE tool with Coulomb friction",
+          .long_name = "the FE tool",
+          .uses_cf = true,
+          .options = {"penalty-alpha", "contact-query"},  // and cf (uses_cf)
+          .element_count_attribute = "n_tool_segments",
+          .build = build_fe_tool,
+          .write_attributes = write_fe_attributes};
 }
 
 }  // namespace cc::drivers

@@ -52,17 +52,10 @@ void write_sph_attributes(RunWriter& out, const Options& o) {
 }  // namespace
 
 ToolModel sph_tool_model() {
-  ToolModel m;
-  m.name = "sph";
-  m.label = "SPH.NO.F";
-  m.description = "SPH.NO.F particle tool";
-  m.long_name = "the SPH.NO.F tool";
-  m.uses_cf = false;
-  m.options = {"sph-tool-state", "sph-tool-viscosity"};
-  m.element_count_attribute = "n_tool_particles";
-  m.build = build_sph_tool;
-  m.write_attributes = write_sph_attributes;
-  return m;
+  return {.name = "sph", .label = "SPH.NO.F", .description = "SPH.NO.F particle tool",
+          .long_name = "the SPH.NO.F tool", .uses_cf = false, .options = {"sph-tool-state", "sph-tool-viscosity"},
+          .element_count_attribute = "n_tool_particles", .build = build_sph_tool,
+          .write_attributes = write_sph_attributes};
 }
 
 }  // namespace cc::drivers
