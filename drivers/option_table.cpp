@@ -200,8 +200,9 @@ void profile_rows(TableBuilder& t) {
 
 void sph_tool_rows(TableBuilder& t) {
   t.group("SPH.NO.F tool (--tool sph or all)");
-  t.named<SphToolState>(
-      "sph-tool-state", {{"evolved", SphToolState::Evolved}, {"extrapolated", SphToolState::Extrapolated}},
+  using cc::sph::ToolWallState;
+  t.named<ToolWallState>(
+      "sph-tool-state", {{"evolved", ToolWallState::Evolved}, {"extrapolated", ToolWallState::Extrapolated}},
       "SPH.NO.F wall state: evolved = tool density from the continuity equation, p = max(0, K(rho/rho0 - 1)) "
       "(rule A1); extrapolated = p from the workpiece neighbours plus the acceleration term (Adami, Hu & "
       "Adams 2012), p >= 0, density from the EOS inverse, p = 0 without workpiece neighbours",
@@ -256,7 +257,8 @@ void solver_rows(TableBuilder& t) {
          "tool start ramp of the orthogonal scene: velocity rises from 0 to full over this time (the rotational "
          "tool is already spinning at full speed when it starts, 3 dx of arc before the workpiece)", "2",
          closed(0, 1000));
-  t.named<Continuity>("continuity", {{"volume", Continuity::Volume}, {"mass", Continuity::Mass}},
+  using cc::sph::ContinuityForm;
+  t.named<ContinuityForm>("continuity", {{"volume", ContinuityForm::Volume}, {"mass", ContinuityForm::Mass}},
                       "density-rate form: volume (rho_i sum V_j ...) or mass (sum m_j ..., paper Eq. 10)", "volume",
                       &Options::continuity);
   t.named<bool>("contact-query", {{"fcl", true}, {"exact", false}},
@@ -280,11 +282,13 @@ void solver_rows(TableBuilder& t) {
 
 void material_rows(TableBuilder& t) {
   t.group("Workpiece material (--material jc: Johnson-Cook; defaults A2024-T351, validation/data/materials.csv)");
-  t.named<MaterialChoice>("material", {{"epp", MaterialChoice::Epp}, {"jc", MaterialChoice::Jc}},
+  using cc::sph::MaterialModel;
+  t.named<MaterialModel>("material", {{"epp", MaterialModel::ElasticPerfectlyPlastic}, {"jc", MaterialModel::JohnsonCook}},
                           "workpiece plasticity: epp = elastic-perfectly plastic, sigma_y 440 MPa (paper Table 2); "
                           "jc = Johnson-Cook with adiabatic heating (frames get T_K)",
                           "epp", &Options::material);
-  t.named<DamageChoice>("damage", {{"none", DamageChoice::None}, {"jc", DamageChoice::Jc}},
+  using cc::sph::DamageModel;
+  t.named<DamageModel>("damage", {{"none", DamageModel::None}, {"jc", DamageModel::JohnsonCook}},
                         "workpiece failure: jc = Johnson-Cook damage D1-D5 (needs --material jc); failed material "
                         "(D >= 1) keeps no deviatoric stress and no tension",
                         "none", &Options::damage);
@@ -381,9 +385,9 @@ std::vector<OptionSpec> option_table(const ToolRegistry& tools) {
 Unused unused_by(const OptionSpec& s, const Options& o) {
   if (Unused u = unused_by_scene(s, o); !u.reason.empty()) return u;
   if (Unused u = unused_by_tool(s, o); !u.reason.empty()) return u;
-  if (s.use == OptionUse::Jc && o.material != MaterialChoice::Jc)
+  if (s.use == OptionUse::Jc && o.material != cc::sph::MaterialModel::JohnsonCook)
     return {"applies only to --material jc (the material is epp)", "not used by material epp"};
-  if (s.use == OptionUse::JcDamage && o.damage != DamageChoice::Jc)
+  if (s.use == OptionUse::JcDamage && o.damage != cc::sph::DamageModel::JohnsonCook)
     return {"applies only to --damage jc (damage is none)", "not used by damage none"};
   return {};
 }

@@ -37,11 +37,10 @@
 
 namespace cc::drivers {
 
-const char* to_string(Continuity c) { return c == Continuity::Volume ? "volume" : "mass"; }
-const char* to_string(MaterialChoice m) { return m == MaterialChoice::Jc ? "jc" : "epp"; }
-const char* to_string(DamageChoice d) { return d == DamageChoice::Jc ? "jc" : "none"; }
 const char* to_string(Support s) { return s == Support::Right ? "right" : "right-bottom"; }
-const char* to_string(SphToolState s) { return s == SphToolState::Evolved ? "evolved" : "extrapolated"; }
+const char* to_string(cc::sph::ToolWallState s) {
+  return s == cc::sph::ToolWallState::Evolved ? "evolved" : "extrapolated";
+}
 
 double Options::dx_mm() const { return scene_model(scene).depth_mm(*this) / static_cast<double>(resolution); }
 double Options::h_mm() const { return h_over_dx * dx_mm(); }
@@ -560,10 +559,10 @@ void apply_given(const std::vector<OptionSpec>& table, const std::map<std::strin
     s.set(o, g.value);
     o.explicit_options.push_back(s.name);
   }
-  if (o.damage == DamageChoice::Jc && o.material != MaterialChoice::Jc)
+  if (o.damage == cc::sph::DamageModel::JohnsonCook && o.material != cc::sph::MaterialModel::JohnsonCook)
     fail(given.at("damage").where + ": --damage jc requires --material jc (Johnson-Cook damage uses the JC "
          "strain rate and temperature)");
-  if (o.material == MaterialChoice::Jc && !(o.jc_tmelt_c > o.jc_troom_c))
+  if (o.material == cc::sph::MaterialModel::JohnsonCook && !(o.jc_tmelt_c > o.jc_troom_c))
     fail("--jc-tmelt-c " + num(o.jc_tmelt_c) + " must exceed --jc-troom-c " + num(o.jc_troom_c));
 }
 

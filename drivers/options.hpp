@@ -30,20 +30,17 @@
 
 #include "drivers/tool_model.hpp"
 #include "sph/kernel.hpp"
+#include "sph/material_jc.hpp"
+#include "sph/solver.hpp"
 
 namespace cc::drivers {
 
-enum class Continuity { Volume, Mass };              // density-rate form of the SPH solver (see sph/solver.hpp)
-enum class MaterialChoice { Epp, Jc };               // workpiece plasticity (sph/material_jc.hpp)
-enum class DamageChoice { None, Jc };                // workpiece failure model (JC only)
+// The solver's own choices (sph/solver.hpp, sph/material_jc.hpp) are used as they are; only the scene's
+// clamp is the driver's.
 enum class Support { Right, RightBottom };           // orthogonal workpiece clamp: 3 fixed layers each
-enum class SphToolState { Evolved, Extrapolated };   // SPH.NO.F wall state (sph/wall_state.hpp)
 
-const char* to_string(Continuity c);
-const char* to_string(MaterialChoice m);
-const char* to_string(DamageChoice d);
 const char* to_string(Support s);
-const char* to_string(SphToolState s);
+const char* to_string(cc::sph::ToolWallState s);     // "evolved" | "extrapolated" (--sph-tool-state)
 
 // Every field carries its unit in the name (or in the comment where it is a count or dimensionless).
 // Defaults marked (assumption) are values the paper does not give (docs/scenes.md).
@@ -80,7 +77,7 @@ struct Options {
   bool width_given = false;
 
   // --- SPH.NO.F tool ------------------------------------------------------------------------------------------
-  SphToolState sph_tool_state = SphToolState::Evolved;  // --sph-tool-state evolved|extrapolated
+  cc::sph::ToolWallState sph_tool_state = cc::sph::ToolWallState::Evolved;  // --sph-tool-state evolved|extrapolated
   bool sph_tool_viscosity = true;         // --sph-tool-viscosity on|off: artificial viscosity on tool-workpiece pairs
 
   // --- rotational scene ---------------------------------------------------------------------------------------
@@ -114,7 +111,7 @@ struct Options {
   double art_stress = 0.3;                // --art-stress artificial stress coefficient [-], [0, 1]; 0 = off
   double penalty_alpha = 0.1;             // --penalty-alpha FE-tool contact penalty scale [-], (0, 4)
   double ramp_us = 2.0;                   // --ramp-us tool start ramp (velocity 0 -> full) [us], [0, 1000]
-  Continuity continuity = Continuity::Volume;  // --continuity volume|mass
+  cc::sph::ContinuityForm continuity = cc::sph::ContinuityForm::Volume;  // --continuity volume|mass
   bool gradient_correction = false;
   bool contact_fcl = true;                // --contact-query fcl|exact (FE tool proximity)
   double sample_us = 0.5;                 // --sample-us force sample interval [us], (0, 1000]       // --gradient-correction Randles-Libersky correction of grad v
@@ -125,8 +122,9 @@ struct Options {
   // --- workpiece material (sph/material_jc.hpp) ------------------------------------------------------------
   // The jc-* / cp / taylor-quinney options apply only to --material jc, jc-d* only to --damage jc (an error on
   // the command line otherwise, a warning from a config file). Defaults: validation/data/materials.csv (A2024-T351).
-  MaterialChoice material = MaterialChoice::Epp;  // --material epp|jc (epp = paper Table 2, sigma_y 440 MPa)
-  DamageChoice damage = DamageChoice::None;       // --damage none|jc (jc requires --material jc)
+  // --material epp|jc (epp = paper Table 2, sigma_y 440 MPa)
+  cc::sph::MaterialModel material = cc::sph::MaterialModel::ElasticPerfectlyPlastic;
+  cc::sph::DamageModel damage = cc::sph::DamageModel::None;  // --damage none|jc (jc requires --material jc)
   double jc_a_mpa = 352.0;                // --jc-a-mpa JC A [MPa], (0, 1e4]
   double jc_b_mpa = 440.0;                // --jc-b-mpa JC B [MPa], [0, 1e4]
   double jc_n = 0.42;                     // --jc-n JC n [-], (0, 2]

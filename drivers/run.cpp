@@ -38,8 +38,7 @@ cc::sph::SolverConfig solver_config(const Options& o, const SceneSetup& s) {
   c.kernel = o.kernel;
   c.h_over_dx = o.h_over_dx;
   c.cfl = o.cfl;
-  c.continuity = o.continuity == Continuity::Mass ? cc::sph::ContinuityForm::Mass
-                                                   : cc::sph::ContinuityForm::Volume;
+  c.continuity = o.continuity;
   c.artificial_viscosity = o.av_alpha > 0 || o.av_beta > 0;
   c.av_alpha = o.av_alpha;
   c.av_beta = o.av_beta;
@@ -51,12 +50,11 @@ cc::sph::SolverConfig solver_config(const Options& o, const SceneSetup& s) {
   c.rho_ratio_min = o.rho_ratio_min;
   c.rho_ratio_max = o.rho_ratio_max;
   c.v_ref = s.v_ref_m_s;
-  c.tool_state = o.sph_tool_state == SphToolState::Extrapolated ? cc::sph::ToolWallState::Extrapolated
-                                                                 : cc::sph::ToolWallState::Evolved;
+  c.tool_state = o.sph_tool_state;
   c.tool_viscosity = o.sph_tool_viscosity;
   // Workpiece material (sph/material_jc.hpp); constants in SI / kelvin.
-  if (o.material == MaterialChoice::Jc) {
-    c.material = cc::sph::MaterialModel::JohnsonCook;
+  c.material = o.material;
+  if (o.material == cc::sph::MaterialModel::JohnsonCook) {
     c.jc.A = o.jc_a_mpa * 1e6;
     c.jc.B = o.jc_b_mpa * 1e6;
     c.jc.n = o.jc_n;
@@ -68,8 +66,8 @@ cc::sph::SolverConfig solver_config(const Options& o, const SceneSetup& s) {
     c.jc.c_p = o.cp_j_kg_k;
     c.jc.chi = o.taylor_quinney;
   }
-  if (o.damage == DamageChoice::Jc) {
-    c.damage = cc::sph::DamageModel::JohnsonCook;
+  c.damage = o.damage;
+  if (o.damage == cc::sph::DamageModel::JohnsonCook) {
     c.jc_damage = {o.jc_d1, o.jc_d2, o.jc_d3, o.jc_d4, o.jc_d5};
   }
   return c;
@@ -164,8 +162,8 @@ class DepthOfCutProbe {
 void write_material_attributes(RunWriter& out, const Options& opt, const cc::sph::Solver& solver) {
   out.set_attribute("material", to_string(opt.material));
   out.set_attribute("damage", to_string(opt.damage));
-  if (opt.material == MaterialChoice::Epp) out.set_attribute("yield_stress_MPa", solver.material().sigma_y * 1e-6);
-  if (opt.material != MaterialChoice::Jc) return;
+  if (opt.material == cc::sph::MaterialModel::ElasticPerfectlyPlastic) out.set_attribute("yield_stress_MPa", solver.material().sigma_y * 1e-6);
+  if (opt.material != cc::sph::MaterialModel::JohnsonCook) return;
   const auto& jc = solver.config().jc;
   set_attributes(out, {{"jc_A_Pa", jc.A}, {"jc_B_Pa", jc.B}, {"jc_n", jc.n}, {"jc_C", jc.C}, {"jc_m", jc.m},
                        {"jc_epsdot0_per_s", jc.epsdot0}, {"jc_T_melt_K", jc.T_melt}, {"jc_T_room_K", jc.T_room},

@@ -20,11 +20,9 @@
 #include "drivers/scene.hpp"
 
 namespace fs = std::filesystem;
-using cc::drivers::Continuity;
 using cc::drivers::Options;
 using cc::drivers::ParseResult;
 using cc::drivers::Support;
-using cc::drivers::SphToolState;
 using Action = ParseResult::Action;
 
 namespace {
@@ -268,7 +266,7 @@ TEST_F(OptionsTest, OrthogonalDefaultsMatchScenesMd) {
   EXPECT_FALSE(o.length_given);
   EXPECT_DOUBLE_EQ(o.height_mm, 1.0);
   EXPECT_EQ(o.support, Support::RightBottom);
-  EXPECT_EQ(o.sph_tool_state, SphToolState::Evolved);
+  EXPECT_EQ(o.sph_tool_state, cc::sph::ToolWallState::Evolved);
   EXPECT_TRUE(o.sph_tool_viscosity);
   EXPECT_EQ(o.out_path, "runs");
   EXPECT_FALSE(o.overwrite);
@@ -285,7 +283,7 @@ TEST_F(OptionsTest, OrthogonalDefaultsMatchScenesMd) {
   EXPECT_DOUBLE_EQ(o.art_stress, 0.3);
   EXPECT_DOUBLE_EQ(o.penalty_alpha, 0.1);
   EXPECT_DOUBLE_EQ(o.ramp_us, 2.0);
-  EXPECT_EQ(o.continuity, Continuity::Volume);
+  EXPECT_EQ(o.continuity, cc::sph::ContinuityForm::Volume);
   EXPECT_FALSE(o.gradient_correction);
   EXPECT_EQ(o.health_every, 10);
   EXPECT_DOUBLE_EQ(o.max_particles, 20e6);
