@@ -1,6 +1,7 @@
 #pragma once
-// One simulation: scene + one tool model + solver loop + output. The only place that knows which
-// tool, which scene and which file format go together.
+// One simulation: scene + one tool model + solver loop + output. What the scene and the tool model
+// are comes from their tables (drivers/scene.hpp, drivers/tool_model.hpp); this is the one place that
+// puts them together with the solver and the file format.
 //
 // Force samples: every sample is the mean of the per-step force over one sample interval
 // (--sample-us, default 0.5 us of simulated time; the last one may be shorter), stamped
