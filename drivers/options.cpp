@@ -4,8 +4,10 @@
 //   CLI11 collects the raw command-line text of every option (no numeric conversion in CLI11, so every value
 //   goes through the same checks) -> the config file, if any, is read with toml++ -> each value, from either
 //   source, is converted and range-checked with a label naming where it came from -> command-line values
-//   override config values -> scene/tool defaults -> cross-field checks (geometry, time, size guard, output
-//   files). Any failure throws OptionError, caught once at the top and turned into exit code 2.
+//   override config values (a value the chosen scene or tool model does not read is refused or ignored:
+//   option_table.hpp unused_by) -> scene/tool defaults -> cross-field checks (the scene's geometry rules,
+//   check_scene in scene.hpp; size guard, restart, output files). Any failure throws (OptionError here,
+//   std::invalid_argument from a scene check), caught once at the top and turned into exit code 2.
 #include "drivers/options.hpp"
 
 #include <algorithm>
@@ -16,20 +18,16 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <limits>
 #include <map>
-#include <numbers>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
-#include <variant>
 
 #include <CLI/CLI.hpp>
 #include <toml++/toml.h>
 
-#include "contact/tool_profile.hpp"
 #include "cutcompare_version.hpp"
 #include "drivers/option_table.hpp"
 #include "drivers/scene.hpp"

@@ -155,19 +155,7 @@ void SceneSetup::tool_to_world0(double X, double Y, double& x, double& y) const 
 void SceneSetup::tip(double t, double& x, double& y) const { motion.place(t, tool_x0_m, tool_y0_m, x, y); }
 
 void SceneSetup::directions(double t, double& ecx, double& ecy, double& efx, double& efy) const {
-  if (!motion.is_rotation()) {
-    ecx = 1.0; ecy = 0.0; efx = 0.0; efy = 1.0;
-    return;
-  }
-  double x, y;
-  tip(t, x, y);
-  const double rx = x - motion.center_x(), ry = y - motion.center_y();
-  const double r = std::hypot(rx, ry);
-  const double sgn = motion.omega_nominal() >= 0 ? 1.0 : -1.0;
-  ecx = -sgn * ry / r;  // e_theta = e_z x e_r for counter-clockwise rotation
-  ecy = sgn * rx / r;
-  efx = -rx / r;        // towards the centre: from the workpiece into the tool
-  efy = -ry / r;
+  model->directions(*this, t, ecx, ecy, efx, efy);
 }
 
 }  // namespace cc::drivers

@@ -50,7 +50,7 @@ struct SceneSetup {
   std::vector<std::pair<std::string, double>> parameters;  // scene parameters, unit in the name
   std::vector<std::pair<std::string, std::string>> text_parameters;  // scene choices, e.g. support
 
-  // World position of the tool tip and the unit cutting / feed directions at time t.
+  // World position of the tool tip and the unit cutting / feed directions at time t (the scene's rule).
   void tip(double t, double& x, double& y) const;
   void directions(double t, double& ecx, double& ecy, double& efx, double& efy) const;
   // Copies the profile's angles [deg], edge radius and face lengths [m] into the fields above.
@@ -88,6 +88,8 @@ struct SceneModel {
   // Rough workpiece + fixed particle count (the size guard; the tool is added by estimate_particles).
   std::function<double(const Options&)> workpiece_particles;
   std::function<SceneSetup(const Options&)> build;  // options checked by check_scene
+  // Unit cutting and feed directions at time t (SceneSetup::directions; Fc = -F.e_c, Ff = +F.e_f).
+  std::function<void(const SceneSetup&, double t, double& ecx, double& ecy, double& efx, double& efy)> directions;
   bool force_xy_torque = false;  // /force also holds Fx_N, Fy_N, torque_Nm
   bool chip_metrics = false;     // chip, contact length, rake stand-off, depth-of-cut error are measured
 };

@@ -98,6 +98,14 @@ SceneSetup build_orthogonal(const Options& o) {
   return s;
 }
 
+// e_c = +x (the cutting direction), e_f = +y (from the workpiece into the tool)
+void orthogonal_directions(const SceneSetup&, double, double& ecx, double& ecy, double& efx, double& efy) {
+  ecx = 1.0;
+  ecy = 0.0;
+  efx = 0.0;
+  efy = 1.0;
+}
+
 }  // namespace
 
 double default_length_mm(const Options& o) {
@@ -139,6 +147,7 @@ SceneModel orthogonal_scene_model() {
           .check = check_orthogonal,
           .workpiece_particles = orthogonal_particles,
           .build = build_orthogonal,
+          .directions = orthogonal_directions,
           .force_xy_torque = false,
           .chip_metrics = true};
 }

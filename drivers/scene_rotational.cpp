@@ -80,6 +80,19 @@ SceneSetup build_rotational(const Options& o) {
   return s;
 }
 
+// At the tool tip: e_c = e_theta, e_f = -e_r (towards the centre O: from the workpiece into the tool).
+void rotational_directions(const SceneSetup& s, double t, double& ecx, double& ecy, double& efx, double& efy) {
+  double x, y;
+  s.tip(t, x, y);
+  const double rx = x - s.motion.center_x(), ry = y - s.motion.center_y();
+  const double r = std::hypot(rx, ry);
+  const double sgn = s.motion.omega_nominal() >= 0 ? 1.0 : -1.0;
+  ecx = -sgn * ry / r;  // e_theta = e_z x e_r for counter-clockwise rotation
+  ecy = sgn * rx / r;
+  efx = -rx / r;
+  efy = -ry / r;
+}
+
 }  // namespace
 
 double rotational_engagement_ms(const Options& o) {
@@ -94,6 +107,7 @@ SceneModel rotational_scene_model() {
           .depth_mm = [](const Options& o) { return o.radial_depth_mm; }, .depth_option = "radial-depth-mm",
           .apply_defaults = rotational_defaults, .unset_time_ms = rotational_engagement_ms,
           .check = check_rotational, .workpiece_particles = rotational_particles, .build = build_rotational,
+          .directions = rotational_directions,
           .force_xy_torque = true, .chip_metrics = false};
 }
 
