@@ -17,15 +17,12 @@
 
 #include "cutcompare_version.hpp"
 #include "drivers/options.hpp"
+#include "drivers/scene.hpp"
 
 namespace fs = std::filesystem;
-using cc::drivers::Continuity;
 using cc::drivers::Options;
 using cc::drivers::ParseResult;
-using cc::drivers::Scene;
-using cc::drivers::ToolChoice;
 using cc::drivers::Support;
-using cc::drivers::SphToolState;
 using Action = ParseResult::Action;
 
 namespace {
@@ -252,8 +249,8 @@ TEST_F(OptionsTest, OrthogonalDefaultsMatchScenesMd) {
   const ParseResult r = parse({});
   ASSERT_EQ(r.action, Action::Run) << r.message;
   const Options& o = r.options;
-  EXPECT_EQ(o.scene, Scene::Orthogonal);
-  EXPECT_EQ(o.tool, ToolChoice::All);
+  EXPECT_EQ(o.scene, "orthogonal");
+  EXPECT_EQ(o.tool, "all");
   EXPECT_EQ(o.cf_list, (std::vector<double>{0.0, 0.17}));
   EXPECT_FALSE(o.cf_given);
   EXPECT_EQ(o.resolution, 10);
@@ -269,7 +266,7 @@ TEST_F(OptionsTest, OrthogonalDefaultsMatchScenesMd) {
   EXPECT_FALSE(o.length_given);
   EXPECT_DOUBLE_EQ(o.height_mm, 1.0);
   EXPECT_EQ(o.support, Support::RightBottom);
-  EXPECT_EQ(o.sph_tool_state, SphToolState::Evolved);
+  EXPECT_EQ(o.sph_tool_state, cc::sph::ToolWallState::Evolved);
   EXPECT_TRUE(o.sph_tool_viscosity);
   EXPECT_EQ(o.out_path, "runs");
   EXPECT_FALSE(o.overwrite);
@@ -286,7 +283,7 @@ TEST_F(OptionsTest, OrthogonalDefaultsMatchScenesMd) {
   EXPECT_DOUBLE_EQ(o.art_stress, 0.3);
   EXPECT_DOUBLE_EQ(o.penalty_alpha, 0.1);
   EXPECT_DOUBLE_EQ(o.ramp_us, 2.0);
-  EXPECT_EQ(o.continuity, Continuity::Volume);
+  EXPECT_EQ(o.continuity, cc::sph::ContinuityForm::Volume);
   EXPECT_FALSE(o.gradient_correction);
   EXPECT_EQ(o.health_every, 10);
   EXPECT_DOUBLE_EQ(o.max_particles, 20e6);
@@ -340,7 +337,7 @@ TEST_F(OptionsTest, OutputNamesAndPlannedRuns) {
   auto runs = cc::drivers::planned_runs(parse({"--tool", "fem"}).options);
   ASSERT_EQ(runs.size(), 1u);
   EXPECT_EQ(runs[0].out_path, "runs/orthogonal_fem_cf0.17.h5");
-  EXPECT_EQ(runs[0].tool, ToolChoice::Fem);
+  EXPECT_EQ(runs[0].model->name, "fem");
   EXPECT_DOUBLE_EQ(runs[0].cf, 0.17);
 
   runs = cc::drivers::planned_runs(parse({"--tool", "sph", "--scene", "rotational"}).options);
@@ -350,7 +347,7 @@ TEST_F(OptionsTest, OutputNamesAndPlannedRuns) {
   runs = cc::drivers::planned_runs(parse({"--out", "study"}).options);
   ASSERT_EQ(runs.size(), 3u);
   EXPECT_EQ(runs[0].out_path, "study/orthogonal_sph.h5");
-  EXPECT_EQ(runs[0].tool, ToolChoice::Sph);
+  EXPECT_EQ(runs[0].model->name, "sph");
   EXPECT_EQ(runs[1].out_path, "study/orthogonal_fem_cf0.h5");
   EXPECT_EQ(runs[2].out_path, "study/orthogonal_fem_cf0.17.h5");
   EXPECT_DOUBLE_EQ(runs[2].cf, 0.17);
