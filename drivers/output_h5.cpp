@@ -81,6 +81,16 @@ void remove_attr_if_exists(H5::Group& g, const std::string& name) {
 }
 
 // String attribute `units` on a dataset (see dataset_units()).
+// Group attribute `particle_fields` of a frame: x_m and the names of its XDMF attributes, comma-separated
+// (the frame's per-particle datasets, for readers such as validation/h5io.py); rewritten when one is added.
+void set_particle_fields(H5::Group& g, const std::vector<XdmfField>& fields) {
+  std::string names = "x_m";
+  for (const XdmfField& x : fields) names += "," + x.name;
+  if (g.attrExists("particle_fields")) g.removeAttr("particle_fields");
+  H5::StrType st(H5::PredType::C_S1, names.size());
+  g.createAttribute("particle_fields", st, H5::DataSpace(H5S_SCALAR)).write(st, names);
+}
+
 void set_units(H5::DataSet& ds, const std::string& units) {
   H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
   st.setCset(H5T_CSET_UTF8);
@@ -427,11 +437,7 @@ std::size_t RunWriter::write_frame(double t_s, const cc::sph::Particles& P,
       fields.push_back({f.frame_name, 1, "Float", 8, ""});
     }
     fields.push_back({"body", 1, "UChar", 1, ""});
-    // the names of this frame's per-particle datasets, for readers (validation/h5io.py)
-    std::string names = "x_m";
-    for (const XdmfField& x : fields) names += "," + x.name;
-    H5::StrType st(H5::PredType::C_S1, names.size() > 0 ? names.size() : 1);
-    g.createAttribute("particle_fields", st, H5::DataSpace(H5S_SCALAR)).write(st, names);
+    set_particle_fields(g, fields);
 
     hsize_t dims[1] = {static_cast<hsize_t>(n)};
     H5::DataSet b = g.createDataSet("body", H5::PredType::NATIVE_UINT8, H5::DataSpace(1, dims));
@@ -495,6 +501,10 @@ void RunWriter::add_frame_dataset(const std::string& name, std::span<const doubl
   });
   note_non_finite(values, f.group + "/" + name, f.t_s);
   f.fields.push_back({name, components, "Float", 8, ""});
+  guarded(current_.h5, "cannot write frame dataset", [&] {
+    H5::Group g = file_->openGroup(f.group);
+    set_particle_fields(g, f.fields);
+  });
   flush();
   rewrite_xdmf();
 }

@@ -23,9 +23,12 @@
 #include <string>
 #include <vector>
 
+#include <H5Cpp.h>
+
 #include "cutcompare_version.hpp"
 #include "drivers/checkpoint.hpp"
 #include "drivers/output_h5.hpp"
+#include "sph/particle_fields.hpp"
 #include "sph/particles.hpp"
 
 namespace fs = std::filesystem;
@@ -755,4 +758,53 @@ TEST(OutputXdmf, WellFormedAndEveryDataItemResolves) {
   EXPECT_EQ(n_conn, 3u);
   EXPECT_EQ(n_hdf, 3u * 8u + 2u + 1u);  // per frame: connectivity, x_m, 6 attributes; tool x 2; T_K once
   EXPECT_TRUE(seen_T);
+}
+
+// Frames follow the particle-field table (sph/particle_fields.hpp): every row with a frame name is
+// written with the table's unit when its array exists (T_K and damage only for a model that has them),
+// and the frame's attribute particle_fields lists exactly the per-particle datasets, also those added by
+// add_frame_dataset. Fails when a table row is not written or the list misses a dataset.
+TEST(OutputH5, FramesFollowTheParticleFieldTable) {
+  const fs::path dir = test_dir();
+  const std::string h5 = (dir / "fields.h5").string();
+  const Particles plain = make_particles(5);
+  Particles jc = make_particles(5);
+  jc.T.assign(5, 300.0);
+  jc.damage.assign(5, 0.25);
+  const std::vector<double> extra(5, 1.0);
+  {
+    RunWriter w(h5, false, false);
+    w.write_frame(0.0, plain);
+    w.write_frame(1e-6, jc);
+    w.add_frame_dataset("extra_m", extra);
+    w.close("completed");
+  }
+  RunReader r(h5);
+  const auto listed = [&](const std::string& frame) {
+    std::set<std::string> names;
+    H5::H5File file(h5, H5F_ACC_RDONLY);
+    H5::Attribute a = file.openGroup("/frames/" + frame).openAttribute("particle_fields");
+    std::string text;
+    a.read(a.getStrType(), text);
+    std::stringstream ss(text);
+    for (std::string n; std::getline(ss, n, ',');) names.insert(n);
+    return names;
+  };
+  const std::set<std::string> base = {"x_m", "v_m_s", "von_mises_Pa", "rho_kg_m3", "p_Pa", "eps_p", "body"};
+  EXPECT_EQ(listed("0000"), base);
+  std::set<std::string> with_jc = base;
+  with_jc.insert({"T_K", "damage", "extra_m"});
+  EXPECT_EQ(listed("0001"), with_jc);
+  for (const auto& frame : {"0000", "0001"})
+    for (const auto& name : listed(frame)) {
+      const std::string path = std::string("/frames/") + frame + "/" + name;
+      ASSERT_TRUE(r.exists(path)) << path;
+      EXPECT_EQ(r.shape(path).at(0), 5u) << path;
+    }
+  for (const cc::sph::ParticleField& f : cc::sph::kParticleFields)
+    if (f.frame_name)
+      EXPECT_EQ(r.object_attribute_string(std::string("/frames/0001/") + f.frame_name, "units"), f.unit) << f.name;
+  EXPECT_EQ(r.read_doubles("/frames/0001/T_K").at(2), 300.0);
+  EXPECT_EQ(r.read_doubles("/frames/0001/damage").at(4), 0.25);
+  EXPECT_FALSE(r.exists("/frames/0000/T_K"));
 }
