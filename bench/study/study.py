@@ -243,6 +243,48 @@ def _read_run(h5):
         return None, None, "%s: %s" % (type(e).__name__, e)
 
 
+def _wait_forwarding_signals(proc, deadline):
+    """Wait for the driver `proc`; forward one SIGTERM to it when this wrapper got SIGTERM/SIGINT or the
+    study's deadline passed (unless the driver caught a signal itself). Returns (wait status, rusage,
+    what stopped it: a signal name, "deadline" or None)."""
+    st = {"why": None, "at": None, "forwarded": False, "armed": False}
+
+    def on_signal(signum, _frame):
+        if st["why"] is None:
+            st["why"] = signal.Signals(signum).name
+            st["at"] = time.time()
+
+    old = (signal.signal(signal.SIGTERM, on_signal), signal.signal(signal.SIGINT, on_signal))
+    status = ru = None
+    try:
+        while True:
+            pid, status, ru = os.wait4(proc.pid, os.WNOHANG)
+            if pid == proc.pid:
+                break
+            mask = _caught_mask(proc.pid)
+            if mask is not None and (mask & SIG_BITS) == SIG_BITS:
+                st["armed"] = True  # the driver's handlers are installed
+            if deadline is not None and time.time() >= deadline and st["why"] is None:
+                st["why"], st["at"] = "deadline", time.time() - FORWARD_AFTER_S
+            if st["why"] is not None and not st["forwarded"]:
+                bits = (mask or 0) & SIG_BITS
+                # the driver caught a signal itself: its handler of that signal is reset (SA_RESETHAND), the
+                # other one still installed -- or both gone after they were seen installed. None more then.
+                if mask is not None and bits != SIG_BITS and (st["armed"] or bits != 0):
+                    st["forwarded"] = True
+                elif time.time() - st["at"] >= FORWARD_AFTER_S:
+                    st["forwarded"] = True
+                    try:
+                        os.kill(proc.pid, signal.SIGTERM)
+                    except ProcessLookupError:
+                        pass
+            time.sleep(0.1)
+    finally:
+        signal.signal(signal.SIGTERM, old[0])
+        signal.signal(signal.SIGINT, old[1])
+    return status, ru, st["why"]
+
+
 def _run_job_once(directory):
     """Run (or continue) one job; write result.json when its outcome is known. Exit code 0 unless the job
     spec is missing (the job's own outcome is in result.json, also when the driver failed)."""
@@ -293,47 +335,13 @@ def _run_job_once(directory):
         write_json(os.path.join(directory, "result.json"), result)
         print("failed %s: %s" % (tag, result["status"]))
         return 0
-    st = {"why": None, "at": None, "forwarded": False, "armed": False}
-
-    def on_signal(signum, _frame):
-        if st["why"] is None:
-            st["why"] = signal.Signals(signum).name
-            st["at"] = time.time()
-
-    old = (signal.signal(signal.SIGTERM, on_signal), signal.signal(signal.SIGINT, on_signal))
-    status = ru = None
-    try:
-        while True:
-            pid, status, ru = os.wait4(proc.pid, os.WNOHANG)
-            if pid == proc.pid:
-                break
-            mask = _caught_mask(proc.pid)
-            if mask is not None and (mask & SIG_BITS) == SIG_BITS:
-                st["armed"] = True  # the driver's handlers are installed
-            if deadline is not None and time.time() >= deadline and st["why"] is None:
-                st["why"], st["at"] = "deadline", time.time() - FORWARD_AFTER_S
-            if st["why"] is not None and not st["forwarded"]:
-                bits = (mask or 0) & SIG_BITS
-                # the driver caught a signal itself: its handler of that signal is reset (SA_RESETHAND), the
-                # other one still installed -- or both gone after they were seen installed. None more then.
-                if mask is not None and bits != SIG_BITS and (st["armed"] or bits != 0):
-                    st["forwarded"] = True
-                elif time.time() - st["at"] >= FORWARD_AFTER_S:
-                    st["forwarded"] = True
-                    try:
-                        os.kill(proc.pid, signal.SIGTERM)
-                    except ProcessLookupError:
-                        pass
-            time.sleep(0.1)
-    finally:
-        signal.signal(signal.SIGTERM, old[0])
-        signal.signal(signal.SIGINT, old[1])
+    status, ru, why = _wait_forwarding_signals(proc, deadline)
     proc.returncode = os.waitstatus_to_exitcode(status)
     rc = proc.returncode if proc.returncode >= 0 else 128 - proc.returncode
     elapsed = time.time() - t0
     log.close()
     seg = {"rc": rc, "elapsed_s": elapsed, "max_rss_kib": ru.ru_maxrss, "cpu_s": ru.ru_utime + ru.ru_stime,
-           "stopped_by": st["why"], "restart": "--restart" in extra, "host": socket.gethostname(),
+           "stopped_by": why, "restart": "--restart" in extra, "host": socket.gethostname(),
            "slurm_job": ("%s_%s" % (os.environ["SLURM_ARRAY_JOB_ID"], os.environ.get("SLURM_ARRAY_TASK_ID", ""))
                          if "SLURM_ARRAY_JOB_ID" in os.environ else os.environ.get("SLURM_JOB_ID"))}
     segments = prev + [seg]
@@ -363,7 +371,7 @@ def _run_job_once(directory):
             msg = [ln for ln in fh.read().splitlines() if "error" in ln or "cutcompare:" in ln]
         result["status"] = "refused: " + (msg[-1].strip() if msg else "exit 2")
     elif rc not in (0, 3) and not str(result.get("status", "")).startswith("interrupted"):
-        result["status"] = "exit %s%s" % (rc, " (%s)" % st["why"] if st["why"] else "")
+        result["status"] = "exit %s%s" % (rc, " (%s)" % why if why else "")
     write_json(os.path.join(directory, "result.json"), result)
     print("%s %s: rc %s, %s, %.1f s" % ("finished" if result["final"] else "stopped", tag, rc,
                                         result.get("status"), elapsed), flush=True)

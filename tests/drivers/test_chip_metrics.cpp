@@ -13,10 +13,7 @@
 #include "drivers/chip_metrics.hpp"
 #include "sph/particles.hpp"
 
-using cc::drivers::ChipFrame;
-using cc::drivers::ChipMetricOptions;
-using cc::drivers::compute_chip_metrics;
-using cc::drivers::orthogonal_chip_frame;
+using namespace cc::drivers;
 using cc::sph::Body;
 using cc::sph::Particles;
 

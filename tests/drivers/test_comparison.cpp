@@ -14,11 +14,7 @@
 
 #include "drivers/comparison.hpp"
 
-using cc::drivers::comparison_csv;
-using cc::drivers::comparison_markdown;
-using cc::drivers::comparison_text;
-using cc::drivers::ComparisonRow;
-using cc::drivers::steady_stats;
+using namespace cc::drivers;
 
 namespace {
 

@@ -32,10 +32,7 @@
 #include "sph/particles.hpp"
 
 namespace fs = std::filesystem;
-using cc::drivers::RunReader;
-using cc::drivers::RunWriter;
-using cc::drivers::dataset_units;
-using cc::drivers::kBodyCodes;
+using namespace cc::drivers;
 using cc::sph::Body;
 using cc::sph::Particles;
 
@@ -801,9 +798,10 @@ TEST(OutputH5, FramesFollowTheParticleFieldTable) {
       ASSERT_TRUE(r.exists(path)) << path;
       EXPECT_EQ(r.shape(path).at(0), 5u) << path;
     }
-  for (const cc::sph::ParticleField& f : cc::sph::kParticleFields)
-    if (f.frame_name)
-      EXPECT_EQ(r.object_attribute_string(std::string("/frames/0001/") + f.frame_name, "units"), f.unit) << f.name;
+  for (const cc::sph::ParticleField& f : cc::sph::kParticleFields) {
+    if (!f.frame_name) continue;
+    EXPECT_EQ(r.object_attribute_string(std::string("/frames/0001/") + f.frame_name, "units"), f.unit) << f.name;
+  }
   EXPECT_EQ(r.read_doubles("/frames/0001/T_K").at(2), 300.0);
   EXPECT_EQ(r.read_doubles("/frames/0001/damage").at(4), 0.25);
   EXPECT_FALSE(r.exists("/frames/0000/T_K"));

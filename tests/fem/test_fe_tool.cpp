@@ -21,17 +21,9 @@
 #include "sph/rigid_motion.hpp"
 #include "sph/solver.hpp"
 
-using cc::contact::Pose2;
-using cc::contact::ToolProfile;
-using cc::contact::ToolProfileParams;
-using cc::contact::Vec2;
-using cc::fem::FeTool;
-using cc::fem::FeToolParams;
-using cc::sph::Body;
-using cc::sph::Particles;
-using cc::sph::RigidMotion;
-using cc::sph::Solver;
-using cc::sph::SolverConfig;
+using namespace cc::contact;
+using namespace cc::fem;
+using namespace cc::sph;
 
 namespace {
 
