@@ -1,0 +1,205 @@
+#!/usr/bin/python3
+"""Equivalent friction coefficient of SPH.NO.F (the paper's thesis, tested): at which Coulomb coefficient CF
+does the FE tool give the same cutting force Fc, the same feed force Ff and the same chip thickness as each
+SPH.NO.F configuration?
+
+    /usr/bin/python3 bench/study/study.py run bench/study/examples/equivalent_cf.toml --out runs/equivalent_cf
+    /usr/bin/python3 validation/equivalent_cf.py --from runs/equivalent_cf --out validation/report/EQUIVALENT_CF.md
+
+Input: the orthogonal run files under --from (recursively) of one resolution: FE runs at two or more CFs
+(bench/study/examples/equivalent_cf.toml: 0, 0.1, 0.17, 0.3, 0.5) and any SPH.NO.F runs (one per
+--sph-tool-state / --sph-tool-viscosity combination). Each quantity of the FE tool is interpolated linearly
+in CF between the sampled CFs and solved for the SPH.NO.F value; no extrapolation beyond the sampled range
+(reported as "< CF_min" or "> CF_max"). Uncertainty: the CF interval on which the FE value lies within
+u = sqrt(c_FE^2 + c_SPH^2) of the SPH.NO.F value, with c the 95 % confidence half-widths of the means
+(root attributes Fc_ci95_N, Ff_ci95_N: block averaging, docs/numerics.md §5.3); the chip thickness has no
+confidence interval (one value from the final frame), so its CF carries none. Verdict per configuration: if
+the three CFs exist and agree within 0.05, SPH.NO.F behaves like Coulomb friction with that CF; otherwise
+it is not equivalent to any one CF (the table gives the numbers).
+"""
+import json
+import math
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import cclib  # noqa: E402
+
+AGREE_CF = 0.05  # the issue's agreement threshold on the three CFs [-]
+QUANTITIES = (  # (root attribute of the mean, attribute of its 95 % CI half-width or None, label, scale, unit)
+    ("Fc_mean_N", "Fc_ci95_N", "Fc", 1.0, "N"),
+    ("Ff_mean_N", "Ff_ci95_N", "Ff", 1.0, "N"),
+    ("chip_thickness_m", None, "chip thickness", 1e3, "mm"),
+)
+
+
+def _interp(x, xs, ys):
+    """Piecewise-linear y(x) through the points (xs ascending)."""
+    for k in range(len(xs) - 1):
+        if xs[k] <= x <= xs[k + 1]:
+            w = (x - xs[k]) / (xs[k + 1] - xs[k])
+            return ys[k] + w * (ys[k + 1] - ys[k])
+    raise ValueError("x outside the sampled range")
+
+
+def crossings(cfs, values, target):
+    """The CFs at which the piecewise-linear FE curve through (cfs, values) equals target, ascending."""
+    out = []
+    for k in range(len(cfs) - 1):
+        a, b = values[k] - target, values[k + 1] - target
+        if a == 0.0:
+            out.append(cfs[k])
+        elif a * b < 0.0:
+            out.append(cfs[k] + (cfs[k + 1] - cfs[k]) * a / (a - b))
+    if values[-1] == target:
+        out.append(cfs[-1])
+    return sorted(set(out))
+
+
+def equivalent_cf(cfs, values, target, cis=None, target_ci=None):
+    """CF at which the FE quantity `values` (sampled at ascending `cfs`) matches `target`, with its interval.
+
+    Returns a dict: cf (the crossing, None if the curve does not reach target), side ("below"/"above" the
+    sampled range when it does not, else None), several (True if the curve crosses target more than once; cf
+    is then the lowest crossing), lo/hi (the CF interval where |FE - target| <= u, u = sqrt(ci^2 +
+    target_ci^2), clipped to the sampled range; None when a CI is missing)."""
+    pts = sorted(zip(cfs, values, cis if cis is not None else [None] * len(cfs)))
+    xs = [p[0] for p in pts]
+    ys = [p[1] for p in pts]
+    cs = [p[2] for p in pts]
+    hits = crossings(xs, ys, target)
+    res = {"cf": hits[0] if hits else None, "several": len(hits) > 1, "side": None, "lo": None, "hi": None}
+    if not hits:
+        lower_is_cf0 = abs(ys[0] - target) < abs(ys[-1] - target)
+        res["side"] = "below" if lower_is_cf0 else "above"
+    if target_ci is None or any(c is None or not math.isfinite(c) for c in cs):
+        return res
+    # |y(cf) - target| <= u(cf) on a fine grid of the sampled range (both linear in cf between samples)
+    grid = [xs[0] + (xs[-1] - xs[0]) * i / 2000.0 for i in range(2001)]
+    inside = [c for c in grid
+              if abs(_interp(c, xs, ys) - target) <= math.hypot(_interp(c, xs, cs), target_ci)]
+    if inside:
+        res["lo"], res["hi"] = min(inside), max(inside)
+    return res
+
+
+def verdict(cf_values):
+    """'equivalent' if all three CFs exist and max - min <= AGREE_CF, else 'not equivalent'; with the spread."""
+    if any(c is None for c in cf_values):
+        return "not equivalent", None
+    spread = max(cf_values) - min(cf_values)
+    return ("equivalent" if spread <= AGREE_CF + 1e-12 else "not equivalent"), spread
+
+
+def _num(attrs, key):
+    v = attrs.get(key)
+    try:
+        v = float(v)
+    except (TypeError, ValueError):
+        return None
+    return v if math.isfinite(v) else None
+
+
+def analyse(runs):
+    """{'fe': [(cf, attrs)], 'sph': [(label, attrs, {quantity: result}, verdict, spread)]} from Run objects."""
+    fe = sorted(((r.cf, r.attrs) for r in runs if r.tool == "fem"), key=lambda t: t[0])
+    if len({cf for cf, _ in fe}) < 2:
+        raise SystemExit("equivalent_cf: need FE runs at two or more CFs, found %d" % len(fe))
+    cfs = [cf for cf, _ in fe]
+    out = []
+    for r in sorted((r for r in runs if r.tool == "sph"), key=lambda r: r.path):
+        label = "state %s, tool AV %s" % (r.attrs.get("sph_tool_state", "?"), r.attrs.get("sph_tool_viscosity", "?"))
+        per = {}
+        for key, ci_key, name, _scale, _unit in QUANTITIES:
+            vals = [_num(a, key) for _, a in fe]
+            target = _num(r.attrs, key)
+            if target is None or any(v is None for v in vals):
+                per[name] = None
+                continue
+            cis = [_num(a, ci_key) for _, a in fe] if ci_key else None
+            per[name] = equivalent_cf(cfs, vals, target, cis, _num(r.attrs, ci_key) if ci_key else None)
+            per[name]["target"] = target
+            per[name]["target_ci"] = _num(r.attrs, ci_key) if ci_key else None
+        v, spread = verdict([per[q[2]]["cf"] if per[q[2]] else None for q in QUANTITIES])
+        out.append((label, r.attrs, per, v, spread))
+    return {"fe": fe, "sph": out, "cfs": cfs}
+
+
+def _cf_cell(res, cfs):
+    if res is None:
+        return "n/a"
+    if res["cf"] is None:
+        return "< %g" % cfs[0] if res["side"] == "below" else "> %g" % cfs[-1]
+    s = "%.3f" % res["cf"]
+    if res["lo"] is not None:
+        s += " [%.3f, %.3f]" % (res["lo"], res["hi"])
+    if res["several"]:
+        s += " (several)"
+    return s
+
+
+def report(a, source):
+    """The Markdown report of analyse() output."""
+    cfs = a["cfs"]
+    lines = ["# Equivalent friction coefficient of SPH.NO.F", "",
+             "Generated by `validation/equivalent_cf.py --from %s` (git %s). Orthogonal scene, resolution %s."
+             % (source, cclib.git_head() or "unknown", a["fe"][0][1].get("resolution", "?")), "",
+             "## FE tool against CF", ""]
+    rows = []
+    for cf, at in a["fe"]:
+        row = ["%g" % cf]
+        for key, ci_key, _name, scale, _unit in QUANTITIES:
+            v, c = _num(at, key), _num(at, ci_key) if ci_key else None
+            row.append(cclib.num(v, "%.4g", scale) + (" ± %.3g" % (c * scale) if c is not None else ""))
+        rows.append(row)
+    lines += cclib.md_table(["CF"] + ["%s [%s]" % (q[2], q[4]) for q in QUANTITIES], rows).splitlines()
+    lines += ["", "## SPH.NO.F and the CF at which the FE tool matches it", "",
+              "CF: linear interpolation between the sampled CFs; [lo, hi]: where the FE mean lies within the "
+              "combined 95 % confidence half-width of the two means; no interval for the chip thickness (no CI). "
+              "Equivalent = all three CFs exist and agree within %.2f." % AGREE_CF, ""]
+    rows = []
+    for label, at, per, v, spread in a["sph"]:
+        vals = []
+        for key, ci_key, name, scale, _unit in QUANTITIES:
+            t = _num(at, key)
+            c = _num(at, ci_key) if ci_key else None
+            vals.append(cclib.num(t, "%.4g", scale) + (" ± %.3g" % (c * scale) if c is not None else ""))
+        rows.append([label] + vals + [_cf_cell(per[q[2]], cfs) for q in QUANTITIES]
+                    + ["%s%s" % (v, " (spread %.3f)" % spread if spread is not None else "")])
+    lines += cclib.md_table(["SPH.NO.F"] + ["%s [%s]" % (q[2], q[4]) for q in QUANTITIES]
+                            + ["CF(%s)" % q[2] for q in QUANTITIES] + ["verdict"], rows).splitlines()
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None):
+    ap = cclib.arg_parser(__doc__)
+    ap.add_argument("--from", dest="src", required=True, help="directory with the run files (searched recursively)")
+    ap.add_argument("--resolution", type=float, default=None, help="resolution to use if several are present")
+    ap.add_argument("--out", default=None, help="write the Markdown report here (else stdout only)")
+    ap.add_argument("--json", default=None, help="write the numbers as JSON here")
+    args = ap.parse_args(argv)
+    cclib.require("numpy", "h5py")
+    import h5io
+    runs = [r for r in h5io.find_runs(args.src, scene="orthogonal") if r.status == "completed"]
+    chosen = runs
+    res = sorted({float(r.resolution) for r in chosen})
+    if len(res) > 1 and args.resolution is None:
+        raise SystemExit("equivalent_cf: runs at resolutions %s: choose one with --resolution" % res)
+    if args.resolution is not None:
+        chosen = [r for r in chosen if float(r.resolution) == args.resolution]
+    a = analyse(chosen)
+    text = report(a, args.src)
+    sys.stdout.write(text)
+    if args.out:
+        with open(args.out, "w") as fh:
+            fh.write(text)
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump({"fe": [[cf, {k: at.get(k) for k, _c, _n, _s, _u in QUANTITIES}] for cf, at in a["fe"]],
+                       "sph": [{"config": label, "verdict": v, "spread": spread, "per_quantity": per}
+                               for label, _at, per, v, spread in a["sph"]]}, fh, indent=1, default=str)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
