@@ -92,12 +92,7 @@ def verdict(cf_values):
 
 
 def _num(attrs, key):
-    v = attrs.get(key)
-    try:
-        v = float(v)
-    except (TypeError, ValueError):
-        return None
-    return v if math.isfinite(v) else None
+    return cclib.finite(attrs.get(key))
 
 
 def analyse(runs):
@@ -171,12 +166,44 @@ def report(a, source):
     return "\n".join(lines) + "\n"
 
 
+def figure(a, path, command):
+    """Fc, Ff and chip thickness of the FE tool against CF (with 95 % CI bars) and each SPH.NO.F value as a
+    horizontal line (with its CI band); the figure names its command."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4))
+    cfs = a["cfs"]
+    for ax, (key, ci_key, name, scale, unit) in zip(axes, QUANTITIES):
+        ys = [(_num(at, key) or float("nan")) * scale for _, at in a["fe"]]
+        es = [((_num(at, ci_key) or 0.0) * scale) if ci_key else 0.0 for _, at in a["fe"]]
+        ax.errorbar(cfs, ys, yerr=es, fmt="o-", color="k", capsize=3, label="FE tool")
+        for k, (label, at, _per, _v, _s) in enumerate(a["sph"]):
+            t = _num(at, key)
+            if t is None:
+                continue
+            c = (_num(at, ci_key) or 0.0) if ci_key else 0.0
+            col = "C%d" % k
+            ax.axhline(t * scale, color=col, ls="--", label="SPH.NO.F " + label)
+            if c > 0:
+                ax.axhspan((t - c) * scale, (t + c) * scale, color=col, alpha=0.15)
+        ax.set_xlabel("Coulomb coefficient CF [-]")
+        ax.set_ylabel("%s [%s]" % (name, unit))
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    fig.suptitle(command, fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def main(argv=None):
     ap = cclib.arg_parser(__doc__)
     ap.add_argument("--from", dest="src", required=True, help="directory with the run files (searched recursively)")
     ap.add_argument("--resolution", type=float, default=None, help="resolution to use if several are present")
     ap.add_argument("--out", default=None, help="write the Markdown report here (else stdout only)")
     ap.add_argument("--json", default=None, help="write the numbers as JSON here")
+    ap.add_argument("--figure", default=None, help="write the figure (PNG) here")
     args = ap.parse_args(argv)
     cclib.require("numpy", "h5py")
     import h5io
@@ -193,6 +220,8 @@ def main(argv=None):
     if args.out:
         with open(args.out, "w") as fh:
             fh.write(text)
+    if args.figure:
+        figure(a, args.figure, "validation/equivalent_cf.py " + " ".join(argv if argv is not None else sys.argv[1:]))
     if args.json:
         with open(args.json, "w") as fh:
             json.dump({"fe": [[cf, {k: at.get(k) for k, _c, _n, _s, _u in QUANTITIES}] for cf, at in a["fe"]],

@@ -182,12 +182,7 @@ def tip_at(tip, t_s, speed_m_s):
 
 
 def fnum(run, name):
-    v = run.attr(name)
-    try:
-        v = float(v)
-    except (TypeError, ValueError):
-        return None
-    return v if math.isfinite(v) else None
+    return cclib.finite(run.attr(name))
 
 
 def analyse_run(run, tip, note_tip):

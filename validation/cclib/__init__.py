@@ -91,6 +91,16 @@ def text_table(header, rows, out=None):
         out.write(fmt % tuple(str(c) for c in r) + "\n")
 
 
+def finite(v):
+    """float(v) if v is a finite number (also a numeric string or numpy scalar), else None: for attributes an
+    older file lacks or that hold NaN where a quantity was not measured."""
+    try:
+        v = float(v)
+    except (TypeError, ValueError):
+        return None
+    return v if math.isfinite(v) else None
+
+
 def num(v, spec="%.4g", scale=1.0, missing="?"):
     """``spec % (float(v) * scale)``, or ``missing`` where v is None or not a number (e.g. an attribute that
     an older file lacks). ``scale`` converts units, e.g. 1e3 for m -> mm."""
