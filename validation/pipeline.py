@@ -264,6 +264,9 @@ def validate(a, scene, analyse, report, make_figures, n_figures, summary_json, e
     ``errors`` -- exits EXIT_BAD_INPUT with its message."""
     try:
         models, rc, directory = obtain_runs(a, scene)
+        if not models:
+            raise BadInput("no %s run files%s in %s" % (scene, "" if getattr(a, "resolution", None) is None
+                                                        else " at resolution %s" % a.resolution, directory))
         result = analyse(models)
     except (BadInput, h5io.ContractError, ValueError) + tuple(errors) as e:
         sys.stderr.write("error: %s\n" % e)

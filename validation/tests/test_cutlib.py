@@ -463,6 +463,14 @@ class EndToEndTest(unittest.TestCase):
         self.assertIn("ANALYTICAL", out)
         self.assertIn("PASS        claim2", out)
 
+    def test_no_run_at_the_resolution_is_bad_input(self):
+        # runs exist, but none at --resolution 99: exit 2 with a message (was a StopIteration traceback)
+        for name in ("validate_orthogonal.py", "validate_rotational.py"):
+            rc, out = script(name, "--from", self.ok, "--resolution", "99")
+            self.assertEqual(rc, 2, out)
+            self.assertIn("at resolution 99", out)
+            self.assertNotIn("Traceback", out)
+
     def test_orthogonal_strict_fail_and_smoke(self):
         figs = os.path.join(self.tmp.name, "figs_fail")
         rc, out = script("validate_orthogonal.py", "--from", self.fail, "--figures", figs, "--strict")
