@@ -103,3 +103,39 @@ TEST(ToolStart, ParserRefusesWhatTheProfileCannotBuildNamingTheOption) {
 }
 
 }  // namespace
+
+namespace {
+// Rotational scene: the tool starts on its arc before the entry; its whole profile (as the tool itself
+// reports it at t = 0, outline_m) must be clear of every workpiece particle centre by >= 1 dx for both tool
+// models and rakes from -20 to 40 deg: no particle inside the tool, and the FE gap s - r_c (r_c = dx/2)
+// at least dx/2, so that nothing is in contact at t = 0. Measured: 1.14 dx for every rake (the closest
+// point is the tip, which leads on the arc), less than the orthogonal scene's 1.5 dx (test above). Fails
+// if the start angle stops accounting for the profile (a rake face leaning into the workpiece).
+class RotationalToolStart : public ::testing::TestWithParam<Case> {};
+
+TEST_P(RotationalToolStart, ProfileClearOfTheWorkpiece) {
+  const Case c = GetParam();
+  const Options o = parse({"--scene", "rotational", "--tool", c.tool, "--rake-deg", std::to_string(c.rake_deg),
+                           "--resolution", "4", "--frames", "0", "--quiet", "--out", "/tmp/unused.h5"});
+  const SceneSetup s = build_scene(o);
+  cc::sph::Particles p;
+  const cc::sph::ElasticPlastic mat;
+  for (std::size_t i = 0; i < s.x.size(); ++i) p.add(s.x[i], s.y[i], 1.0, mat.rho0, s.body[i]);
+  const ToolBuild tb = make_tool(o, planned_runs(o).front(), s, mat, p);
+  tb.tool->move_to(0.0, p);
+  const std::vector<double> xy = tb.tool->outline_m();
+  std::vector<cc::contact::Vec2> world;
+  for (std::size_t k = 0; k + 1 < xy.size(); k += 2) world.push_back({xy[k], xy[k + 1]});
+  ASSERT_GE(world.size(), 3u);
+  const cc::contact::Polygon2 placed(world);
+  double dmin = 1e9;
+  for (std::size_t i = 0; i < s.x.size(); ++i)
+    if (s.body[i] == cc::sph::Body::Workpiece)
+      dmin = std::min(dmin, cc::contact::signed_distance(placed, {s.x[i], s.y[i]}).distance);
+  EXPECT_GE(dmin, 1.0 * s.dx_m) << "closest workpiece particle " << dmin / s.dx_m << " dx";
+}
+
+INSTANTIATE_TEST_SUITE_P(Rakes, RotationalToolStart,
+                         ::testing::Values(Case{-20, "sph"}, Case{0, "sph"}, Case{17.5, "sph"}, Case{40, "sph"},
+                                           Case{-20, "fem"}, Case{0, "fem"}, Case{17.5, "fem"}, Case{40, "fem"}));
+}  // namespace
