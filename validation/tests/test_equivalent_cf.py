@@ -3,12 +3,15 @@
 curves, whose crossing and confidence interval are known in closed form.
 Run:  /usr/bin/python3 -m unittest discover -s validation/tests -p 'test_equivalent_cf.py' -v
 """
+import json
 import os
 import sys
+import tempfile
 import unittest
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))  # validation/
 import equivalent_cf as eq  # noqa: E402
+import synth  # noqa: E402
 
 CFS = [0.0, 0.1, 0.17, 0.3, 0.5]
 
@@ -47,6 +50,25 @@ class EquivalentCfTest(unittest.TestCase):
         self.assertEqual(eq.verdict([0.30, 0.32, 0.35])[0], "equivalent")       # spread 0.05
         self.assertEqual(eq.verdict([0.30, 0.32, 0.3501])[0], "not equivalent")
         self.assertEqual(eq.verdict([0.30, None, 0.31])[0], "not equivalent")
+
+
+class EquivalentCfScriptTest(unittest.TestCase):
+    def test_synthetic_runs_end_to_end(self):
+        # synthetic runs (validation/synth.py, known answers): FE Fc 600 N at CF 0 and 720 N at CF 0.17, SPH.NO.F
+        # 620 N -> CF(Fc) = 0.17 * 20 / 120; Ff and chip thickness are not in these files -> not equivalent
+        with tempfile.TemporaryDirectory() as d:
+            synth.write_orthogonal(d, resolution=6)
+            out, js = os.path.join(d, "r.md"), os.path.join(d, "r.json")
+            self.assertEqual(eq.main(["--from", d, "--out", out, "--json", js]), 0)
+            text = open(out).read()
+            self.assertIn("## Resolution 6", text)
+            res = json.load(open(js))
+            self.assertEqual(len(res), 1)
+            sph = res[0]["sph"][0]
+            fc = sph["per_quantity"]["Fc"]
+            # the synthetic means are window means of a noisy rise: within 1 % of F_inf -> CF within 0.012
+            self.assertAlmostEqual(float(fc["cf"]), 0.17 * 20 / 120, delta=0.012)
+            self.assertEqual(sph["verdict"], "not equivalent")
 
 
 if __name__ == "__main__":
