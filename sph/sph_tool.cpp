@@ -13,7 +13,7 @@ SphTool::SphTool(const std::vector<double>& X, const std::vector<double>& Y, Rig
   if (X.size() != Y.size() || X.empty())
     throw std::invalid_argument("SphTool: needs at least one particle and equal X/Y sizes");
   first_ = p.size();
-  for (std::size_t k = 0; k < X_.size(); ++k) index_.push_back(p.add(X_[k], Y_[k], mass, rho0, Body::Tool));
+  for (std::size_t k = 0; k < X_.size(); ++k) p.add(X_[k], Y_[k], mass, rho0, Body::Tool);
   refX_ = motion_.is_rotation() ? motion_.center_x() : X_[0];
   refY_ = motion_.is_rotation() ? motion_.center_y() : Y_[0];
   build_reference_grid();
@@ -73,7 +73,7 @@ void SphTool::move_to(double t, Particles& p) {
 void SphTool::update_particle_state(const ParticleStateContext& ctx) {
   if (wall_state_ != ToolWallState::Extrapolated) return;  // rule A1: the solver's state stands
   extrapolate_wall_state(ctx, [this](std::size_t i, double& ax, double& ay) { particle_acceleration(i - first_, ax, ay); },
-                         index_);
+                         first_, X_.size());
 }
 
 void SphTool::particle_acceleration(std::size_t k, double& ax, double& ay) const {

@@ -87,7 +87,6 @@ class SphTool : public Tool {
   double bxmin_ = 0, bxmax_ = 0, bymin_ = 0, bymax_ = 0;  // world AABB of the tool particles
   std::vector<double> outline_ref_;  // profile polygon at t = 0, world [m] (set_outline)
   ToolWallState wall_state_ = ToolWallState::Evolved;
-  std::vector<std::size_t> index_;   // this tool's particle indices first_ ... first_ + count - 1
 };
 
 }  // namespace cc::sph

@@ -6,17 +6,17 @@
 namespace cc::sph {
 
 void extrapolate_wall_state(const ParticleStateContext& ctx, const WallAcceleration& accel,
-                            const std::vector<std::size_t>& walls) {
+                            std::size_t first, std::size_t count) {
   constexpr auto kTool = static_cast<std::uint8_t>(Body::Tool);
   Particles& p = ctx.p;
   const NeighbourList& nl = ctx.neighbours;
   const KernelType kernel = ctx.kernel;
   const double h = ctx.h, K = ctx.K, rho0 = ctx.rho0;
   const double supp2 = 4.0 * h * h;
-  const long nw = static_cast<long>(walls.size());
+  const long nw = static_cast<long>(count);
 #pragma omp parallel for schedule(static)
   for (long k = 0; k < nw; ++k) {
-    const std::size_t i = walls[static_cast<std::size_t>(k)];
+    const std::size_t i = first + static_cast<std::size_t>(k);
     double sw = 0, spw = 0, srx = 0, sry = 0;
     const std::uint32_t* nb = nl.list(i);
     const std::uint32_t nc = nl.count(i);

@@ -36,11 +36,11 @@ inline double extrapolated_wall_pressure(double sum_pw, double sum_w, double ax,
 // Wall acceleration of particle i [m/s^2] (the tool's prescribed motion).
 using WallAcceleration = std::function<void(std::size_t i, double& ax, double& ay)>;
 
-// Rewrites p, rho (and S = 0) of the wall particles `walls` (indices into ctx.p, Body::Tool) from their
+// Rewrites p, rho (and S = 0) of the wall particles first ... first + count - 1 of ctx.p (Body::Tool) from their
 // non-tool neighbours in ctx.neighbours (p.p of those must be current), and the derived arrays of ctx.
 // Gathers only: particle i is written by one thread, in list order, so the result does not depend on
 // the thread count.
 void extrapolate_wall_state(const ParticleStateContext& ctx, const WallAcceleration& accel,
-                            const std::vector<std::size_t>& walls);
+                            std::size_t first, std::size_t count);
 
 }  // namespace cc::sph

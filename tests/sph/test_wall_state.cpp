@@ -44,14 +44,11 @@ struct Scene {
     c.assign(p.size(), 0), vol = c, sexx = c, seyy = c;
   }
   void apply(double ax, double ay) {
-    if (walls.empty())
-      for (std::size_t i = 0; i < p.size(); ++i)
-        if (p.body[i] == static_cast<std::uint8_t>(Body::Tool)) walls.push_back(i);
     const ParticleStateContext ctx{p, nl, KernelType::CubicSpline, h, K, rho0,
                                    c.data(), vol.data(), sexx.data(), seyy.data()};
-    extrapolate_wall_state(ctx, [ax, ay](std::size_t, double& x, double& y) { x = ax, y = ay; }, walls);
+    extrapolate_wall_state(ctx, [ax, ay](std::size_t, double& x, double& y) { x = ax, y = ay; }, kFirstWall, p.size() - kFirstWall);
   }
-  std::vector<std::size_t> walls;  // tool-particle indices
+  static constexpr std::size_t kFirstWall = 200;  // the tool particles follow the 20 x 10 block
 };
 
 TEST(WallState, UniformPressureBlockGivesTheNeighbourAverage) {
