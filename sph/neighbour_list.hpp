@@ -34,8 +34,16 @@ class NeighbourList {
   template <class Skip>
   void build(const NeighbourGrid& grid, const double* x, const double* y, std::size_t n,
              double radius, Skip skip);
+  // From a half list (each pair once, in the row of one of its two particles), the full rows of the
+  // particles with row_wanted(i) true: every neighbour of i, first the j < i that hold i in their row
+  // (ascending j), then i's own row; every other row is empty. One serial pass over `half` (the order,
+  // and so every sum over a row, does not depend on the thread count). For consumers that need all
+  // neighbours of a few particles (the extrapolated wall state of tool particles), not for pair loops.
+  template <class Wanted>
+  void build_full_rows(const NeighbourList& half, Wanted row_wanted);
 
   std::size_t size() const { return n_; }
+  void invalidate() { n_ = 0; }  // size 0 until the next build; keeps the storage
   std::uint32_t count(std::size_t i) const { return offset_[i + 1] - offset_[i]; }
   const std::uint32_t* list(std::size_t i) const { return nbr_.data() + offset_[i]; }
   std::size_t total() const { return n_ ? offset_[n_] : 0; }
@@ -87,6 +95,31 @@ void NeighbourList::build(const NeighbourGrid& grid, const double* x, const doub
       if (j != i && dx * dx + dy * dy < r2max && !skip(i, j)) *out++ = static_cast<std::uint32_t>(j);
     });
   }
+  ++builds_;
+}
+
+template <class Wanted>
+void NeighbourList::build_full_rows(const NeighbourList& half, Wanted row_wanted) {
+  const std::size_t n = half.size();
+  n_ = n;
+  offset_.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (row_wanted(i)) offset_[i + 1] += half.count(i);
+    const std::uint32_t* nb = half.list(i);
+    for (std::uint32_t k = 0; k < half.count(i); ++k)
+      if (row_wanted(nb[k])) ++offset_[nb[k] + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) offset_[i + 1] += offset_[i];
+  if (nbr_.size() < offset_[n]) nbr_.resize(offset_[n] + offset_[n] / 8);
+  std::vector<std::uint32_t> fill(offset_.begin(), offset_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) {  // reverse entries, ascending i
+    const std::uint32_t* nb = half.list(i);
+    for (std::uint32_t k = 0; k < half.count(i); ++k)
+      if (row_wanted(nb[k])) nbr_[fill[nb[k]]++] = static_cast<std::uint32_t>(i);
+  }
+  for (std::size_t i = 0; i < n; ++i)  // then the row's own entries
+    if (row_wanted(i))
+      for (std::uint32_t k = 0; k < half.count(i); ++k) nbr_[fill[i]++] = half.list(i)[k];
   ++builds_;
 }
 

@@ -604,10 +604,23 @@ void Solver::build_neighbour_list_at_saved_positions() {
     pair_blocks_.build(nlist_, kPairLoopParticleCost);
     const std::size_t nq = cfg_.gradient_correction ? 15 : 11;
     pair_acc_.assign(nq * pair_blocks_.stride(), 0.0);  // slots must start at 0 (the merge clears them)
+    tool_rows_.invalidate();  // out of date: wall_neighbours() builds them when a tool asks
   } else {
     nlist_.build(grid_, xb_.data(), yb_.data(), p_.size(), radius,
                  [B](std::size_t i, std::size_t j) { return B[i] == kTool && B[j] == kTool; });
   }
+}
+
+// The list a tool's wall-state rule reads (Tool::reads_neighbours): the Verlet list itself, or with the
+// half list the full rows of the tool particles, built once per list build and only if a tool asks.
+const NeighbourList& Solver::wall_neighbours() {
+  if (cfg_.pair_list != PairList::Half) return nlist_;
+  if (tool_rows_.size() != p_.size() &&
+      std::any_of(tools_.begin(), tools_.end(), [](const Tool* t) { return t->reads_neighbours(); })) {
+    const std::uint8_t* B = p_.body.data();
+    tool_rows_.build_full_rows(nlist_, [B](std::size_t i) { return B[i] == kTool; });
+  }
+  return tool_rows_.size() == p_.size() ? tool_rows_ : nlist_;
 }
 
 void Solver::apply_tools_and_supports(double t_half) {
@@ -826,7 +839,7 @@ void Solver::step() {
   // 4. EOS + artificial stress
   per_particle_prepare();
   // particle tools set their own particles' state by their wall-state rule (Tool::update_particle_state)
-  const ParticleStateContext wall{p_, nlist_, cfg_.kernel, h_, mat_.K(), mat_.rho0,
+  const ParticleStateContext wall{p_, wall_neighbours(), cfg_.kernel, h_, mat_.K(), mat_.rho0,
                                   c_.data(), vol_.data(), sexx_.data(), seyy_.data()};
   for (auto* tool : tools_) tool->update_particle_state(wall);
   lap(phase_.prepare);
@@ -946,7 +959,7 @@ std::size_t Solver::memory_bytes() const {
                         &dsxx_, &dsyy_, &dsxy_, &dszz_, &c_, &rxx_, &ryy_, &rxy_, &vol_, &sexx_, &seyy_, &wp_,
                         &xb_, &yb_})
     b += v->capacity() * sizeof(double);
-  b += p_.body.capacity() + nnb_.capacity() * sizeof(int) + grid_.bytes() + nlist_.bytes();
+  b += p_.body.capacity() + nnb_.capacity() * sizeof(int) + grid_.bytes() + nlist_.bytes() + tool_rows_.bytes();
   b += pair_acc_.capacity() * sizeof(double) + pair_blocks_.bytes();
   return b;
 }

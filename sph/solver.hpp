@@ -198,6 +198,7 @@ class Solver {
   void update_neighbour_list(bool force);
   void build_neighbour_list_at_saved_positions();
   void per_particle_prepare();
+  const NeighbourList& wall_neighbours();
   void predictor();
   void apply_tools_and_supports(double t_half);
   void budget_block_sum(long block, long n);
@@ -212,6 +213,7 @@ class Solver {
   Particles p_;
   NeighbourGrid grid_;
   NeighbourList nlist_;
+  NeighbourList tool_rows_;          // half list: full rows of the tool particles (Tool::reads_neighbours)
   PairBlocks pair_blocks_;           // fixed blocks and scatter slots of the half list
   std::vector<double> pair_acc_;     // per-quantity accumulators of the half-list pair loop (+ slots)
   std::vector<double> xb_, yb_;  // positions at the last list build (restart state)

@@ -48,6 +48,7 @@ class SphTool : public Tool {
   // Rule Extrapolated: the state of the tool particles from their workpiece neighbours
   // (sph/wall_state.hpp); rule A1: nothing to do (the solver's continuity and EOS give it).
   void update_particle_state(const ParticleStateContext& ctx) override;
+  bool reads_neighbours() const override { return wall_state_ == ToolWallState::Extrapolated; }
   // Acceleration of the material point of tool particle k (0-based within this tool) at the current
   // time: central difference of the exact rigid velocity over +-1 ns (the motion is C1; error
   // O(ns^2 * jerk), far below use).

@@ -20,7 +20,9 @@ namespace cc::sph {
 // (Tool::update_particle_state). The derived arrays are indexed by particle like Particles.
 struct ParticleStateContext {
   Particles& p;
-  const NeighbourList& neighbours;  // the current Verlet list (entries up to 2h + skin)
+  // The current Verlet list (entries up to 2h + skin): the row of every Body::Tool particle holds all its
+  // neighbours; the rows of other particles may hold only half of theirs (the half-list pair loop).
+  const NeighbourList& neighbours;
   KernelType kernel;
   double h;                          // smoothing length [m]
   double K, rho0;                    // bulk modulus [Pa] and reference density [kg/m^3] of the EOS
@@ -78,6 +80,9 @@ class Tool {
   // at the mid-step time the tool was moved to. Gathers only (each particle written by one thread).
   // Default: nothing (a mesh tool owns no particles; the SPH tool under rule A1 keeps the solver's state).
   virtual void update_particle_state(const ParticleStateContext& ctx) { (void)ctx; }
+  // Whether update_particle_state reads ParticleStateContext::neighbours (with the half-list pair loop the
+  // solver then builds the full rows of the tool particles at each list rebuild). Default: no.
+  virtual bool reads_neighbours() const { return false; }
 
   // Restart (drivers/checkpoint.*): the state the tool carries from one step to the next besides
   // its kinematics (which follow from the time), as named per-particle arrays. Default: none.

@@ -5,6 +5,7 @@
 // checked against hand values.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -12,6 +13,9 @@
 #include "sph/neighbour_grid.hpp"
 #include "sph/neighbour_list.hpp"
 #include "sph/particles.hpp"
+#include "sph/rigid_motion.hpp"
+#include "sph/solver.hpp"
+#include "sph/sph_tool.hpp"
 #include "sph/wall_state.hpp"
 
 namespace {
@@ -101,3 +105,60 @@ TEST(WallState, AccelerationTermAndNoAdhesion) {
 }
 
 }  // namespace
+
+// The half-list pair loop keeps each pair in one row only, so the solver gives a wall-state rule the full
+// rows of the tool particles (NeighbourList::build_full_rows). Without them the rule saw no workpiece
+// neighbour and set p = 0 on every tool particle (the defect found in session 2026-12-17 evening).
+TEST(WallState, FullRowsFromTheHalfListHoldEveryNeighbour) {
+  Scene s(1e6, 2700);
+  const auto& B = s.p.body;
+  NeighbourList half, rows;
+  half.build(s.grid, s.p.x.data(), s.p.y.data(), s.p.size(), 2.0 * s.h,
+             [&B](std::size_t i, std::size_t j) { return j < i || (B[i] == 2 && B[j] == 2); });
+  rows.build_full_rows(half, [&B](std::size_t i) { return B[i] == 2; });
+  ASSERT_EQ(rows.size(), s.p.size());
+  for (std::size_t i = 0; i < s.p.size(); ++i) {
+    if (B[i] != 2) {
+      EXPECT_EQ(rows.count(i), 0u) << i;
+      continue;
+    }
+    std::vector<std::uint32_t> a(s.nl.list(i), s.nl.list(i) + s.nl.count(i));
+    std::vector<std::uint32_t> b(rows.list(i), rows.list(i) + rows.count(i));
+    std::sort(a.begin(), a.end());
+    std::sort(b.begin(), b.end());
+    EXPECT_EQ(a, b) << "tool particle " << i;
+  }
+}
+
+TEST(WallState, SolverGivesTheRuleEveryNeighbourWithEitherPairList) {
+  // a workpiece block compressed uniformly (p0 from the EOS) under three static SPH-tool layers: after one
+  // step the tool particles next to the block carry about p0, with the half list as with the gather
+  const double dx = 1e-5, rho0 = 2700, E = 73e9, nu = 0.33, K = E / (3 * (1 - 2 * nu));
+  const double p0 = 1e8, rho = rho0 * (1 + p0 / K);
+  std::vector<double> near_half, near_full;
+  for (const PairList pl : {PairList::Half, PairList::Full}) {
+    SolverConfig cfg;
+    cfg.pair_list = pl;
+    cfg.dt_override = 1e-10;
+    Solver solver(cfg, ElasticPlastic{E, nu, rho0, 440e6}, dx, -10 * dx, 30 * dx, -10 * dx, 30 * dx);
+    Particles& p = solver.particles();
+    for (int j = 0; j < 10; ++j)
+      for (int i = 0; i < 20; ++i) p.add((i + 0.5) * dx, (j + 0.5) * dx, rho0 * dx * dx, rho, Body::Workpiece);
+    std::vector<double> X, Y;
+    for (double yl : {10.5, 11.5, 12.5})
+      for (int i = 0; i < 20; ++i) X.push_back((i + 0.5) * dx), Y.push_back(yl * dx);
+    SphTool tool(X, Y, RigidMotion::translation(0.0, 0.0, 0.0), rho0 * dx * dx, rho0, dx, cfg.h_over_dx * dx, p);
+    tool.set_wall_state(ToolWallState::Extrapolated);
+    solver.add_tool(&tool);
+    solver.initialize();
+    solver.step();
+    auto& out = pl == PairList::Half ? near_half : near_full;
+    for (std::size_t k = 0; k < 20; ++k) out.push_back(p.p[tool.first_index() + k]);  // the layer next to the block
+  }
+  ASSERT_EQ(near_half.size(), near_full.size());
+  for (std::size_t k = 0; k < near_half.size(); ++k) {
+    EXPECT_GT(near_half[k], 0.5 * p0) << k;  // about p0 (the block's edge is unloading); 0 = rule blind
+    // the same sums in another order: equal to round-off (1e-12 relative is 10^4 ulp)
+    EXPECT_NEAR(near_half[k], near_full[k], 1e-12 * p0) << k;
+  }
+}
