@@ -147,7 +147,8 @@ void write_checkpoint(const std::string& path, const RunCheckpoint& c) {
   o.pod<std::int64_t>(c.solver.step);
   const auto& b = c.solver.budgets;
   for (double v : {b.kinetic, b.internal, b.interface, b.tool_work, b.energy0, b.px, b.py, b.px0,
-                   b.py0, b.impulse_x, b.impulse_y})
+                   b.py0, b.impulse_x, b.impulse_y, b.heat_content, b.heat_content0, b.heat_plastic,
+                   b.heat_from_tools, b.heat_friction, b.heat_into_tools})
     o.pod(v);
   o.named(c.solver_arrays);
   o.vec(c.body);
@@ -156,7 +157,9 @@ void write_checkpoint(const std::string& path, const RunCheckpoint& c) {
   o.pod<std::int64_t>(c.loop.acc.n);
   for (double v : {c.loop.next_sample_s, c.loop.next_checkpoint_s, c.loop.max_penetration_m, c.loop.wall_s, c.loop.loop_s}) o.pod(v);
   const ForceSeries& f = c.loop.series;
-  for (const auto* v : {&f.t_s, &f.Fc_N, &f.Ff_N, &f.Fx_N, &f.Fy_N, &f.torque_Nm, &f.depth_of_cut_m}) o.vec(*v);
+  for (const auto* v : {&f.t_s, &f.Fc_N, &f.Ff_N, &f.Fx_N, &f.Fy_N, &f.torque_Nm, &f.depth_of_cut_m, &f.q_tool_W,
+                        &f.T_interface_K, &f.T_tool_K})
+    o.vec(*v);
   o.pod(fnv1a(o.buf.data(), o.buf.size()));
 
   const std::string tmp = path + ".tmp";
@@ -225,7 +228,8 @@ RunCheckpoint read_checkpoint(const std::string& path) {
   c.solver.step = static_cast<long>(body.pod<std::int64_t>());
   auto& b = c.solver.budgets;
   for (double* v : {&b.kinetic, &b.internal, &b.interface, &b.tool_work, &b.energy0, &b.px, &b.py,
-                    &b.px0, &b.py0, &b.impulse_x, &b.impulse_y})
+                    &b.px0, &b.py0, &b.impulse_x, &b.impulse_y, &b.heat_content, &b.heat_content0,
+                    &b.heat_plastic, &b.heat_from_tools, &b.heat_friction, &b.heat_into_tools})
     *v = body.pod<double>();
   c.solver_arrays = body.named();
   c.body = body.vec<std::uint8_t>();
@@ -236,7 +240,9 @@ RunCheckpoint read_checkpoint(const std::string& path) {
                     &c.loop.loop_s})
     *v = body.pod<double>();
   ForceSeries& s = c.loop.series;
-  for (auto* v : {&s.t_s, &s.Fc_N, &s.Ff_N, &s.Fx_N, &s.Fy_N, &s.torque_Nm, &s.depth_of_cut_m}) *v = body.vec<double>();
+  for (auto* v : {&s.t_s, &s.Fc_N, &s.Ff_N, &s.Fx_N, &s.Fy_N, &s.torque_Nm, &s.depth_of_cut_m, &s.q_tool_W,
+                  &s.T_interface_K, &s.T_tool_K})
+    *v = body.vec<double>();
   if (!body.at_end()) body.corrupt();
   return c;
 }

@@ -37,7 +37,7 @@
 
 namespace cc::drivers {
 
-inline constexpr std::uint32_t kCheckpointFormat = 2;
+inline constexpr std::uint32_t kCheckpointFormat = 3;  // 3: + heat budget (issue 17)
 
 // Sums of the per-step forces of the sample interval being accumulated [N, N m] and their step count.
 struct ForceAccumulator {
@@ -51,6 +51,7 @@ struct ForceAccumulator {
 // Every force sample written so far [s, N, N m] and its depth-of-cut sample [m] (NaN where not measured).
 struct ForceSeries {
   std::vector<double> t_s, Fc_N, Ff_N, Fx_N, Fy_N, torque_Nm, depth_of_cut_m;
+  std::vector<double> q_tool_W, T_interface_K, T_tool_K;  // thermal runs only (format 3), else empty
 };
 
 // The run loop's own state: what a checkpoint keeps besides the solver's and the tool's.
@@ -59,7 +60,7 @@ struct LoopState {
   double next_sample_s = 0, next_checkpoint_s = 0;  // simulated times [s]
   double max_penetration_m = 0;
   double wall_s = 0, loop_s = 0;  // wall time of the run (all its parts) and of its steps alone [s]
-  ForceSeries series;             // depth_of_cut_m since format 2
+  ForceSeries series;             // depth_of_cut_m since format 2, the thermal series since format 3
 };
 
 struct RunCheckpoint {

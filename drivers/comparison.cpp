@@ -58,6 +58,7 @@ constexpr Column kColumns[] = {
     {"ci_block_samples", "CI block [samples]", 0},
     {"depth_of_cut_error_um", "depth-of-cut error [um]", 1},
     {"rake_standoff_dx", "rake stand-off [dx]", 2},
+    {"T_interface_max_K", "peak interface T [K]", 0},
 };
 constexpr std::size_t kNumericColumns = std::size(kColumns) - 1;
 constexpr std::size_t kParticlesColumn = 9;  // index of n_particles among the numeric columns
@@ -78,7 +79,8 @@ std::vector<double> numeric_values(const ComparisonRow& r) {
           r.Ff_ci95_N,
           static_cast<double>(std::max(r.Fc_block_samples, r.Ff_block_samples)),
           r.depth_of_cut_error_um,
-          r.rake_standoff_dx};
+          r.rake_standoff_dx,
+          r.T_interface_max_K};
 }
 
 std::string fmt_fixed(double v, int precision, const char* nan_text) {

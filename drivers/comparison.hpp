@@ -10,8 +10,10 @@
 // Table formats (units in the column names):
 //   CSV       header: model,cf,Fc_mean_N,Fc_std_N,Ff_mean_N,Ff_std_N,chip_thickness_mm,
 //             chip_length_mm,contact_length_mm,max_penetration_um,n_particles,wall_s,Fc_ci95_N,Ff_ci95_N,
-//             ci_block_samples,depth_of_cut_error_um,rake_standoff_dx (ci95: mean +- this is the 95 %
-//             confidence interval; ci_block_samples: the larger of the Fc and Ff block lengths)
+//             ci_block_samples,depth_of_cut_error_um,rake_standoff_dx,T_interface_max_K (ci95: mean +- this is
+//             the 95 % confidence interval; ci_block_samples: the larger of the Fc and Ff block lengths;
+//             T_interface_max_K: the hottest workpiece particle in contact with the tool over the run, thermal
+//             runs only)
 //             NaN is written as "nan" (cf of the SPH tool, metrics not measured).
 //   Markdown  "| model | CF | Fc mean [N] | Fc std [N] | ... |", NaN shown as "n/a".
 //   text      fixed-width columns for stdout, NaN shown as "-".
@@ -42,6 +44,7 @@ struct ComparisonRow {
   double chip_length_mm = nan;
   double contact_length_mm = nan;
   double max_penetration_um = nan;
+  double T_interface_max_K = nan;  // peak tool-chip interface temperature [K] (thermal runs; NaN otherwise)
   long n_particles = 0;
   double wall_s = nan;
   std::size_t steady_samples = 0;  // force samples in the steady window (0: the means are undefined)

@@ -303,17 +303,47 @@ void material_rows(TableBuilder& t) {
   jc("jc-m", &Options::jc_m, "-", "Johnson-Cook m, thermal-softening exponent, 0 = no softening", "1", closed(0, 10));
   jc("jc-epsdot0", &Options::jc_epsdot0, "1/s", "Johnson-Cook reference plastic strain rate", "1", open_lo(0, 1e9));
   jc("jc-tmelt-c", &Options::jc_tmelt_c, "degC", "Johnson-Cook melting temperature Tm", "520", open_lo(-273.15, 1e4));
-  jc("jc-troom-c", &Options::jc_troom_c, "degC", "Johnson-Cook room temperature Tr, also the initial temperature",
+  jc("jc-troom-c", &Options::jc_troom_c, "degC", "room temperature: the initial temperature of workpiece and tool, and the Johnson-Cook Tr",
      "25", open_lo(-273.15, 1e4));
-  jc("cp", &Options::cp_j_kg_k, "J/(kg K)", "specific heat of the workpiece (adiabatic heating)", "875",
-     open_lo(0, 1e5));
-  jc("taylor-quinney", &Options::taylor_quinney, "-", "fraction of plastic work turned into heat", "0.9", closed(0, 1));
+  jc("cp", &Options::cp_j_kg_k, "J/(kg K)", "specific heat of the workpiece (plastic heating, conduction)", "875",
+     open_lo(0, 1e5), OptionUse::Thermal);
+  jc("taylor-quinney", &Options::taylor_quinney, "-", "fraction of plastic work turned into heat", "0.9", closed(0, 1),
+     OptionUse::Thermal);
   const OptionUse d = OptionUse::JcDamage;
   jc("jc-d1", &Options::jc_d1, "-", "Johnson-Cook damage D1", "0.13", closed(-10, 10), d);
   jc("jc-d2", &Options::jc_d2, "-", "Johnson-Cook damage D2", "0.13", closed(-10, 10), d);
   jc("jc-d3", &Options::jc_d3, "-", "Johnson-Cook damage D3 (triaxiality exponent)", "-1.5", closed(-100, 100), d);
   jc("jc-d4", &Options::jc_d4, "-", "Johnson-Cook damage D4 (strain rate)", "0.011", closed(-10, 10), d);
   jc("jc-d5", &Options::jc_d5, "-", "Johnson-Cook damage D5 (temperature)", "0", closed(-10, 10), d);
+}
+
+void heat_rows(TableBuilder& t) {
+  t.group("Heat (--thermal; defaults validation/data/materials.csv, docs/numerics.md §2.8)");
+  using cc::sph::ThermalMode;
+  t.named<ThermalMode>("thermal", {{"off", ThermalMode::Off}, {"adiabatic", ThermalMode::Adiabatic},
+                                   {"conduction", ThermalMode::Conduction}},
+                       "off = no temperature; adiabatic = plastic work heats the particle where it is done "
+                       "(--taylor-quinney, --cp); conduction = adiabatic + heat conduction in workpiece and "
+                       "SPH.NO.F tool (Cleary-Monaghan SPH Laplacian) and heat exchange with the FE tool "
+                       "(interface conductance, friction heat, lumped tool body); frames get T_K, /force gets "
+                       "q_tool_W, T_interface_K, T_tool_K; --material jc needs adiabatic or conduction",
+                       "off (epp), adiabatic (jc)", &Options::thermal);
+  const auto cond = [&t](std::string name, double Options::*m, std::string unit, std::string what, std::string def,
+                         Range r) { t.real(std::move(name), m, std::move(unit), std::move(what), std::move(def), r).use = OptionUse::Conduction; };
+  cond("conductivity", &Options::conductivity_w_mk, "W/(m K)", "workpiece thermal conductivity (A2024, generic)", "121",
+       open_lo(0, 1e4));
+  cond("tool-conductivity", &Options::tool_conductivity_w_mk, "W/(m K)",
+       "tool thermal conductivity (tungsten carbide, recalled)", "50", open_lo(0, 1e4));
+  cond("tool-cp", &Options::tool_cp_j_kg_k, "J/(kg K)", "tool specific heat (tungsten carbide, recalled)", "400",
+       open_lo(0, 1e5));
+  cond("tool-density", &Options::tool_density_kg_m3, "kg/m^3",
+       "tool density, for the tool's heat capacity only (paper Table 2)", "11900", open_lo(0, 1e5));
+  cond("interface-conductance", &Options::interface_conductance, "W/(m^2 K)",
+       "FE tool: tool-chip interface heat transfer coefficient h (assumed; no measured value)", "1e7",
+       closed(0, 1e12));
+  cond("friction-heat-to-tool", &Options::friction_heat_to_tool, "-",
+       "FE tool: share of the friction heat that goes into the tool (the rest heats the chip particle)", "0.1",
+       closed(0, 1));
 }
 
 void run_rows(TableBuilder& t) {
@@ -378,6 +408,7 @@ std::vector<OptionSpec> option_table(const ToolRegistry& tools) {
   output_rows(t);
   solver_rows(t);
   material_rows(t);
+  heat_rows(t);
   run_rows(t);
   return t.take();
 }
@@ -389,6 +420,11 @@ Unused unused_by(const OptionSpec& s, const Options& o) {
     return {"applies only to --material jc (the material is epp)", "not used by material epp"};
   if (s.use == OptionUse::JcDamage && o.damage != cc::sph::DamageModel::JohnsonCook)
     return {"applies only to --damage jc (damage is none)", "not used by damage none"};
+  if (s.use == OptionUse::Thermal && o.thermal == cc::sph::ThermalMode::Off)
+    return {"applies only to --thermal adiabatic or conduction (thermal is off)", "not used by thermal off"};
+  if (s.use == OptionUse::Conduction && o.thermal != cc::sph::ThermalMode::Conduction)
+    return {std::string("applies only to --thermal conduction (thermal is ") + cc::sph::to_string(o.thermal) + ")",
+            std::string("not used by thermal ") + cc::sph::to_string(o.thermal)};
   return {};
 }
 

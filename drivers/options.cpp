@@ -542,8 +542,14 @@ std::map<std::string, Given> collect_given(const std::vector<OptionSpec>& table,
 void apply_given(const std::vector<OptionSpec>& table, const std::map<std::string, Given>& given, Options& o,
                  std::vector<std::string>& warnings) {
   // Scene and tool first: they decide which of the other values apply.
-  for (const char* key : {"scene", "tool", "material", "damage"})
+  for (const char* key : {"scene", "tool", "material", "damage", "thermal"})
     if (auto it = given.find(key); it != given.end()) find_option(table, key)->set(o, it->second.value);
+  // --thermal's default follows the material: Johnson-Cook heats (its flow stress softens with T), EPP does not
+  const bool jc = o.material == cc::sph::MaterialModel::JohnsonCook;
+  if (given.find("thermal") == given.end()) o.thermal = jc ? cc::sph::ThermalMode::Adiabatic : cc::sph::ThermalMode::Off;
+  if (jc && o.thermal == cc::sph::ThermalMode::Off)
+    fail(given.at("thermal").where + ": --thermal off cannot be combined with --material jc (the Johnson-Cook flow "
+         "stress softens with the temperature, which needs --thermal adiabatic or conduction)");
   for (const auto& s : table) {
     auto it = given.find(s.name);
     if (it == given.end()) continue;

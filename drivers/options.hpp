@@ -138,6 +138,17 @@ struct Options {
   double taylor_quinney = 0.9;            // --taylor-quinney plastic work fraction turned into heat [-], [0, 1]
   double jc_d1 = 0.13, jc_d2 = 0.13, jc_d3 = -1.5, jc_d4 = 0.011, jc_d5 = 0.0;  // --jc-d1..--jc-d5 [-]
 
+  // --- heat (sph/thermal.hpp; defaults validation/data/materials.csv) ------------------------------------------
+  // --thermal off|adiabatic|conduction: default off (epp), adiabatic (jc; off is refused there). --cp and
+  // --taylor-quinney apply to every thermal mode, the rest to conduction only (interface-* to the FE tool).
+  cc::sph::ThermalMode thermal = cc::sph::ThermalMode::Off;
+  double conductivity_w_mk = 121.0;       // --conductivity workpiece conductivity [W/(m K)], (0, 1e4]
+  double tool_conductivity_w_mk = 50.0;   // --tool-conductivity [W/(m K)], (0, 1e4]
+  double tool_cp_j_kg_k = 400.0;          // --tool-cp tool specific heat [J/(kg K)], (0, 1e5]
+  double tool_density_kg_m3 = 11900.0;    // --tool-density tool density for its heat capacity [kg/m^3], (0, 1e5]
+  double interface_conductance = 1e7;     // --interface-conductance FE tool-chip conductance h [W/(m^2 K)], [0, 1e12]
+  double friction_heat_to_tool = 0.1;     // --friction-heat-to-tool FE share of the friction heat into the tool [-], [0, 1]
+
   // --- guards -------------------------------------------------------------------------------------------------
   double max_particles = 20e6;            // --max-particles refuse runs with more estimated particles [count], [1, 1e12]
   double estimated_particles = 0;         // filled by parse_options: particles of the largest planned run [count]

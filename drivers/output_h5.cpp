@@ -127,7 +127,7 @@ std::string dataset_units(const std::string& name) {
   // longest suffixes first: "v_m_s" is m/s, not s; "torque_Nm" is N m, not m
   static const std::pair<const char*, const char*> kSuffix[] = {
       {"_m_s", "m/s"}, {"_kg_m3", "kg/m^3"}, {"_Pa", "Pa"}, {"_Nm", "N m"}, {"_N", "N"},
-      {"_K", "K"},     {"_s", "s"},          {"_m", "m"}};
+      {"_K", "K"},     {"_W", "W"},          {"_s", "s"},  {"_m", "m"}};
   for (const auto& [suffix, units] : kSuffix)
     if (ends_with(name, suffix)) return units;
   return "1";  // dimensionless: eps_p, damage, body, particle indices
@@ -186,8 +186,8 @@ void RunWriter::check_writable(const std::string& h5_path, bool overwrite) {
   }
 }
 
-RunWriter::RunWriter(const std::string& h5_path, bool overwrite, bool rotational)
-    : rotational_(rotational) {
+RunWriter::RunWriter(const std::string& h5_path, bool overwrite, bool rotational, bool thermal)
+    : rotational_(rotational), thermal_(thermal) {
   check_writable(h5_path, overwrite);
   H5::Exception::dontPrint();
   final_ = final_paths(h5_path);
@@ -198,6 +198,7 @@ RunWriter::RunWriter(const std::string& h5_path, bool overwrite, bool rotational
   if (rotational_) {
     force_names_.insert(force_names_.end(), {"Fx_N", "Fy_N", "torque_Nm"});
   }
+  if (thermal_) force_names_.insert(force_names_.end(), {"q_tool_W", "T_interface_K", "T_tool_K"});
   force_buf_.assign(force_names_.size(), {});
 
   guarded(current_.h5, "cannot create HDF5 file", [&] {
@@ -303,12 +304,20 @@ void RunWriter::note_non_finite(std::span<const double> v, const std::string& wh
 }
 
 void RunWriter::append_force(double t_s, double Fc_N, double Ff_N, double Fx_N, double Fy_N,
-                             double torque_Nm) {
+                             double torque_Nm, const ThermalSample& heat) {
   if (!open_) fail_output(current_.h5, "append_force() after close()");
-  const double all[6] = {t_s, Fc_N, Ff_N, Fx_N, Fy_N, torque_Nm};
+  // the values in the order of force_names_: t, Fc, Ff, [Fx, Fy, torque], [q_tool, T_interface, T_tool]
+  double all[9];
+  std::size_t m = 0;
+  for (double v : {t_s, Fc_N, Ff_N}) all[m++] = v;
+  if (rotational_)
+    for (double v : {Fx_N, Fy_N, torque_Nm}) all[m++] = v;
+  if (thermal_)
+    for (double v : {heat.q_tool_W, heat.T_interface_K, heat.T_tool_K}) all[m++] = v;
   for (std::size_t i = 0; i < force_names_.size(); ++i) {
     force_buf_[i].push_back(all[i]);
-    if (non_finite_.empty() && !std::isfinite(all[i])) {
+    // T_interface_K is NaN while no workpiece particle touches the tool (documented), not a blow-up
+    if (non_finite_.empty() && !std::isfinite(all[i]) && force_names_[i] != "T_interface_K") {
       non_finite_ = "/force/" + force_names_[i] + " (sample " +
                     std::to_string(n_force_samples() - 1) + ") at t_s=" + fmt_g17(t_s);
     }

@@ -77,6 +77,13 @@ inline constexpr const char* kBodyCodes = "0 workpiece, 1 fixed (clamped boundar
 // name is dimensionless, "1" (eps_p, damage, body, particle indices).
 std::string dataset_units(const std::string& name);
 
+// One sample of the heat series (thermal runs): q_tool_W = heat flow into the tool [W] for the full width b,
+// T_interface_K = hottest workpiece particle in contact with the tool [K] (NaN: none in contact),
+// T_tool_K = the tool's hottest point [K].
+struct ThermalSample {
+  double q_tool_W = 0.0, T_interface_K = 0.0, T_tool_K = 0.0;
+};
+
 class RunWriter {
  public:
   static constexpr std::size_t kForceChunk = 1024;         // chunk length of /force/* [samples]
@@ -97,7 +104,7 @@ class RunWriter {
 
   // Opens the output (see OVERWRITE SAFETY), writes cutcompare_version and status="running" and
   // creates the force datasets (Fx/Fy/torque too when `rotational`).
-  RunWriter(const std::string& h5_path, bool overwrite, bool rotational);
+  RunWriter(const std::string& h5_path, bool overwrite, bool rotational, bool thermal = false);
   RunWriter(const RunWriter&) = delete;
   RunWriter& operator=(const RunWriter&) = delete;
   // Closes with status "interrupted" if close() was not called; never throws.
@@ -118,8 +125,10 @@ class RunWriter {
 
   // Buffers one force sample (t [s], forces [N], torque [N m]); Fx/Fy/torque are stored only for
   // rotational runs. Written by the next flush().
+  // Thermal runs (constructed with `thermal`) also store the ThermalSample.
+  using ThermalSample = cc::drivers::ThermalSample;
   void append_force(double t_s, double Fc_N, double Ff_N, double Fx_N = 0.0, double Fy_N = 0.0,
-                    double torque_Nm = 0.0);
+                    double torque_Nm = 0.0, const ThermalSample& heat = {});
 
   // Writes snapshot /frames/NNNN of all particles at time t_s, flushes, rewrites the XDMF.
   // Returns the frame index NNNN.
@@ -162,7 +171,7 @@ class RunWriter {
   void write_root_string(const std::string& name, const std::string& value);
 
   Paths final_, current_;
-  bool staged_ = false, rotational_ = false, open_ = false;
+  bool staged_ = false, rotational_ = false, thermal_ = false, open_ = false;
   std::string stored_status_;
   std::unique_ptr<H5::H5File> file_;
   std::FILE* csv_ = nullptr;

@@ -65,6 +65,15 @@ cc::sph::SolverConfig solver_config(const Options& o, const SceneSetup& s) {
     c.jc.c_p = o.cp_j_kg_k;
     c.jc.chi = o.taylor_quinney;
   }
+  // Heat (sph/thermal.hpp): for JC the solver takes c_p, chi and T0 from the JC set filled above
+  c.thermal = o.thermal;
+  c.heat.k_wp = o.conductivity_w_mk;
+  c.heat.c_wp = o.cp_j_kg_k;
+  c.heat.chi = o.taylor_quinney;
+  c.heat.k_tool = o.tool_conductivity_w_mk;
+  c.heat.rho_tool = o.tool_density_kg_m3;
+  c.heat.c_tool = o.tool_cp_j_kg_k;
+  c.heat.T0 = o.jc_troom_c + cc::sph::kCelsiusToKelvin;
   c.damage = o.damage;
   if (o.damage == cc::sph::DamageModel::JohnsonCook) {
     c.jc_damage = {o.jc_d1, o.jc_d2, o.jc_d3, o.jc_d4, o.jc_d5};
@@ -158,7 +167,20 @@ class DepthOfCutProbe {
 };
 
 // The workpiece material: the EPP yield stress [MPa], or the Johnson-Cook constants of the run.
+void write_heat_attributes(RunWriter& out, const Options& opt, const cc::sph::Solver& solver) {
+  const cc::sph::SolverConfig& c = solver.config();
+  out.set_attribute("thermal", cc::sph::to_string(c.thermal));
+  if (c.thermal == cc::sph::ThermalMode::Off) return;
+  set_attributes(out, {{"c_p_J_per_kg_K", c.heat.c_wp}, {"taylor_quinney", c.heat.chi}, {"T0_K", c.heat.T0}});
+  if (c.thermal != cc::sph::ThermalMode::Conduction) return;
+  set_attributes(out, {{"conductivity_W_mK", c.heat.k_wp}, {"tool_conductivity_W_mK", c.heat.k_tool},
+                       {"tool_c_p_J_per_kg_K", c.heat.c_tool}, {"tool_density_kg_m3", c.heat.rho_tool},
+                       {"conduction_eta_over_h", c.heat.eta}});
+  (void)opt;
+}
+
 void write_material_attributes(RunWriter& out, const Options& opt, const cc::sph::Solver& solver) {
+  write_heat_attributes(out, opt, solver);
   out.set_attribute("material", to_string(opt.material));
   out.set_attribute("damage", to_string(opt.damage));
   if (opt.material == cc::sph::MaterialModel::ElasticPerfectlyPlastic) out.set_attribute("yield_stress_MPa", solver.material().sigma_y * 1e-6);
@@ -270,10 +292,12 @@ class Simulation {
   void record_sample(double t);
   void write_frame();
   void save_checkpoint();
+  bool thermal() const { return opt_.thermal != cc::sph::ThermalMode::Off; }
   double wall_s() const {
     return state_.wall_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
   }
   RunResult finish();
+  void write_heat_results(RunWriter& out, ComparisonRow& row) const;
 
   const Options& opt_;
   const PlannedRun& plan_;
@@ -321,7 +345,7 @@ Simulation::Simulation(const Options& opt, const PlannedRun& plan)
 }
 
 void Simulation::open_output() {
-  out_ = std::make_unique<RunWriter>(plan_.out_path, opt_.overwrite, scene_.model->force_xy_torque);
+  out_ = std::make_unique<RunWriter>(plan_.out_path, opt_.overwrite, scene_.model->force_xy_torque, thermal());
   write_setup_attributes(*out_, opt_, plan_, scene_, *solver_, tb_);
   if (restarted_) {
     out_->set_attribute("restarted_from", opt_.restart_path);
@@ -329,7 +353,9 @@ void Simulation::open_output() {
     out_->set_attribute("restart_t_s", ck_.solver.t);
     const ForceSeries& f = ck_.loop.series;
     for (std::size_t k = 0; k < f.t_s.size(); ++k)
-      out_->append_force(f.t_s[k], f.Fc_N[k], f.Ff_N[k], f.Fx_N[k], f.Fy_N[k], f.torque_Nm[k]);
+      out_->append_force(f.t_s[k], f.Fc_N[k], f.Ff_N[k], f.Fx_N[k], f.Fy_N[k], f.torque_Nm[k],
+                         thermal() ? RunWriter::ThermalSample{f.q_tool_W[k], f.T_interface_K[k], f.T_tool_K[k]}
+                                   : RunWriter::ThermalSample{});
   }
   out_->flush();
 }
@@ -371,7 +397,16 @@ void Simulation::record_sample(double t) {
   ForceAccumulator& acc = state_.acc;
   ForceSeries& f = state_.series;
   const double n = static_cast<double>(acc.n);
-  out_->append_force(t, acc.fc / n, acc.ff / n, acc.fx / n, acc.fy / n, acc.mz / n);
+  // heat (thermal runs): the values of the sample's step (not interval means), q_tool for the full width b
+  const cc::sph::Tool& tool = *tb_.tool;
+  const RunWriter::ThermalSample heat{tool.heat_into_tool() * scene_.width_m, tool.interface_temperature(),
+                                      tool.tool_temperature()};
+  out_->append_force(t, acc.fc / n, acc.ff / n, acc.fx / n, acc.fy / n, acc.mz / n, heat);
+  if (thermal()) {
+    f.q_tool_W.push_back(heat.q_tool_W);
+    f.T_interface_K.push_back(heat.T_interface_K);
+    f.T_tool_K.push_back(heat.T_tool_K);
+  }
   f.t_s.push_back(t);
   f.Fc_N.push_back(acc.fc / n);
   f.Ff_N.push_back(acc.ff / n);
@@ -447,6 +482,34 @@ RunResult Simulation::run() {
 }
 
 // The outcome attributes and the comparison row, then the file is closed.
+// Heat results (thermal runs): peaks of the interface and tool temperatures, the steady-window mean heat
+// flow into the tool, and the heat budget (for the full width b) with its closure.
+void Simulation::write_heat_results(RunWriter& out, ComparisonRow& row) const {
+  const ForceSeries& f = state_.series;
+  const auto peak = [](const std::vector<double>& v) {
+    double m = std::numeric_limits<double>::quiet_NaN();
+    for (double x : v)
+      if (std::isfinite(x)) m = std::isnan(m) ? x : std::max(m, x);
+    return m;
+  };
+  row.T_interface_max_K = peak(f.T_interface_K);
+  set_if_finite(out, "T_interface_max_K", row.T_interface_max_K);
+  set_if_finite(out, "T_tool_max_K", peak(f.T_tool_K));
+  const SeriesStats q = steady_stats(f.t_s, f.q_tool_W, scene_.t_window0_s, scene_.t_window1_s);
+  set_if_finite(out, "q_tool_mean_W", q.mean);
+  const auto& p = solver_->particles();
+  double tw = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.body[i] == static_cast<std::uint8_t>(cc::sph::Body::Workpiece)) tw = std::isnan(tw) ? p.T[i] : std::max(tw, p.T[i]);
+  set_if_finite(out, "T_workpiece_max_K", tw);
+  const cc::sph::Budgets& b = solver_->budgets();
+  const double w = scene_.width_m;
+  set_attributes(out, {{"heat_plastic_J", b.heat_plastic * w}, {"heat_friction_J", b.heat_friction * w},
+                       {"heat_into_tool_J", b.heat_into_tools * w},
+                       {"heat_content_change_J", (b.heat_content - b.heat_content0) * w},
+                       {"heat_budget_error", b.heat_error()}});
+}
+
 RunResult Simulation::finish() {
   RunWriter& out = *out_;
   const auto& p = solver_->particles();
@@ -482,6 +545,7 @@ RunResult Simulation::finish() {
   // Absent when the steady window holds no sample (a run shorter than the window's start).
   set_if_finite(out, "Fc_mean_N", row.Fc_mean_N);
   set_if_finite(out, "Ff_mean_N", row.Ff_mean_N);
+  if (thermal()) write_heat_results(out, row);
   r.status = out.close(status_);
   if (r.status != "completed" && code_ == kExitCompleted) code_ = kExitUnstable;
   r.exit_code = code_;

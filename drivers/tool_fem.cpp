@@ -18,6 +18,14 @@ ToolBuild build_fe_tool(const ToolContext& c) {
   fp.r_c = 0.5 * s.dx_m;
   fp.cache_horizon = 2.0 * s.dx_m;  // exact distances (diagnostics) within 2.5 dx of the tool
   fp.use_fcl = c.options.contact_fcl;
+  const Options& o = c.options;
+  if (o.thermal == cc::sph::ThermalMode::Conduction) {  // lumped tool body: rho c times the profile's area
+    fp.heat = true;
+    fp.conductance = o.interface_conductance;
+    fp.friction_to_tool = o.friction_heat_to_tool;
+    fp.tool_heat_capacity = o.tool_density_kg_m3 * o.tool_cp_j_kg_k * c.profile.polygon().area();
+    fp.tool_T0 = o.jc_troom_c + cc::sph::kCelsiusToKelvin;
+  }
   const contact::Pose2 ref = contact::Pose2::make(s.tool_angle0_rad, contact::Vec2{s.tool_x0_m, s.tool_y0_m});
   ToolBuild tb;
   tb.n_tool_elements = c.profile.edge_count();
@@ -28,6 +36,11 @@ ToolBuild build_fe_tool(const ToolContext& c) {
 void write_fe_attributes(RunWriter& out, const Options& o) {
   out.set_attribute("contact_query", o.contact_fcl ? "fcl" : "exact");
   out.set_attribute("penalty_alpha", o.penalty_alpha);
+  if (o.thermal == cc::sph::ThermalMode::Conduction) {
+    out.set_attribute("interface_conductance_W_m2K", o.interface_conductance);
+    out.set_attribute("friction_heat_to_tool", o.friction_heat_to_tool);
+    out.set_attribute("tool_body", "lumped");
+  }
 }
 
 }  // namespace
@@ -38,7 +51,7 @@ ToolModel fem_tool_model() {
           .description = "FE tool with Coulomb friction",
           .long_name = "the FE tool",
           .uses_cf = true,
-          .options = {"penalty-alpha", "contact-query"},  // and cf (uses_cf)
+          .options = {"penalty-alpha", "contact-query", "interface-conductance", "friction-heat-to-tool"},  // and cf
           .element_count_attribute = "n_tool_segments",
           .build = build_fe_tool,
           .write_attributes = write_fe_attributes};

@@ -36,6 +36,12 @@ void validate(const FeToolParams& p) {
     bad("search_margin", p.search_margin, "[0, inf) m");
   if (!(p.cache_horizon >= 0.0) || !std::isfinite(p.cache_horizon))
     bad("cache_horizon", p.cache_horizon, "[0, inf) m");
+  if (!(p.conductance >= 0.0 && p.conductance <= 1e12)) bad("conductance", p.conductance, "[0, 1e12] W/(m^2 K)");
+  if (!(p.friction_to_tool >= 0.0 && p.friction_to_tool <= 1.0))
+    bad("friction_to_tool", p.friction_to_tool, "[0, 1]");
+  if (!(p.tool_heat_capacity > 0.0) || !std::isfinite(p.tool_heat_capacity))
+    bad("tool_heat_capacity", p.tool_heat_capacity, "(0, inf) J/(m K)");
+  if (!(p.tool_T0 > 0.0) || !std::isfinite(p.tool_T0)) bad("tool_T0", p.tool_T0, "(0, inf) K");
 }
 
 }  // namespace
@@ -48,6 +54,7 @@ FeTool::FeTool(contact::ToolProfile profile, sph::RigidMotion motion, Pose2 refe
       params_(params),
       mesh_(std::make_unique<contact::FclProfileMesh>(profile_.polygon())) {
   validate(params_);
+  T_tool_ = params_.tool_T0;
   set_time(0.0);
 }
 
@@ -105,7 +112,8 @@ void FeTool::ensure_size(std::size_t n) {
   for (auto* a : {&cqx_, &cqy_, &cqt_}) a->assign(n, 0.0);
   cqd_.assign(n, -std::numeric_limits<double>::infinity());  // no query yet: must query
   // compact per-query scratch: capacity n once, so a step never allocates
-  for (auto* a : {&qftx_, &qfty_, &qpow_, &qint_, &qtq_, &qdist_, &qgap_}) a->assign(n, 0.0);
+  for (auto* a : {&qftx_, &qfty_, &qpow_, &qint_, &qtq_, &qdist_, &qgap_, &qheat_tool_, &qheat_fric_, &qheat_part_})
+    a->assign(n, 0.0);
   qstick_.assign(n, 0);
   query_.clear();
   query_.reserve(n);
@@ -114,12 +122,18 @@ void FeTool::ensure_size(std::size_t n) {
 }
 
 sph::Tool::StateArrays FeTool::save_state() const {
-  return {{"friction_history_x", htx_}, {"friction_history_y", hty_}};
+  StateArrays s{{"friction_history_x", htx_}, {"friction_history_y", hty_}};
+  if (params_.heat) s.push_back({"tool_T_K", {T_tool_}});
+  return s;
 }
 
 void FeTool::load_state(const StateArrays& s, std::size_t n_particles) {
-  if (s.size() != 2 || s[0].first != "friction_history_x" || s[1].first != "friction_history_y")
-    throw std::invalid_argument("FE tool restart state: expected the friction history arrays");
+  const std::size_t want = params_.heat ? 3 : 2;
+  if (s.size() != want || s[0].first != "friction_history_x" || s[1].first != "friction_history_y" ||
+      (params_.heat && (s[2].first != "tool_T_K" || s[2].second.size() != 1)))
+    throw std::invalid_argument(params_.heat ? "FE tool restart state: expected the friction history arrays and the tool temperature"
+                                             : "FE tool restart state: expected the friction history arrays");
+  if (params_.heat) T_tool_ = s[2].second[0];
   // An empty history means the tool had not been called yet (sized on first use).
   const std::size_t n = s[0].second.size();
   if (s[1].second.size() != n || (n != 0 && n != n_particles))
@@ -151,7 +165,7 @@ void FeTool::add_contribution(sph::Particles& p, double t, double dt) {
   const long nq = static_cast<long>(query_.size());
 #pragma omp parallel for schedule(dynamic, 2) if (nq >= kParallelMinQueries)
   for (long k = 0; k < nq; ++k) contact_of_query(p, static_cast<std::size_t>(k), t, dt);
-  reduce_contacts(min_dist);
+  reduce_contacts(p, min_dist, dt);
 }
 
 // Step 1 (serial, index order): workpiece particles in the tool's box inflated by r_c + search_margin
@@ -201,7 +215,7 @@ void FeTool::forget_last_contacts() {
 void FeTool::contact_of_query(sph::Particles& p, std::size_t k, double t, double dt) {
   const std::size_t i = query_[k];
   const double mu = params_.cf, alpha = params_.alpha_c, xi = params_.damping_xi;
-  qftx_[k] = qfty_[k] = qpow_[k] = qint_[k] = qtq_[k] = 0.0;
+  qftx_[k] = qfty_[k] = qpow_[k] = qint_[k] = qtq_[k] = qheat_tool_[k] = qheat_fric_[k] = qheat_part_[k] = 0.0;
   qstick_[k] = 0;
   const Vec2 xw{p.x[i], p.y[i]};
   const SignedDistance sd =
@@ -242,12 +256,26 @@ void FeTool::contact_of_query(sph::Particles& p, std::size_t k, double t, double
   qpow_[k] = dot(f, vt);                   // f_i . v_tool(p_i), docs/numerics.md §7.1
   qint_[k] = -dot(f, v_rel);               // -f_i . (v_i - v_tool(p_i)), docs/numerics.md §7.1 (FE tool)
   qtq_[k] = cross(pw - torque_centre(), -f);  // ((p_i - c) x F_tool,i)_z
+  if (params_.heat && p.has_heat_flow()) {
+    // interface conductance h A_i (T_tool - T_i) into the particle, and the friction heat of a slipping
+    // contact -f_T . v_t >= 0 split beta : 1 - beta between tool and particle (docs/numerics.md §6.4)
+    const double area = std::sqrt(m / p.rho[i]);
+    const double q_cond = params_.conductance * area * (T_tool_ - p.T[i]);
+    const double q_fric = fr.slip ? -dot(fr.force, contact::tangential_part(v_rel, nw)) : 0.0;
+    const double beta = params_.friction_to_tool;
+    const double q_part = q_cond + (1.0 - beta) * q_fric;
+    p.qdot[i] += q_part;
+    qheat_part_[k] = q_part;
+    qheat_tool_[k] = -q_cond + beta * q_fric;
+    qheat_fric_[k] = q_fric;
+  }
 }
 
 // Step 4: serial reductions in index order (query_ is ascending), so every output is bit-identical
 // for any thread count; the new contact list; the diagnostics.
-void FeTool::reduce_contacts(double min_dist) {
-  double sfx = 0, sfy = 0, sftx = 0, sfty = 0, spow = 0, sint = 0, stq = 0;
+void FeTool::reduce_contacts(const sph::Particles& p, double min_dist, double dt) {
+  double sfx = 0, sfy = 0, sftx = 0, sfty = 0, spow = 0, sint = 0, stq = 0, sqt = 0, sqf = 0, sqp = 0;
+  double t_iface = std::numeric_limits<double>::quiet_NaN();
   sph::ToolDiagnostics d;
   long stick = 0;
   contacts_.clear();
@@ -264,6 +292,10 @@ void FeTool::reduce_contacts(double min_dist) {
     spow += qpow_[k];
     sint += qint_[k];
     stq += qtq_[k];
+    sqt += qheat_tool_[k];
+    sqf += qheat_fric_[k];
+    sqp += qheat_part_[k];
+    if (params_.heat && p.has_temperature()) t_iface = std::isnan(t_iface) ? p.T[i] : std::max(t_iface, p.T[i]);
     ++d.contacts;
     stick += qstick_[k];
     d.max_penetration_m = std::max(d.max_penetration_m, -qgap_[k]);
@@ -277,6 +309,11 @@ void FeTool::reduce_contacts(double min_dist) {
   iface_power_ = sint;
   mz_ = stq;
   stick_ = stick;
+  q_tool_ = sqt;
+  q_fric_ = sqf;
+  q_part_ = sqp;
+  T_iface_ = t_iface;
+  if (params_.heat) T_tool_ += dt * sqt / params_.tool_heat_capacity;  // the lumped body, explicit
   d.fallbacks = mesh_->fallbacks();
   diag_ = d;
   queries_ = static_cast<long>(nq);

@@ -31,6 +31,7 @@
 //   power_on_workpiece = sum f_i.v_tool(p_i); interface_power = -sum f_i.(v_i - v_tool(p_i))
 //   (docs/numerics.md §7.1, model b).
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -53,6 +54,15 @@ struct FeToolParams {
   double search_margin = 0.0;  // extra inflation of the AABB prefilter beyond r_c [m], >= 0
   bool distance_cache = true;  // skip queries of particles that provably cannot touch (see above)
   double cache_horizon = 0.0;  // exact distances are kept within r_c + search_margin + this [m], >= 0
+  // Heat (--thermal conduction; docs/numerics.md §6.4). A lumped tool body at one temperature T_tool takes
+  // from each contact particle i the conductance flow h A_i (T_i - T_tool), A_i = sqrt(m_i / rho_i) its contact
+  // length per unit thickness, and the share beta of the friction heat |f_T . v_t| of slipping contacts; the
+  // particle gets -h A_i (T_i - T_tool) + (1 - beta) |f_T . v_t|. C dT_tool/dt = sum of what the tool takes.
+  bool heat = false;                // on: needs the particles' qdot (the solver's conduction mode)
+  double conductance = 1e7;         // interface conductance h [W/(m^2 K)], [0, 1e12] (assumed, materials.csv)
+  double friction_to_tool = 0.1;    // beta [-], [0, 1] (Roethlin et al. 2019 code: 0.9 to the workpiece)
+  double tool_heat_capacity = 1.0;  // C = rho c A_profile of the lumped tool [J/(m K)], > 0
+  double tool_T0 = 298.15;          // initial tool temperature [K], > 0
 };
 
 class FeTool : public sph::Tool {
@@ -74,6 +84,12 @@ class FeTool : public sph::Tool {
   // The profile polygon's vertices at the current pose (world) [m], x0, y0, x1, y1, ...
   std::vector<double> outline_m() const override;
   // Restart state: the per-particle friction history (tool frame).
+  // Heat (params.heat): of the last add_contribution; the tool temperature T_tool is the lumped body's.
+  double heat_into_tool() const override { return q_tool_; }
+  double heat_to_particles() const override { return q_part_; }
+  double friction_heat() const override { return q_fric_; }
+  double tool_temperature() const override { return params_.heat ? T_tool_ : sph::Tool::tool_temperature(); }
+  double interface_temperature() const override { return T_iface_; }
   StateArrays save_state() const override;
   void load_state(const StateArrays& s, std::size_t n_particles) override;
 
@@ -108,7 +124,7 @@ class FeTool : public sph::Tool {
   double select_queries(const sph::Particles& p);
   void forget_last_contacts();
   void contact_of_query(sph::Particles& p, std::size_t k, double t, double dt);
-  void reduce_contacts(double min_dist);
+  void reduce_contacts(const sph::Particles& p, double min_dist, double dt);
 
   contact::ToolProfile profile_;
   sph::RigidMotion motion_;
@@ -130,6 +146,7 @@ class FeTool : public sph::Tool {
   std::vector<double> qpow_, qint_, qtq_;   // power, interface power, torque contributions
   std::vector<double> qdist_, qgap_;        // signed distance, gap
   std::vector<unsigned char> qstick_;       // 1: in contact and sticking
+  std::vector<double> qheat_tool_, qheat_fric_, qheat_part_;  // heat into the tool, friction heat, into i [W/m]
   // distance cache: position, signed distance and tool travel at the particle's last query
   std::vector<double> cqx_, cqy_, cqd_, cqt_;
   double travel_ = 0.0;  // sum over pose changes of the largest vertex displacement [m]
@@ -137,6 +154,8 @@ class FeTool : public sph::Tool {
 
   double fx_ = 0, fy_ = 0, mz_ = 0, power_ = 0, iface_power_ = 0, ffx_ = 0, ffy_ = 0;
   long stick_ = 0;
+  double T_tool_ = 298.15, q_tool_ = 0, q_part_ = 0, q_fric_ = 0;
+  double T_iface_ = std::numeric_limits<double>::quiet_NaN();
   sph::ToolDiagnostics diag_{};
 };
 

@@ -23,7 +23,7 @@ struct ParticleField {
 
 // Frame datasets of derived or vector quantities (x_m, v_m_s, von_mises_Pa) are written by the output
 // code from these fields; the rows below with a frame_name are written as they are.
-inline constexpr std::array<ParticleField, 20> kParticleFields{{
+inline constexpr std::array<ParticleField, 21> kParticleFields{{
     // name   member            unit        restart frame name   optional
     // kinematics
     {"x",     &Particles::x,     "m",        true,  nullptr,     false},
@@ -46,10 +46,12 @@ inline constexpr std::array<ParticleField, 20> kParticleFields{{
     {"ay",    &Particles::ay,    "m/s^2",    true,  nullptr,     false},
     {"drho",  &Particles::drho,  "kg/m^3/s", true,  nullptr,     false},
     {"de",    &Particles::de,    "W/kg",     true,  nullptr,     false},
-    // optional material state (Johnson-Cook; sph/material_jc.hpp)
+    // optional material state (Johnson-Cook, or any --thermal mode for T; sph/material_jc.hpp, sph/thermal.hpp)
     {"T",        &Particles::T,        "K",   true, "T_K",    true},
     {"epsdot_p", &Particles::epsdot_p, "1/s", true, nullptr,  true},
     {"damage",   &Particles::damage,   "1",   true, "damage", true},
+    // optional heat flow (--thermal conduction; sph/thermal.hpp), the lagged rate of the temperature
+    {"qdot",     &Particles::qdot,     "W/m", true, nullptr,  true},
 }};
 
 }  // namespace cc::sph

@@ -28,6 +28,8 @@ struct Particles {
   std::vector<double> T;               // temperature [K]
   std::vector<double> epsdot_p;        // equivalent plastic strain rate of the last step [1/s]
   std::vector<double> damage;          // Johnson-Cook damage D [-]; D >= 1 = failed
+  std::vector<double> qdot;            // heat flow into the particle [W/m] (--thermal conduction only): the
+                                       //   pair loop's conduction plus what tools add, like ax/ay
 
   // --- rates, evaluated once per step by the solver; tools may add accelerations ---
   std::vector<double> ax, ay;          // acceleration [m/s^2]
@@ -37,6 +39,7 @@ struct Particles {
   std::size_t size() const { return x.size(); }
   bool has_temperature() const { return !T.empty(); }
   bool has_damage() const { return !damage.empty(); }
+  bool has_heat_flow() const { return !qdot.empty(); }
   Body body_of(std::size_t i) const { return static_cast<Body>(body[i]); }
 
   // Appends one particle at rest with zero stress; returns its index.

@@ -22,6 +22,7 @@ constexpr std::uint8_t kWp = static_cast<std::uint8_t>(Body::Workpiece);
 constexpr std::uint8_t kFixed = static_cast<std::uint8_t>(Body::Fixed);
 constexpr std::uint8_t kTool = static_cast<std::uint8_t>(Body::Tool);
 constexpr long kBudgetBlock = 2048;  // particles per block of the budget sums
+constexpr long kBudgetValues = 6;    // per block: kinetic, internal, px, py, heat content, plastic heat
 
 inline bool finite(double v) { return std::isfinite(v); }
 }  // namespace
@@ -30,6 +31,17 @@ double Budgets::energy_error() const {
   const double e_tot = kinetic + internal + interface;
   const double scale = std::max({std::abs(energy0), std::abs(tool_work), std::abs(e_tot), 1e-300});
   return std::abs(e_tot - energy0 - tool_work) / scale;
+}
+
+double Budgets::heat_error() const {
+  const double generated = heat_plastic + heat_from_tools;
+  const double made = std::abs(heat_plastic) + std::abs(heat_from_tools);
+  const double scale = made > 0 ? made : std::max(std::abs(heat_content0), 1e-300);  // nothing made: vs H0
+  return std::abs(heat_content - heat_content0 - generated) / scale;
+}
+
+const char* to_string(ThermalMode m) {
+  return m == ThermalMode::Conduction ? "conduction" : m == ThermalMode::Adiabatic ? "adiabatic" : "off";
 }
 
 double Budgets::momentum_residual() const {
@@ -52,12 +64,29 @@ Solver::Solver(SolverConfig cfg, ElasticPlastic mat, double dx, double xmin, dou
       !(cfg.jc.A > 0 && cfg.jc.B >= 0 && cfg.jc.n > 0 && cfg.jc.C >= 0 && cfg.jc.m >= 0 &&
         cfg.jc.epsdot0 > 0 && cfg.jc.T_melt > cfg.jc.T_room && cfg.jc.c_p > 0 && cfg.jc.chi >= 0))
     throw std::invalid_argument("solver: invalid Johnson-Cook constants");
+  if (cfg_.material == MaterialModel::JohnsonCook) {  // the JC set's thermal constants (SolverConfig::thermal)
+    cfg_.heat.c_wp = cfg_.jc.c_p;
+    cfg_.heat.chi = cfg_.jc.chi;
+    cfg_.heat.T0 = cfg_.jc.T_room;
+    if (cfg_.thermal == ThermalMode::Off) cfg_.thermal = ThermalMode::Adiabatic;
+  }
+  const ThermalParams& th = cfg_.heat;
+  if (cfg_.thermal != ThermalMode::Off &&
+      !(th.k_wp > 0 && th.c_wp > 0 && th.chi >= 0 && th.chi <= 1 && th.k_tool > 0 && th.rho_tool > 0 &&
+        th.c_tool > 0 && th.T0 > 0 && th.eta > 0))
+    throw std::invalid_argument("solver: invalid thermal constants (k, c, rho > 0, 0 <= chi <= 1, T0 > 0 K)");
+  heat_ = cfg_.thermal != ThermalMode::Off;
+  conduct_ = cfg_.thermal == ThermalMode::Conduction;
 }
 
 double Solver::cfl_dt() const {
   double vmax = cfg_.v_ref;
   for (std::size_t i = 0; i < p_.size(); ++i) vmax = std::max(vmax, std::hypot(p_.vx[i], p_.vy[i]));
-  return cfg_.cfl * h_ / (mat_.c_p_wave() + vmax);
+  const double dt_mech = cfg_.cfl * h_ / (mat_.c_p_wave() + vmax);
+  if (!conduct_) return dt_mech;
+  const ThermalParams& th = cfg_.heat;  // diffusion limit of the workpiece and of the tool
+  return std::min({dt_mech, conduction_dt_limit(mat_.rho0, th.c_wp, th.k_wp, h_),
+                   conduction_dt_limit(th.rho_tool, th.c_tool, th.k_tool, h_)});
 }
 
 void Solver::initialize() {
@@ -67,13 +96,32 @@ void Solver::initialize() {
                   &seyy_, &wp_})
     v->assign(n, 0.0);
   nnb_.assign(n, 0);
-  // Optional material state: allocated only for the model that uses it (EPP: none at all).
+  // Optional material state: allocated only for the model that uses it (EPP, thermal off: none at all).
   const bool jc = cfg_.material == MaterialModel::JohnsonCook;
-  if (jc) {
-    if (p_.T.size() != n) p_.T.assign(n, cfg_.jc.T_room);
-    p_.epsdot_p.assign(n, 0.0);
+  if (heat_) {
+    if (p_.T.size() != n) p_.T.assign(n, cfg_.heat.T0);
+    dq_plastic_.assign(n, 0.0);
+    inv_mc_.assign(n, 0.0);
+    // heat capacity m c: workpiece and fixed particles m c_wp; tool particles the tool's rho c over their
+    // volume m / rho0 (their SPH mass is the workpiece's, docs/numerics.md §5.2)
+    const double tool_c = cfg_.heat.rho_tool * cfg_.heat.c_tool / mat_.rho0;
+    for (std::size_t i = 0; i < n; ++i)
+      inv_mc_[i] = 1.0 / (p_.m[i] * (p_.body[i] == kTool ? tool_c : cfg_.heat.c_wp));
   } else {
     std::vector<double>().swap(p_.T);
+    for (auto* v : {&dq_plastic_, &inv_mc_}) std::vector<double>().swap(*v);
+  }
+  if (conduct_) {
+    if (p_.qdot.size() != n) p_.qdot.assign(n, 0.0);
+    T0_.assign(n, 0.0);
+  } else {
+    std::vector<double>().swap(p_.qdot);
+    std::vector<double>().swap(T0_);
+  }
+  build_tool_heat_pairs();
+  if (jc) {
+    p_.epsdot_p.assign(n, 0.0);
+  } else {
     std::vector<double>().swap(p_.epsdot_p);
   }
   if (jc && cfg_.damage == DamageModel::JohnsonCook) {
@@ -100,6 +148,8 @@ void Solver::initialize() {
   budgets_.px0 = budgets_.px;
   budgets_.py0 = budgets_.py;
   budgets_.impulse_x = budgets_.impulse_y = budgets_.tool_work = budgets_.interface = 0.0;
+  budgets_.heat_content0 = budgets_.heat_content;
+  budgets_.heat_plastic = budgets_.heat_from_tools = budgets_.heat_friction = budgets_.heat_into_tools = 0.0;
   phase_ = PhaseTimes{};
   rho_ext_ = DensityExtremes{};
 }
@@ -123,36 +173,53 @@ void Solver::budget_block_sum(long k, long n) {
     px += w * VX[i];
     py += w * VY[i];
   }
-  double* S = budget_blocks_.data() + 4 * k;
+  double hc = 0, hp = 0;  // heat content sum m c T and the step's plastic heat (thermal modes)
+  if (heat_) {
+    const double* __restrict T = p_.T.data();
+    const double* __restrict IMC = inv_mc_.data();
+    const double* __restrict DQ = dq_plastic_.data();
+    for (long i = k * kBudgetBlock; i < end; ++i) {
+      hc += T[i] / IMC[i];
+      hp += DQ[i];
+    }
+  }
+  double* S = budget_blocks_.data() + kBudgetValues * k;
   S[0] = ke;
   S[1] = ie;
   S[2] = px;
   S[3] = py;
+  S[4] = hc;
+  S[5] = hp;
 }
 
-void Solver::add_budget_blocks() {
-  const long nb = static_cast<long>(budget_blocks_.size() / 4);
+void Solver::add_budget_blocks(bool step) {
+  const long nb = static_cast<long>(budget_blocks_.size() / kBudgetValues);
   const double* S = budget_blocks_.data();
-  double ke = 0, ie = 0, px = 0, py = 0;
+  double ke = 0, ie = 0, px = 0, py = 0, hc = 0, hp = 0;
   for (long k = 0; k < nb; ++k) {
-    ke += S[4 * k];
-    ie += S[4 * k + 1];
-    px += S[4 * k + 2];
-    py += S[4 * k + 3];
+    const double* b = S + kBudgetValues * k;
+    ke += b[0];
+    ie += b[1];
+    px += b[2];
+    py += b[3];
+    hc += b[4];
+    hp += b[5];
   }
   budgets_.kinetic = ke;
   budgets_.internal = ie;
   budgets_.px = px;
   budgets_.py = py;
+  budgets_.heat_content = hc;
+  if (step) budgets_.heat_plastic += hp;  // the step's plastic heat (corrector_impl only)
 }
 
 void Solver::update_budgets() {
   const long n = static_cast<long>(p_.size());
   const long nb = (n + kBudgetBlock - 1) / kBudgetBlock;
-  budget_blocks_.resize(static_cast<std::size_t>(4 * nb));
+  budget_blocks_.resize(static_cast<std::size_t>(kBudgetValues * nb));
 #pragma omp parallel for schedule(static)
   for (long k = 0; k < nb; ++k) budget_block_sum(k, n);
-  add_budget_blocks();
+  add_budget_blocks(false);
 }
 
 void Solver::per_particle_prepare() {
@@ -213,10 +280,14 @@ struct Solver::PairView {
   double av, tool_av, alpha, beta, eta2h2;  // artificial viscosity: on/off, factor on tool pairs, parameters
   double as, as_n, inv_wdx;                 // artificial stress: on/off, exponent, 1 / W(dx)
   double xe, G;                             // XSPH epsilon, shear modulus [Pa]
+  double k2_wp, k2_tool, k_mix, eta2;       // conduction: pair conductivities 2k (same body), Cleary-Monaghan
+                                            //   value across workpiece-tool, (eta h)^2 [W/(m K)], [m^2]
   bool mass_form;
   const double *X, *Y, *VX, *VY, *RHO, *M, *VOL, *SEXX, *SEYY, *SXX, *SYY, *SXY, *C, *RXX, *RYY, *RXY, *WP;
   const std::uint8_t* B;
+  const double* T;  // temperature [K] (conduction only, else nullptr)
   double *DRHO, *AX, *AY, *DE, *XSX, *XSY, *DSXX, *DSYY, *DSXY, *DSZZ;
+  double* QDOT;     // heat flow [W/m] (conduction only)
   int* NNB;
 };
 
@@ -227,13 +298,15 @@ Solver::PairView Solver::pair_view() {
                   cfg_.av_beta, cfg_.av_eta * cfg_.av_eta * h * h,
                   cfg_.artificial_stress ? 1.0 : 0.0, cfg_.as_n, 1.0 / w_dx_,
                   cfg_.xsph_eps, mat_.G(),
+                  2.0 * cfg_.heat.k_wp, 2.0 * cfg_.heat.k_tool, pair::pair_conductivity(cfg_.heat.k_wp, cfg_.heat.k_tool),
+                  cfg_.heat.eta * cfg_.heat.eta * h * h,
                   cfg_.continuity == ContinuityForm::Mass,
                   p_.x.data(), p_.y.data(), p_.vx.data(), p_.vy.data(), p_.rho.data(), p_.m.data(), vol_.data(),
                   sexx_.data(), seyy_.data(), p_.sxx.data(), p_.syy.data(), p_.sxy.data(), c_.data(), rxx_.data(),
                   ryy_.data(), rxy_.data(), wp_.data(),
-                  p_.body.data(),
+                  p_.body.data(), conduct_ ? p_.T.data() : nullptr,
                   p_.drho.data(), p_.ax.data(), p_.ay.data(), p_.de.data(), dxdt_.data(), dydt_.data(),
-                  dsxx_.data(), dsyy_.data(), dsxy_.data(), dszz_.data(),
+                  dsxx_.data(), dsyy_.data(), dsxy_.data(), dszz_.data(), conduct_ ? p_.qdot.data() : nullptr,
                   nnb_.data()};
 }
 
@@ -259,6 +332,7 @@ struct PairCore {
   double gx, gy;    // grad_i W_ij [1/m^3]
   double dvx, dvy;  // v_j - v_i [m/s]
   double w;         // W_ij [1/m^2]
+  double F, r2;     // W'(r)/r (masked) [1/m^4] and r^2 [m^2] (conduction)
   double mj, volj, rhoj;
   pair::Vec2 f;     // A_ij grad_i W_ij
 };
@@ -273,6 +347,8 @@ inline PairCore pair_core(const K& kern, const View& v, const PairI& pi, std::ui
   q.mk = (r2 < v.supp2 && r2 > v.tiny2) ? 1.0 : 0.0;
   const double r = std::sqrt(r2 > v.tiny2 ? r2 : v.tiny2);
   const double dw = pair::kernel_gradient_factor(kern, r, q.mk);
+  q.F = dw;
+  q.r2 = r2;
   q.gx = dw * q.dx;
   q.gy = dw * q.dy;
   q.mj = v.M[j];
@@ -299,11 +375,20 @@ struct PairSums {
   double lxx, lxy, lyx, lyy;  // velocity gradient L (paper Eq. (16))
   double nxx, nxy, nyx, nyy;  // correction matrix N (docs/numerics.md §2.1)
   double ax, ay, de, xsx, xsy, drho_mass, cnt;
+  double qd;                  // heat flow [W/m] (conduction)
 };
 
 // The per-particle rates from the pair sums: corrected L, Jaumann stress rate (docs/numerics.md §2.5),
 // continuity, acceleration, energy rate and the XSPH correction. Tool particles carry no deviatoric stress.
-template <bool Corr, class View>
+// Heat flow from j into i [W/m] (sph/thermal.hpp): the pair conductivity by the bodies of i and j.
+template <class View>
+inline double pair_heat(const View& v, const PairI& pi, double vol_i, double T_i, std::uint32_t j, const PairCore& q) {
+  const bool tool_j = v.B[j] == kTool;
+  const double kij = pi.tool != tool_j ? v.k_mix : (pi.tool ? v.k2_tool : v.k2_wp);
+  return pair::conduction_heat_flow(vol_i, q.volj, kij, T_i, v.T[j], q.F, q.r2, v.eta2);
+}
+
+template <bool Corr, bool Heat, class View>
 inline void finish_particle(const View& v, std::size_t i, PairSums s) {
   const bool tool_i = v.B[i] == kTool;
   if (Corr && !tool_i) {
@@ -329,6 +414,7 @@ inline void finish_particle(const View& v, std::size_t i, PairSums s) {
   const double wpi = v.WP[i];
   v.XSX[i] = v.xe * wpi * s.xsx;  // XSPH velocity correction, docs/numerics.md §3.3
   v.XSY[i] = v.xe * wpi * s.xsy;
+  if constexpr (Heat) v.QDOT[i] = s.qd;
 }
 }  // namespace
 
@@ -336,7 +422,7 @@ inline void finish_particle(const View& v, std::size_t i, PairSums s) {
 // writes only its own rates, so the result does not depend on the thread count. The inner loop is
 // branch-free (list entries beyond 2h, and coincident particles, get a zero mask) so that it
 // vectorises; each list keeps its build order, so the sums are reproducible run to run.
-template <class K, bool AsN4, bool Corr>
+template <class K, bool AsN4, bool Corr, bool Heat>
 void Solver::pair_loop(const K& kern) {
   if (nlist_.size() != p_.size()) throw std::logic_error("Solver::pair_loop: neighbour list out of date");
   const PairView v = pair_view();
@@ -353,12 +439,13 @@ void Solver::pair_loop(const K& kern) {
     const std::size_t i_end = nl.balanced_split(part + 1, parts, kPairLoopParticleCost);
     for (std::size_t i = nl.balanced_split(part, parts, kPairLoopParticleCost); i < i_end; ++i) {
       const PairI pi = load_pair_i(v, i);
+      const double voli = v.VOL[i], Ti = Heat ? v.T[i] : 0.0;
       double lxx = 0, lxy = 0, lyx = 0, lyy = 0;
       double nxx = 0, nxy = 0, nyx = 0, nyy = 0;
-      double ax = 0, ay = 0, de = 0, xsx = 0, xsy = 0, drho_mass = 0, cnt = 0;
+      double ax = 0, ay = 0, de = 0, xsx = 0, xsy = 0, drho_mass = 0, cnt = 0, qd = 0;
       const std::uint32_t* __restrict nb = nl.list(i);
       const int nc = static_cast<int>(nl.count(i));
-  #pragma omp simd reduction(+ : lxx, lxy, lyx, lyy, nxx, nxy, nyx, nyy, ax, ay, de, xsx, xsy, drho_mass, cnt)
+  #pragma omp simd reduction(+ : lxx, lxy, lyx, lyy, nxx, nxy, nyx, nyy, ax, ay, de, xsx, xsy, drho_mass, cnt, qd)
       for (int k = 0; k < nc; ++k) {
         const std::uint32_t j = nb[k];
         const PairCore q = pair_core<K, AsN4>(kern, v, pi, j);
@@ -384,9 +471,10 @@ void Solver::pair_loop(const K& kern) {
         xsx += wk * q.dvx;
         xsy += wk * q.dvy;
         cnt += q.mk;
+        if constexpr (Heat) qd += pair_heat(v, pi, voli, Ti, j, q);  // conduction, Cleary & Monaghan (1999)
       }
-      finish_particle<Corr>(v, i, PairSums{lxx, lxy, lyx, lyy, nxx, nxy, nyx, nyy, ax, ay, de, xsx, xsy,
-                                           drho_mass, cnt});
+      finish_particle<Corr, Heat>(v, i, PairSums{lxx, lxy, lyx, lyy, nxx, nxy, nyx, nyy, ax, ay, de, xsx, xsy,
+                                                 drho_mass, cnt, qd});
     }
   }
 }
@@ -399,7 +487,7 @@ void Solver::pair_loop(const K& kern) {
 // where j lies beyond the block; the merge adds each particle's incoming slots in slot order. So every
 // sum is formed in one order whatever the number of threads. The inner loop is branch-free and
 // vectorises (the scatter targets of one particle are distinct).
-template <class K, bool AsN4, bool Corr>
+template <class K, bool AsN4, bool Corr, bool Heat>
 void Solver::pair_loop_half(const K& kern) {
   if (nlist_.size() != p_.size()) throw std::logic_error("Solver::pair_loop: neighbour list out of date");
   const PairView v = pair_view();
@@ -424,7 +512,8 @@ void Solver::pair_loop_half(const K& kern) {
   double* __restrict ANXY = A + (Corr ? 12 : 0) * st;
   double* __restrict ANYX = A + (Corr ? 13 : 0) * st;
   double* __restrict ANYY = A + (Corr ? 14 : 0) * st;
-  const std::size_t nq = Corr ? 15 : 11;
+  const std::size_t nq0 = Corr ? 15 : 11, nq = nq0 + (Heat ? 1 : 0);
+  double* __restrict AQD = A + (Heat ? nq0 : 0) * st;
   const long nblk = static_cast<long>(pb.count());
 
 #pragma omp parallel
@@ -436,14 +525,14 @@ void Solver::pair_loop_half(const K& kern) {
       for (std::size_t q = 0; q < nq; ++q) std::fill(A + q * st + i0, A + q * st + i1, 0.0);
       for (std::size_t i = i0; i < i1; ++i) {
         const PairI pi = load_pair_i(v, i);
-        const double mi = v.M[i], voli = v.VOL[i];
+        const double mi = v.M[i], voli = v.VOL[i], Ti = Heat ? v.T[i] : 0.0;
         double lxx = 0, lxy = 0, lyx = 0, lyy = 0;
         double nxx = 0, nxy = 0, nyx = 0, nyy = 0;
-        double ax = 0, ay = 0, de = 0, xsx = 0, xsy = 0, drho_mass = 0, cnt = 0;
+        double ax = 0, ay = 0, de = 0, xsx = 0, xsy = 0, drho_mass = 0, cnt = 0, qd = 0;
         const std::uint32_t* __restrict nb = nl.list(i);
         const std::uint32_t* __restrict ds = DEST + (nb - nl.list(0));
         const int nc = static_cast<int>(nl.count(i));
-#pragma omp simd reduction(+ : lxx, lxy, lyx, lyy, nxx, nxy, nyx, nyy, ax, ay, de, xsx, xsy, drho_mass, cnt)
+#pragma omp simd reduction(+ : lxx, lxy, lyx, lyy, nxx, nxy, nyx, nyy, ax, ay, de, xsx, xsy, drho_mass, cnt, qd)
         for (int k = 0; k < nc; ++k) {
           const std::uint32_t j = nb[k], d = ds[k];
           const PairCore q = pair_core<K, AsN4>(kern, v, pi, j);
@@ -491,6 +580,11 @@ void Solver::pair_loop_half(const K& kern) {
           AYS[d] -= pi.wp * mi * wk * q.dvy;
           cnt += q.mk;
           ACN[d] += q.mk;
+          if constexpr (Heat) {  // conduction, Cleary & Monaghan (1999): Q_ji = -Q_ij
+            const double qij = pair_heat(v, pi, voli, Ti, j, q);
+            qd += qij;
+            AQD[d] -= qij;
+          }
         }
         ALXX[i] += lxx;
         ALXY[i] += lxy;
@@ -509,6 +603,7 @@ void Solver::pair_loop_half(const K& kern) {
         AYS[i] += xsy;
         ADR[i] += drho_mass;
         ACN[i] += cnt;
+        if constexpr (Heat) AQD[i] += qd;
       }
     }
     // 2. merge (each particle adds its incoming slots in slot order, and clears them) and the
@@ -519,7 +614,7 @@ void Solver::pair_loop_half(const K& kern) {
     for (long ii = 0; ii < static_cast<long>(n); ++ii) {
       const std::size_t i = static_cast<std::size_t>(ii);
       PairSums s{ALXX[i], ALXY[i], ALYX[i], ALYY[i], 0, 0, 0, 0, AAX[i], AAY[i], ADE[i], AXS[i], AYS[i], ADR[i],
-                 ACN[i]};
+                 ACN[i], Heat ? AQD[i] : 0.0};
       if constexpr (Corr) {
         s.nxx = ANXX[i];
         s.nxy = ANXY[i];
@@ -535,28 +630,37 @@ void Solver::pair_loop_half(const K& kern) {
         }
         s.ax += AAX[t]; s.ay += AAY[t]; s.de += ADE[t]; s.xsx += AXS[t]; s.xsy += AYS[t]; s.drho_mass += ADR[t];
         s.cnt += ACN[t];
+        if constexpr (Heat) {
+          s.qd += AQD[t];
+          AQD[t] = 0.0;
+        }
         ALXX[t] = ALXY[t] = ALYX[t] = ALYY[t] = AAX[t] = AAY[t] = ADE[t] = AXS[t] = AYS[t] = ADR[t] = ACN[t] = 0.0;
       }
-      finish_particle<Corr>(v, i, s);
+      finish_particle<Corr, Heat>(v, i, s);
     }
   }
 }
 
 void Solver::dispatch_pair_loop() {
   const bool n4 = cfg_.as_n == 4.0, corr = cfg_.gradient_correction;
-  auto run = [&](const auto& kern) {
+  auto run_heat = [&](const auto& kern, auto heat) {
     using Kern = std::decay_t<decltype(kern)>;
+    constexpr bool H = decltype(heat)::value;
     if (cfg_.pair_list == PairList::Half) {
-      if (n4 && !corr) pair_loop_half<Kern, true, false>(kern);
-      else if (n4 && corr) pair_loop_half<Kern, true, true>(kern);
-      else if (!n4 && !corr) pair_loop_half<Kern, false, false>(kern);
-      else pair_loop_half<Kern, false, true>(kern);
+      if (n4 && !corr) pair_loop_half<Kern, true, false, H>(kern);
+      else if (n4 && corr) pair_loop_half<Kern, true, true, H>(kern);
+      else if (!n4 && !corr) pair_loop_half<Kern, false, false, H>(kern);
+      else pair_loop_half<Kern, false, true, H>(kern);
       return;
     }
-    if (n4 && !corr) pair_loop<Kern, true, false>(kern);
-    else if (n4 && corr) pair_loop<Kern, true, true>(kern);
-    else if (!n4 && !corr) pair_loop<Kern, false, false>(kern);
-    else pair_loop<Kern, false, true>(kern);
+    if (n4 && !corr) pair_loop<Kern, true, false, H>(kern);
+    else if (n4 && corr) pair_loop<Kern, true, true, H>(kern);
+    else if (!n4 && !corr) pair_loop<Kern, false, false, H>(kern);
+    else pair_loop<Kern, false, true, H>(kern);
+  };
+  auto run = [&](const auto& kern) {
+    if (conduct_) run_heat(kern, std::true_type{});
+    else run_heat(kern, std::false_type{});
   };
   if (cfg_.kernel == KernelType::CubicSpline) run(CubicSpline(h_));
   else run(WendlandC2(h_));
@@ -602,7 +706,7 @@ void Solver::build_neighbour_list_at_saved_positions() {
     nlist_.build(grid_, xb_.data(), yb_.data(), p_.size(), radius,
                  [B](std::size_t i, std::size_t j) { return j < i || (B[i] == kTool && B[j] == kTool); });
     pair_blocks_.build(nlist_, kPairLoopParticleCost);
-    const std::size_t nq = cfg_.gradient_correction ? 15 : 11;
+    const std::size_t nq = (cfg_.gradient_correction ? 15 : 11) + (conduct_ ? 1 : 0);
     pair_acc_.assign(nq * pair_blocks_.stride(), 0.0);  // slots must start at 0 (the merge clears them)
     tool_rows_.invalidate();  // out of date: wall_neighbours() builds them when a tool asks
   } else {
@@ -639,6 +743,25 @@ void Solver::apply_tools_and_supports(double t_half) {
 
 void Solver::corrector() {
   const double G = mat_.G();
+  if (conduct_) conduct_full_step();  // T^{n+1} = T^n + dt qdot^{n+1/2} / (m c), before the plastic heat
+  if (cfg_.material == MaterialModel::ElasticPerfectlyPlastic && heat_) {
+    // EPP with a thermal mode: the same return, and its plastic work heats the particle (sph/thermal.hpp)
+    const double sy = mat_.sigma_y, chi = cfg_.heat.chi, c = cfg_.heat.c_wp;
+    double* __restrict EPS = p_.eps_p.data();
+    double* __restrict T = p_.T.data();
+    double* __restrict DQ = dq_plastic_.data();
+    const double* __restrict RHO = p_.rho.data();
+    const double* __restrict IMC = inv_mc_.data();
+    corrector_impl([=](std::size_t i, bool active, double& sxx, double& syy, double& sxy, double& szz) {
+      (void)active;
+      const double d = radial_return_perfect(G, sy, sxx, syy, sxy, szz);
+      EPS[i] += d;
+      const double dT = plastic_heating(chi, sy, d, RHO[i], c);
+      T[i] += dT;
+      DQ[i] = dT / IMC[i];
+    });
+    return;
+  }
   if (cfg_.material == MaterialModel::ElasticPerfectlyPlastic) {
     // von Mises radial return, elastic - perfectly plastic (docs/numerics.md §2.6)
     const double sy = mat_.sigma_y;
@@ -658,18 +781,24 @@ void Solver::corrector() {
   const bool dmg = p_.has_damage();
   const double dt = dt_, inv_dt = 1.0 / dt_, K = mat_.K(), rho0 = mat_.rho0;
   corrector_impl([&](std::size_t i, bool active, double& sxx, double& syy, double& sxy, double& szz) {
+    dq_plastic_[i] = 0.0;
     if (!active) return;  // tool particle: no constitutive update
     if (dmg && p_.damage[i] >= 1.0) {  // failed: no deviatoric stress, no further plastic flow
       sxx = syy = sxy = szz = 0.0;
       p_.epsdot_p[i] = 0.0;
       return;
     }
+    // At T >= T_melt the JC flow stress is 0 (T* = 1): the return removes the whole deviator, the material
+    // carries pressure only and does no plastic work, so it stops heating itself (no latent heat is modelled;
+    // docs/numerics.md §2.8). Conduction may still heat or cool it.
     const double T = p_.T[i];
     const JcReturn r = radial_return_jc(jc, G, dt, p_.eps_p[i], T, sxx, syy, sxy, szz);
     p_.epsdot_p[i] = r.d_eps * inv_dt;
     if (r.d_eps <= 0.0) return;
     p_.eps_p[i] += r.d_eps;
-    p_.T[i] = T + adiabatic_temperature_rise(jc, r.sigma_y, r.d_eps, p_.rho[i]);
+    const double dT = adiabatic_temperature_rise(jc, r.sigma_y, r.d_eps, p_.rho[i]);
+    p_.T[i] = T + dT;
+    dq_plastic_[i] = dT / inv_mc_[i];
     if (dmg) {
       const double pr = pressure_linear(K, rho0, p_.rho[i]);
       p_.damage[i] += jc_damage_increment(jd, jc, r.d_eps, p_.epsdot_p[i], pr, r.sigma_y, T);
@@ -717,7 +846,7 @@ void Solver::corrector_impl(const Return& plastic_return) {
   const double* __restrict XSX = dxdt_.data();
   const double* __restrict XSY = dydt_.data();
   const long nb = (n + kBudgetBlock - 1) / kBudgetBlock;
-  budget_blocks_.resize(static_cast<std::size_t>(4 * nb));
+  budget_blocks_.resize(static_cast<std::size_t>(kBudgetValues * nb));
   // blocks of kBudgetBlock particles: the corrector over a block, then the block's budget sums while
   // its velocities and energies are still in cache (fused since issue 18: one pass less per step)
 #pragma omp parallel for schedule(static)
@@ -750,7 +879,7 @@ void Solver::corrector_impl(const Return& plastic_return) {
   }
   budget_block_sum(k, n);
   }
-  add_budget_blocks();
+  add_budget_blocks(true);
 }
 
 // Saves y^n and predicts y^{n+1/2} = y^n + dt/2 f^{n-1/2}: one vectorised pass, selects by body.
@@ -819,6 +948,72 @@ void Solver::predictor() {
   }
 }
 
+void Solver::build_tool_heat_pairs() {
+  thi_.clear();
+  thj_.clear();
+  thg_.clear();
+  if (!conduct_) return;
+  // Tool particles are rigid (Body::Tool, moved by their tool): the pairs between them, and every factor of
+  // their conduction term but the temperatures, are fixed. Found once by a sweep over x-sorted tool particles.
+  std::vector<std::uint32_t> idx;
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    if (p_.body[i] == kTool) idx.push_back(static_cast<std::uint32_t>(i));
+  std::sort(idx.begin(), idx.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return p_.x[a] < p_.x[b] || (p_.x[a] == p_.x[b] && a < b);
+  });
+  const double supp = 2.0 * h_, supp2 = supp * supp, eta2 = cfg_.heat.eta * cfg_.heat.eta * h_ * h_;
+  const double k2 = 2.0 * cfg_.heat.k_tool;
+  for (std::size_t a = 0; a < idx.size(); ++a)
+    for (std::size_t b = a + 1; b < idx.size() && p_.x[idx[b]] - p_.x[idx[a]] < supp; ++b) {
+      const std::uint32_t i = std::min(idx[a], idx[b]), j = std::max(idx[a], idx[b]);
+      const double dx = p_.x[i] - p_.x[j], dy = p_.y[i] - p_.y[j], r2 = dx * dx + dy * dy;
+      if (!(r2 < supp2) || r2 <= 1e-24 * supp2) continue;
+      const double r = std::sqrt(r2);
+      const double F = kernel_dWdr(cfg_.kernel, h_, r) / r;
+      const double vi = p_.m[i] / mat_.rho0, vj = p_.m[j] / mat_.rho0;  // the tool's fixed volumes
+      thi_.push_back(i);
+      thj_.push_back(j);
+      thg_.push_back(pair::conduction_heat_flow(vi, vj, k2, 1.0, 0.0, F, r2, eta2));  // Q_ij per kelvin
+    }
+  // a fixed order (by i, then j) that does not depend on the sort's ties
+  std::vector<std::size_t> ord(thi_.size());
+  for (std::size_t k = 0; k < ord.size(); ++k) ord[k] = k;
+  std::sort(ord.begin(), ord.end(), [&](std::size_t a, std::size_t b) {
+    return thi_[a] < thi_[b] || (thi_[a] == thi_[b] && thj_[a] < thj_[b]);
+  });
+  std::vector<std::uint32_t> i2(ord.size()), j2(ord.size());
+  std::vector<double> g2(ord.size());
+  for (std::size_t k = 0; k < ord.size(); ++k) i2[k] = thi_[ord[k]], j2[k] = thj_[ord[k]], g2[k] = thg_[ord[k]];
+  thi_.swap(i2);
+  thj_.swap(j2);
+  thg_.swap(g2);
+}
+
+// Conduction between the rigid tool's own particles (the pair loop's lists leave tool-tool pairs out):
+// serial over the fixed pair list, so the sums are the same for any thread count.
+void Solver::tool_heat_pairs() {
+  double* __restrict Q = p_.qdot.data();
+  const double* __restrict T = p_.T.data();
+  for (std::size_t k = 0; k < thg_.size(); ++k) {
+    const double q = thg_[k] * (T[thi_[k]] - T[thj_[k]]);
+    Q[thi_[k]] += q;
+    Q[thj_[k]] -= q;
+  }
+}
+
+// Conduction integrates T like density and stress: T^{n+1/2} = T^n + dt/2 qdot^{n-1/2} / (m c) in step(),
+// T^{n+1} = T^n + dt qdot^{n+1/2} / (m c) here (before the step's plastic heat is added).
+void Solver::conduct_full_step() {
+  const long n = static_cast<long>(p_.size());
+  const double dt = dt_;
+  double* __restrict T = p_.T.data();
+  const double* __restrict T0 = T0_.data();
+  const double* __restrict Q = p_.qdot.data();
+  const double* __restrict IMC = inv_mc_.data();
+#pragma omp parallel for simd schedule(static)
+  for (long i = 0; i < n; ++i) T[i] = T0[i] + dt * Q[i] * IMC[i];
+}
+
 void Solver::step() {
   const double dt = dt_, half = 0.5 * dt_;
   using clock = std::chrono::steady_clock;
@@ -830,6 +1025,18 @@ void Solver::step() {
   };
   // 1. save y^n and predict y^{n+1/2} = y^n + dt/2 f^{n-1/2}
   predictor();
+  if (conduct_) {
+    const long n = static_cast<long>(p_.size());
+    double* __restrict T = p_.T.data();
+    double* __restrict T0 = T0_.data();
+    const double* __restrict Q = p_.qdot.data();
+    const double* __restrict IMC = inv_mc_.data();
+#pragma omp parallel for simd schedule(static)
+    for (long i = 0; i < n; ++i) {
+      T0[i] = T[i];
+      T[i] = T[i] + half * Q[i] * IMC[i];
+    }
+  }
   // 2. tools to t + dt/2; 3. Verlet list (rebuilt only when a particle moved more than skin/2)
   const double t_half = t_ + half;
   for (auto* tool : tools_) tool->move_to(t_half, p_);
@@ -848,12 +1055,16 @@ void Solver::step() {
   lap(phase_.pair_loop);
   // 7. tool contributions and support reactions at t + dt/2
   apply_tools_and_supports(t_half);
-  double fx_tool = 0, fy_tool = 0, p_tool = 0, p_int = 0;
+  if (conduct_) tool_heat_pairs();  // after the tools read their particles' heat flow from the workpiece
+  double fx_tool = 0, fy_tool = 0, p_tool = 0, p_int = 0, q_tools = 0, q_fric = 0, q_into = 0;
   for (auto* tool : tools_) {
     fx_tool += tool->force_x();
     fy_tool += tool->force_y();
     p_tool += tool->power_on_workpiece();
     p_int += tool->interface_power();
+    q_tools += tool->heat_to_particles();
+    q_fric += tool->friction_heat();
+    q_into += tool->heat_into_tool();
   }
   lap(phase_.tools);
   // 8. corrector y^{n+1} = y^n + dt f^{n+1/2}, radial return and the budget sums (one pass; the
@@ -868,6 +1079,9 @@ void Solver::step() {
   budgets_.impulse_y += dt * (-fy_tool + supp_y_);
   budgets_.tool_work += dt * p_tool;
   budgets_.interface += dt * p_int;
+  budgets_.heat_from_tools += dt * q_tools;
+  budgets_.heat_friction += dt * q_fric;
+  budgets_.heat_into_tools += dt * q_into;
   if (cfg_.health_every > 0 && step_ % cfg_.health_every == 0) check_health();
   lap(phase_.budgets_health);
 }
@@ -957,10 +1171,11 @@ std::size_t Solver::memory_bytes() const {
   for (const ParticleField& f : kParticleFields) b += (p_.*f.member).capacity() * sizeof(double);
   for (const auto* v : {&x0_, &y0_, &vx0_, &vy0_, &rho0_, &sxx0_, &syy0_, &sxy0_, &szz0_, &e0_, &dxdt_, &dydt_,
                         &dsxx_, &dsyy_, &dsxy_, &dszz_, &c_, &rxx_, &ryy_, &rxy_, &vol_, &sexx_, &seyy_, &wp_,
-                        &xb_, &yb_})
+                        &xb_, &yb_, &inv_mc_, &dq_plastic_, &T0_, &thg_})
     b += v->capacity() * sizeof(double);
   b += p_.body.capacity() + nnb_.capacity() * sizeof(int) + grid_.bytes() + nlist_.bytes() + tool_rows_.bytes();
   b += pair_acc_.capacity() * sizeof(double) + pair_blocks_.bytes();
+  b += (thi_.capacity() + thj_.capacity()) * sizeof(std::uint32_t);
   return b;
 }
 

@@ -27,6 +27,7 @@
 #include "sph/neighbour_grid.hpp"
 #include "sph/neighbour_list.hpp"
 #include "sph/particles.hpp"
+#include "sph/thermal.hpp"
 #include "sph/tool.hpp"
 
 namespace cc::sph {
@@ -74,6 +75,14 @@ struct SolverConfig {
   // Whether tool-workpiece pairs carry the artificial viscosity (--sph-tool-viscosity). The state rule
   // of tool particles belongs to the tool (Tool::update_particle_state, SphTool::set_wall_state).
   bool tool_viscosity = true;
+  // Heat (sph/thermal.hpp, docs/numerics.md §2.8). Off: no temperature unless the material is Johnson-Cook,
+  // which always heats (Off counts as Adiabatic there). Adiabatic: plastic heating; Particles::T [K]. Conduction:
+  // also the Cleary-Monaghan Laplacian over all pairs (tool particles with the tool's k and rho c), tool-tool
+  // pairs of the rigid SPH tool from a fixed list, Particles::qdot [W/m]. With Johnson-Cook the workpiece's c_p,
+  // chi and initial temperature are the JC set's (jc.c_p, jc.chi, jc.T_room), which replace heat.c_wp, heat.chi
+  // and heat.T0.
+  ThermalMode thermal = ThermalMode::Off;
+  ThermalParams heat{};
 };
 
 // A run stopped because a health check failed. what() names the check, the particle and the step.
@@ -102,6 +111,15 @@ struct Budgets {
   double px0 = 0, py0 = 0;
   double impulse_x = 0, impulse_y = 0;  // int (F_tool->wp + F_supports) dt [N s/m]
   double momentum_residual() const;     // relative residual of the momentum budget [-]
+  // heat (thermal modes only; 0 otherwise), docs/numerics.md §2.8
+  double heat_content = 0, heat_content0 = 0;  // H = sum m c T over every particle with a temperature [J/m]
+  double heat_plastic = 0;      // plastic work turned into heat, sum m c dT_plastic [J/m]
+  double heat_from_tools = 0;   // int sum_tools Tool::heat_to_particles dt [J/m] (mesh tools)
+  double heat_friction = 0;     // int sum_tools Tool::friction_heat dt [J/m]
+  double heat_into_tools = 0;   // int sum_tools Tool::heat_into_tool dt [J/m]
+  // |H - H0 - plastic - from_tools| / (|plastic| + |from_tools|, or |H0| if both are 0) [-]: conduction
+  // only moves heat, so this measures how well the scheme conserves it
+  double heat_error() const;
 };
 
 // Wall time spent in each phase of step() since initialize() [s] (steady_clock; a few hundred ns
@@ -190,8 +208,8 @@ class Solver {
  private:
   struct PairView;  // what the pair loops read and write (sph/solver.cpp)
   PairView pair_view();
-  template <class K, bool AsN4, bool Corr> void pair_loop(const K& kern);
-  template <class K, bool AsN4, bool Corr> void pair_loop_half(const K& kern);
+  template <class K, bool AsN4, bool Corr, bool Heat> void pair_loop(const K& kern);
+  template <class K, bool AsN4, bool Corr, bool Heat> void pair_loop_half(const K& kern);
   void dispatch_pair_loop();
   // Rebuilds the grid and the Verlet list at the current positions if a particle moved more than
   // skin/2 since the last build (or `force`). Throws UnstableError for a particle off the grid.
@@ -200,9 +218,12 @@ class Solver {
   void per_particle_prepare();
   const NeighbourList& wall_neighbours();
   void predictor();
+  void build_tool_heat_pairs();
+  void tool_heat_pairs();
+  void conduct_full_step();
   void apply_tools_and_supports(double t_half);
   void budget_block_sum(long block, long n);
-  void add_budget_blocks();
+  void add_budget_blocks(bool step);
   void corrector();
   template <class Return> void corrector_impl(const Return& plastic_return);
 
@@ -227,6 +248,12 @@ class Solver {
   std::vector<double> c_, rxx_, ryy_, rxy_;            // sound speed, artificial stress tensor
   std::vector<double> vol_, sexx_, seyy_, wp_;         // m/rho, S - p I (xx, yy), 1 for workpiece
   std::vector<int> nnb_;
+  // heat (thermal modes only, else empty): 1/(m c) per particle, plastic heat of the step [J/m], T^n
+  // (conduction), and the fixed conduction pairs between rigid tool particles (i, j, V_i V_j k_ij F r^2/(r^2+eta^2))
+  std::vector<double> inv_mc_, dq_plastic_, T0_;
+  std::vector<std::uint32_t> thi_, thj_;
+  std::vector<double> thg_;
+  bool heat_ = false, conduct_ = false;
   double supp_x_ = 0, supp_y_ = 0;
   std::vector<double> budget_blocks_;  // per-block partial sums of update_budgets()
   Budgets budgets_;

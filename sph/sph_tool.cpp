@@ -110,6 +110,15 @@ void SphTool::add_contribution(Particles& p, double t, double /*dt*/) {
   fy_ = fy;
   mz_ = mz;
   power_ = pw;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  double q = 0, tmax = nan;
+  for (std::size_t k = 0; k < X_.size(); ++k) {
+    if (p.has_heat_flow()) q += p.qdot[first_ + k];  // index order: independent of the thread count
+    if (p.has_temperature()) tmax = std::isnan(tmax) ? p.T[first_ + k] : std::max(tmax, p.T[first_ + k]);
+  }
+  q_in_ = q;
+  T_tool_ = tmax;
+  double t_iface = nan;
   // Diagnostics over workpiece particles inside the tool's AABB inflated by the support.
   const double s = 2.0 * h_;
   ToolDiagnostics d;
@@ -120,13 +129,17 @@ void SphTool::add_contribution(Particles& p, double t, double /*dt*/) {
     double X, Y;
     motion_.to_reference(t, p.x[i], p.y[i], X, Y);
     const double dist = nearest_tool_distance(X, Y);
-    if (dist < s) ++d.contacts;
+    if (dist < s) {
+      ++d.contacts;
+      if (p.has_temperature()) t_iface = std::isnan(t_iface) ? p.T[i] : std::max(t_iface, p.T[i]);
+    }
     d.min_distance_m = std::min(d.min_distance_m, dist);
   }
   if (!std::isfinite(d.min_distance_m)) d.min_distance_m = s;
   d.min_distance_m = std::min(d.min_distance_m, s);
   d.max_penetration_m = std::max(0.0, 0.5 * dx_ - d.min_distance_m);
   diag_ = d;
+  T_iface_ = t_iface;
 }
 
 }  // namespace cc::sph

@@ -10,6 +10,7 @@
 // same pair term over j's non-tool neighbours, i.e. minus the sum of the tool-workpiece pair forces on
 // the workpiece (Newton's third law; equal to round-off because the pair term is antisymmetric).
 #include <cstddef>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -42,6 +43,12 @@ class SphTool : public Tool {
   // max(0, dx/2 - min_distance): depth below the geometric surface, which lies dx/2 outside the
   // outer tool-particle layer.
   ToolDiagnostics diagnostics() const override { return diag_; }
+  // Heat (--thermal conduction): the conduction into the tool particles from the workpiece (the solver's pair
+  // loop; the tool's internal pairs move heat inside it only), its hottest particle, and the hottest workpiece
+  // particle within the kernel support 2h of a tool particle.
+  double heat_into_tool() const override { return q_in_; }
+  double tool_temperature() const override { return T_tool_; }
+  double interface_temperature() const override { return T_iface_; }
   // The wall-state rule of the tool particles (default A1, ToolWallState::Evolved).
   void set_wall_state(ToolWallState rule) { wall_state_ = rule; }
   ToolWallState wall_state() const { return wall_state_; }
@@ -79,6 +86,8 @@ class SphTool : public Tool {
   std::size_t first_ = 0;
   double dx_, h_, t_ = 0;
   double fx_ = 0, fy_ = 0, mz_ = 0, power_ = 0;
+  double q_in_ = 0;
+  double T_tool_ = std::numeric_limits<double>::quiet_NaN(), T_iface_ = std::numeric_limits<double>::quiet_NaN();
   double refX_ = 0, refY_ = 0;
   ToolDiagnostics diag_;
   // static cell grid of the reference positions (the tool is rigid) for the distance diagnostics

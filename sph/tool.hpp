@@ -64,6 +64,18 @@ class Tool {
   virtual double power_on_workpiece() const = 0;
   virtual double interface_power() const { return 0.0; }
 
+  // Heat (thermal modes, sph/thermal.hpp), of the last add_contribution, per unit thickness. Particle tools
+  // read it from their particles; mesh tools exchange it through their interface law. Defaults: no heat.
+  // heat_into_tool: heat flow into the tool body [W/m]; heat_to_particles: heat the tool added to the
+  // particles' qdot [W/m] (mesh tools; a particle tool's conduction is the solver's); friction_heat: heat
+  // made by friction at the interface [W/m]; tool_temperature: the tool's hottest temperature [K];
+  // interface_temperature: the hottest workpiece particle in contact with the tool [K] (NaN: none / no heat).
+  virtual double heat_into_tool() const { return 0.0; }
+  virtual double heat_to_particles() const { return 0.0; }
+  virtual double friction_heat() const { return 0.0; }
+  virtual double tool_temperature() const { return std::numeric_limits<double>::quiet_NaN(); }
+  virtual double interface_temperature() const { return std::numeric_limits<double>::quiet_NaN(); }
+
   // Velocity of the tool's material point at (x, y) at the current time [m/s].
   virtual void velocity_at(double x, double y, double& vx, double& vy) const = 0;
 

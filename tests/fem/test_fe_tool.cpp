@@ -569,3 +569,103 @@ TEST(FeTool, DistanceCacheChangesNoForceAndSavesQueries) {
   EXPECT_LT(static_cast<double>(queries_on), 0.5 * static_cast<double>(queries_off))
       << queries_on << " vs " << queries_off;
 }
+
+// Heat at the FE tool (issue 17; fem/fe_tool.hpp, docs/numerics.md §6.4), on the pressed block of run_block:
+// a 10 x 4 block at 400 K pressed (50 MPa) on the flat tool at 300 K, --thermal conduction.
+namespace {
+
+struct HeatRun {
+  double q_tool = 0, q_expected = 0;   // heat flow into the tool at the last step, h W (T_bottom - T_tool) [W/m]
+  double heat_block = 0;               // sum m c (T - T0) of the block at the end [J/m]
+  double friction_work = 0;            // int F_friction . v_block dt from the tool's friction force [J/m]
+  double into_tool = 0, tool_gain = 0; // int heat_into_tool dt; C (T_tool - T_tool0) [J/m]
+  double heat_error = 0;
+  long slip_steps = 0, steps = 0;
+};
+
+HeatRun heat_block(double cf, double vx0, double bx, double h, double beta, double T_block, int nsteps) {
+  const cc::sph::ElasticPlastic mat;
+  FeToolParams fp;
+  fp.cf = cf;
+  fp.heat = true;
+  fp.conductance = h;
+  fp.friction_to_tool = beta;
+  fp.tool_heat_capacity = 1e3;  // J/(m K): a tool body that stays near 300 K
+  fp.tool_T0 = 300.0;
+  FeTool tool(flat_top_tool(), RigidMotion::translation(0, 0, 0), Pose2{}, fp);
+  SolverConfig cfg = verification_config();
+  cfg.thermal = ThermalMode::Conduction;
+  Solver s(cfg, mat, kDx, -4e-4, 1e-4, 2e-4, 4e-4);
+  const double bn = push_for_stress(5e7);
+  BodyForce push(bx * bn, -bn, 1000 * s.cfl_dt());
+  const double m = mat.rho0 * kDx * kDx;
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 10; ++i) {
+      const std::size_t k =
+          s.particles().add(-2e-4 + (i + 0.5) * kDx, kSurfaceY + 1e-10 + j * kDx, m, mat.rho0, Body::Workpiece);
+      s.particles().vx[k] = vx0;
+    }
+  s.particles().T.assign(40, T_block);
+  s.add_tool(&push);
+  s.add_tool(&tool);
+  s.initialize();
+  const Particles& p = s.particles();
+  HeatRun r;
+  for (int n = 0; n < nsteps; ++n) {
+    s.step();
+    double vx = 0;
+    for (std::size_t k = 0; k < p.size(); ++k) vx += p.vx[k] / 40.0;
+    r.friction_work += s.dt() * tool.friction_force_x() * vx;  // friction on the tool x block speed: its dissipation
+    r.into_tool += s.dt() * tool.heat_into_tool();
+    if (tool.stick_contacts() == 0 && tool.diagnostics().contacts > 0) ++r.slip_steps;
+  }
+  r.steps = nsteps;
+  double tb = 0;
+  int nb = 0;
+  for (std::size_t k = 0; k < p.size(); ++k)
+    if (p.y[k] < kSurfaceY + 0.5 * kDx) tb += p.T[k], ++nb;  // the bottom row, in contact
+  r.q_tool = tool.heat_into_tool();
+  r.q_expected = h * 10 * kDx * (tb / nb - tool.tool_temperature());
+  for (std::size_t k = 0; k < p.size(); ++k) r.heat_block += p.m[k] * cfg.heat.c_wp * (p.T[k] - T_block);
+  r.tool_gain = fp.tool_heat_capacity * (tool.tool_temperature() - fp.tool_T0);
+  r.heat_error = s.budgets().heat_error();
+  return r;
+}
+
+}  // namespace
+
+// Interface conductance: after the push's ramp the whole bottom row (10 particles, W = 10 dx) is in contact and
+// the heat flow into the tool is h W (T_bottom - T_tool) to 2 %: each contact carries h sqrt(m/rho) (T_i - T_tool),
+// and sqrt(m/rho) = dx to the block's elastic compression (5e-4 at 50 MPa). A frictionless contact (cf = 0), so
+// conduction is the only exchange. The block's heat loss is what the tool gains (the lumped body's C dT).
+TEST(FeToolHeat, InterfaceConductanceGivesHADeltaT) {
+  OneThread one;
+  const double h = 1e5;  // W/(m^2 K): the block cools by ~0.1 K per microsecond, so T stays near 400 K
+  const HeatRun r = heat_block(0.0, 0.0, 0.0, h, 0.1, 400.0, kSteps);
+  std::printf("q_tool %.4f W/m, h W dT %.4f W/m (%.3f %%); block heat %.4e J/m, tool gain %.4e J/m, into tool %.4e J/m\n",
+              r.q_tool, r.q_expected, 100 * (r.q_tool / r.q_expected - 1), r.heat_block, r.tool_gain, r.into_tool);
+  EXPECT_GT(r.q_tool, 0.0);  // hot block, cold tool
+  EXPECT_NEAR(r.q_tool, r.q_expected, 0.02 * r.q_expected);
+  // C (T_tool - T0) of a 2e-6 K rise on 300 K: round-off 300 eps / 2e-6 ~ 1e-8 relative
+  EXPECT_NEAR(r.into_tool, r.tool_gain, 1e-6 * std::abs(r.tool_gain));
+  EXPECT_NEAR(-r.heat_block, r.into_tool, 1e-6 * r.into_tool);
+  EXPECT_LT(r.heat_error, 1e-9);
+}
+
+// Friction heat: the block slides at V_c under CF 0.3 (pushed along x by CF x the normal push, as the sliding
+// test); no conductance (h = 0) and no plastic flow (50 MPa), so the block heats only by the share 1 - beta of the
+// friction work, and the tool gets beta of it. The friction work is measured independently of the heat code,
+// from the tool's friction force times the block's speed each step; to 1 % (the brief's tolerance; a contact that
+// transiently sticks stores spring energy instead of heat).
+TEST(FeToolHeat, FrictionHeatsBlockAndToolByThePartition) {
+  OneThread one;
+  const double cf = 0.3, beta = 0.1;
+  const HeatRun r = heat_block(cf, kVc, cf, 0.0, beta, 300.0, kSteps);
+  std::printf("friction work %.5e J/m: block heat %.5e J/m (%.3f of it), tool %.5e J/m (%.3f); slip steps %ld/%ld\n",
+              r.friction_work, r.heat_block, r.heat_block / r.friction_work, r.into_tool,
+              r.into_tool / r.friction_work, r.slip_steps, r.steps);
+  EXPECT_GT(r.friction_work, 0.0);
+  EXPECT_NEAR(r.heat_block, (1 - beta) * r.friction_work, 0.01 * (1 - beta) * r.friction_work);
+  EXPECT_NEAR(r.into_tool, beta * r.friction_work, 0.01 * beta * r.friction_work);
+  EXPECT_LT(r.heat_error, 1e-9);
+}
