@@ -4,6 +4,7 @@
 //   Arg 1 = 0: elastic - perfectly plastic (paper, 440 MPa; no T / epsdot_p / damage arrays)
 //           1: Johnson-Cook + adiabatic heating (A2024-T351 defaults, validation/data/materials.csv)
 //           2: Johnson-Cook + heating + JC damage
+//           3: Johnson-Cook + --thermal conduction (issue 17: its cost over 1 is the conduction's)
 // Arg 0: particles per side; Arg 2: OpenMP threads. The EPP row is directly comparable with
 // BM_SolverStep/<n>/<threads> of bench_solver (same block, same steps).
 #include <benchmark/benchmark.h>
@@ -26,6 +27,7 @@ void BM_MaterialStep(benchmark::State& state) {
   cfg.health_every = 10;
   if (model >= 1) cfg.material = MaterialModel::JohnsonCook;
   if (model == 2) cfg.damage = DamageModel::JohnsonCook;
+  if (model == 3) cfg.thermal = ThermalMode::Conduction;
   const double dx = 1e-5, L = n * dx;
   Solver s(cfg, mat, dx, -10 * dx, L + 10 * dx, -10 * dx, L + 10 * dx);
   auto& p = s.particles();
@@ -41,7 +43,7 @@ void BM_MaterialStep(benchmark::State& state) {
     plastic += p.eps_p[i] > 0;
     if (p.has_temperature()) tmax = std::max(tmax, p.T[i]);
   }
-  state.SetLabel(model == 0 ? "epp" : model == 1 ? "jc" : "jc+damage");
+  state.SetLabel(model == 0 ? "epp" : model == 1 ? "jc" : model == 2 ? "jc+damage" : "jc+conduction");
   state.counters["particles"] = static_cast<double>(p.size());
   state.counters["particle_steps/s"] =
       benchmark::Counter(static_cast<double>(p.size()) * state.iterations(), benchmark::Counter::kIsRate);
@@ -52,5 +54,5 @@ void BM_MaterialStep(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_MaterialStep)->ArgsProduct({{100, 316}, {0, 1, 2}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_MaterialStep)->ArgsProduct({{100, 316}, {0, 1, 2, 3}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_MAIN();

@@ -258,7 +258,7 @@ void FeTool::contact_of_query(sph::Particles& p, std::size_t k, double t, double
   qtq_[k] = cross(pw - torque_centre(), -f);  // ((p_i - c) x F_tool,i)_z
   if (params_.heat && p.has_heat_flow()) {
     // interface conductance h A_i (T_tool - T_i) into the particle, and the friction heat of a slipping
-    // contact -f_T . v_t >= 0 split beta : 1 - beta between tool and particle (docs/numerics.md §6.4)
+    // contact -f_T . v_t >= 0 split beta : 1 - beta between tool and particle (docs/numerics.md §6.6)
     const double area = std::sqrt(m / p.rho[i]);
     const double q_cond = params_.conductance * area * (T_tool_ - p.T[i]);
     const double q_fric = fr.slip ? -dot(fr.force, contact::tangential_part(v_rel, nw)) : 0.0;

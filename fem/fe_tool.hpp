@@ -54,7 +54,7 @@ struct FeToolParams {
   double search_margin = 0.0;  // extra inflation of the AABB prefilter beyond r_c [m], >= 0
   bool distance_cache = true;  // skip queries of particles that provably cannot touch (see above)
   double cache_horizon = 0.0;  // exact distances are kept within r_c + search_margin + this [m], >= 0
-  // Heat (--thermal conduction; docs/numerics.md §6.4). A lumped tool body at one temperature T_tool takes
+  // Heat (--thermal conduction; docs/numerics.md §6.6). A lumped tool body at one temperature T_tool takes
   // from each contact particle i the conductance flow h A_i (T_i - T_tool), A_i = sqrt(m_i / rho_i) its contact
   // length per unit thickness, and the share beta of the friction heat |f_T . v_t| of slipping contacts; the
   // particle gets -h A_i (T_i - T_tool) + (1 - beta) |f_T . v_t|. C dT_tool/dt = sum of what the tool takes.

@@ -11,8 +11,9 @@
 // Then radial return, fixed-particle BCs, diagnostics. The plain single-evaluation
 // predictor-corrector of docs/numerics.md §4.2(b) was replaced because it gains energy on stiff penalty
 // springs (about 13 % per period at omega dt = sqrt(0.1)); drift-kick-drift does not.
-// Per step: tool to t+dt/2 -> grid -> EOS + artificial stress -> pair loop (with the Jaumann rate) ->
-// tool contribution -> corrector -> radial return -> tool to t+dt.
+// Per step: tool to t+dt/2 -> grid -> EOS + artificial stress -> pair loop (with the Jaumann rate and, with
+// --thermal conduction, the heat flow) -> tool contribution -> tool-tool conduction -> corrector (T first) ->
+// radial return (+ plastic heat) -> tool to t+dt. Temperature: docs/numerics.md §2.7-§2.8.
 #include <cstddef>
 #include <limits>
 #include <memory>
