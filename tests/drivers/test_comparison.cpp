@@ -58,6 +58,7 @@ std::vector<ComparisonRow> sample_rows() {
   ComparisonRow fe = sph;
   fe.model = "FE CF=0.17";
   fe.cf = 0.17;
+  fe.T_interface_max_K = 612.5;  // a thermal run's peak tool-chip interface temperature [K]
   fe.max_penetration_um = 0.75;
   return {sph, fe};
 }
@@ -119,10 +120,12 @@ TEST(ComparisonTable, CsvHeaderUnitsAndValues) {
   EXPECT_EQ(lines[0],
             "model,cf,Fc_mean_N,Fc_std_N,Ff_mean_N,Ff_std_N,chip_thickness_mm,chip_length_mm,"
             "contact_length_mm,max_penetration_um,n_particles,wall_s,Fc_ci95_N,Ff_ci95_N,ci_block_samples,"
-            "depth_of_cut_error_um,rake_standoff_dx");
+            "depth_of_cut_error_um,rake_standoff_dx,T_interface_max_K");
   const auto sph = split(lines[1], ','), fe = split(lines[2], ',');
-  ASSERT_EQ(sph.size(), 17u);
-  ASSERT_EQ(fe.size(), 17u);
+  ASSERT_EQ(sph.size(), 18u);
+  ASSERT_EQ(fe.size(), 18u);
+  EXPECT_EQ(sph[17], "nan");  // no thermal mode: no interface temperature
+  EXPECT_EQ(std::stod(fe[17]), 612.5);
   EXPECT_EQ(std::stod(sph[12]), 12.5);  // the confidence half-width and its block length
   EXPECT_EQ(sph[14], "9");
   EXPECT_EQ(sph[0], "SPH.NO.F");
@@ -144,7 +147,7 @@ TEST(ComparisonTable, MarkdownAndTextLayout) {
   EXPECT_NE(md[0].find("chip thickness [mm]"), std::string::npos);
   EXPECT_NE(md[0].find("max penetration [um]"), std::string::npos);
   for (const auto& l : md) {
-    EXPECT_EQ(split(l, '|').size(), 19u) << l;  // 17 cells between 18 pipes
+    EXPECT_EQ(split(l, '|').size(), 20u) << l;  // 18 cells between 19 pipes
   }
   EXPECT_NE(md[2].find("| SPH.NO.F | n/a | 612.3 |"), std::string::npos) << md[2];
   EXPECT_NE(md[3].find("| FE CF=0.17 | 0.17 |"), std::string::npos) << md[3];
