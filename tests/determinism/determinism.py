@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Determinism (issue 6): the same inputs must give bit-identical /force series (every dataset,
 compared as raw bytes) and the same n_steps with --threads 1 and --threads 2, for both tools and
-both scenes. Coarse, short runs; the rotational window covers the start of the engagement so that
+both scenes, and with --thermal conduction for both tools (orthogonal). Coarse, short runs; the rotational window covers the start of the engagement so that
 the forces are not trivially zero.
 
   determinism.py --driver PATH
@@ -22,6 +22,10 @@ from cclib import curves  # noqa: E402
 # The golden cases of tests/regression at 0.01 ms; the thread count is set per run.
 CASES = {name: regress.with_opt(regress.CASES[name], "--t-end-ms", "0.01")
          for name in ("orthogonal_sph", "orthogonal_fem_cf0.17", "rotational_sph", "rotational_fem_cf0.17")}
+# heat (issue 17): conduction adds the pair loop's heat flow, the SPH tool's internal pairs and the FE tool's
+# interface exchange; their series (q_tool_W, T_interface_K, T_tool_K) must be thread-independent too
+for _name in ("orthogonal_sph", "orthogonal_fem_cf0.17"):
+    CASES[_name + "_conduction"] = regress.with_opt(CASES[_name], "--thermal", "conduction")
 
 
 def main():
