@@ -208,6 +208,20 @@ const std::vector<Row> kTable = {
     {{"--max-particles", "1e12", "--resolution", "200", "--length-mm", "1000", "--height-mm", "1000"},
      Action::Exit, 2, {"GiB", "MemAvailable"}, "far more memory than any machine has"},
     {{"--max-particles", "0"}, Action::Exit, 2, {"--max-particles", "[1, 1e+12]"}, "zero particle limit"},
+    // ---- heat (issue 17) ------------------------------------------------------------------------------------
+    {{"--thermal", "conduction"}, Action::Run, 0, {}, "EPP with conduction"},
+    {{"--material", "jc", "--thermal", "off"}, Action::Exit, 2, {"--thermal off", "--material jc"},
+     "JC softens with T: it needs a temperature"},
+    {{"--thermal", "lukewarm"}, Action::Exit, 2, {"--thermal", "off", "adiabatic", "conduction"}, "unknown mode"},
+    {{"--thermal", "conduction", "--conductivity", "0"}, Action::Exit, 2, {"--conductivity", "(0, 10000]"},
+     "zero conductivity"},
+    {{"--conductivity", "100"}, Action::Exit, 2, {"--conductivity", "--thermal conduction"},
+     "a conduction constant without conduction"},
+    {{"--cp", "900"}, Action::Exit, 2, {"--cp", "--thermal adiabatic or conduction"}, "c_p without a thermal mode"},
+    {{"--thermal", "conduction", "--tool", "sph", "--interface-conductance", "1e6"}, Action::Exit, 2,
+     {"--interface-conductance", "FE tool"}, "an FE-tool heat option with the SPH tool"},
+    {{"--thermal", "conduction", "--friction-heat-to-tool", "1.5"}, Action::Exit, 2,
+     {"--friction-heat-to-tool", "[0, 1]"}, "a share above 1"},
 };
 
 }  // namespace
@@ -230,6 +244,13 @@ TEST_F(OptionsTest, TableOfInvocations) {
       EXPECT_EQ(r.message.find('\n'), r.message.size() - 1) << r.message;
     }
   }
+}
+
+TEST_F(OptionsTest, ThermalDefaultFollowsTheMaterial) {
+  // Reason: EPP needs no temperature (--thermal off, no arrays), Johnson-Cook heats (adiabatic, as before issue 17)
+  EXPECT_EQ(parse({}).options.thermal, cc::sph::ThermalMode::Off);
+  EXPECT_EQ(parse({"--material", "jc"}).options.thermal, cc::sph::ThermalMode::Adiabatic);
+  EXPECT_EQ(parse({"--material", "jc", "--thermal", "conduction"}).options.thermal, cc::sph::ThermalMode::Conduction);
 }
 
 TEST_F(OptionsTest, ParseNeverPrints) {
