@@ -2,6 +2,8 @@
 // sph::Solver (drop, pressed and sliding block) and directly (momentum, thread independence).
 #include <gtest/gtest.h>
 
+#include "tests/one_thread.hpp"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -82,14 +84,7 @@ SolverConfig verification_config() {
 // The solver-driven cases are tiny (1-40 particles): run them on one OpenMP thread, since
 // fork/join on an oversubscribed machine made a 40-particle run take 30 s instead of 0.7 s.
 // Thread independence of FeTool is tested separately below.
-class OneThread {
- public:
-  OneThread() : prev_(omp_get_max_threads()) { omp_set_num_threads(1); }
-  ~OneThread() { omp_set_num_threads(prev_); }
-
- private:
-  int prev_;
-};
+using cc::test::OneThread;
 
 double kinetic(const Particles& p) {
   double ke = 0;

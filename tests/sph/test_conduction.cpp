@@ -5,6 +5,8 @@
 // mechanical CFL step (dt_override) is then safe and only the conduction limit matters.
 #include <gtest/gtest.h>
 
+#include "tests/one_thread.hpp"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -20,14 +22,7 @@ using namespace cc::sph;
 
 namespace {
 
-class OneThread {
- public:
-  OneThread() : prev_(omp_get_max_threads()) { omp_set_num_threads(1); }
-  ~OneThread() { omp_set_num_threads(prev_); }
-
- private:
-  int prev_;
-};
+using cc::test::OneThread;
 
 SolverConfig conduction_config(PairList pl = PairList::Half) {
   SolverConfig cfg;

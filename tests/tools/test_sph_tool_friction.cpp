@@ -20,6 +20,8 @@
 // (all values are printed, for two resolutions).
 #include <gtest/gtest.h>
 
+#include "tests/one_thread.hpp"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -71,14 +73,7 @@ class BodyForce : public Tool {
   double bx_, by_, ramp_, fx_ = 0, fy_ = 0, pw_ = 0;
 };
 
-class OneThread {
- public:
-  OneThread() : prev_(omp_get_max_threads()) { omp_set_num_threads(1); }
-  ~OneThread() { omp_set_num_threads(prev_); }
-
- private:
-  int prev_;
-};
+using cc::test::OneThread;
 
 constexpr double kW = 1e-4, kH = 4e-5;  // block width and height [m] (10 x 4 particles at dx = 1e-5)
 constexpr double kVc = 800.0 / 60.0;    // cutting speed 800 m/min [m/s]

@@ -8,6 +8,8 @@
 //   the FCL query and with the exact 2D query.
 #include <gtest/gtest.h>
 
+#include "tests/one_thread.hpp"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -86,14 +88,7 @@ std::unique_ptr<Tool> make_tool(Model model, Particles& p, double h, double ramp
   return std::make_unique<cc::fem::FeTool>(prof, m, kReference, fp);
 }
 // Small runs: one OpenMP thread (fork/join overhead dominates at ~1000 particles on a loaded machine).
-class OneThread {
- public:
-  OneThread() : prev_(omp_get_max_threads()) { omp_set_num_threads(1); }
-  ~OneThread() { omp_set_num_threads(prev_); }
-
- private:
-  int prev_;
-};
+using cc::test::OneThread;
 
 struct PushResult {
   double worst_budget = 0;       // max over steps of Budgets::momentum_residual()
