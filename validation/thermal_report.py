@@ -162,6 +162,14 @@ def main(argv=None):
     return 0
 
 
+def tool_outline(run):
+    """The tool outline polygon (K x 2 [m]) of the run's last frame, or None."""
+    import h5py
+    with h5py.File(run.path, "r") as fh:
+        g = fh["frames"][run.frames[-1][1]]
+        return np.asarray(g["tool_outline_m"][()]) if "tool_outline_m" in g else None
+
+
 def write_figure(table, out):
     runs = [table.get(("conduction", k)) for k in MODELS]
     runs = [r for r in runs if r is not None and r.frames]
@@ -174,22 +182,30 @@ def write_figure(table, out):
     except ImportError:
         sys.stderr.write("thermal_report: matplotlib missing (apt-get install python3-matplotlib): no figure\n")
         return None
-    fig, axes = plt.subplots(1, len(runs), figsize=(5 * len(runs), 4.2), squeeze=False)
+    fig, axes = plt.subplots(1, len(runs), figsize=(4.6 * len(runs), 4.6), squeeze=False)
     frames = [r.frame(len(r.frames) - 1) for r in runs]
     tmax = max(float(np.max(f["T_K"])) for f in frames if "T_K" in f)
+    # one window for every panel: around the workpiece particles above 350 K, and the tool
+    hot = np.vstack([f["x_m"][(f["body"] == 0) & (f["T_K"] > 350.0)] for f in frames if "T_K" in f]) * 1e3
+    if hot.size == 0:
+        hot = frames[0]["x_m"] * 1e3
+    lo, hi = hot.min(axis=0) - 0.3, hot.max(axis=0) + 0.3
+    sc = None
     for ax, r, f in zip(axes[0], runs, frames):
         if "T_K" not in f:
             continue
         x, T = f["x_m"] * 1e3, f["T_K"]
-        sc = ax.scatter(x[:, 0], x[:, 1], c=T, s=1.0, cmap="inferno", vmin=298.0, vmax=tmax)
+        sc = ax.scatter(x[:, 0], x[:, 1], c=T, s=1.2, cmap="inferno", vmin=298.0, vmax=tmax)
+        o = tool_outline(r)
+        if o is not None:  # the tool surface (FE: the contact surface; SPH.NO.F: what its particles fill)
+            o = np.vstack([o, o[:1]]) * 1e3
+            ax.plot(o[:, 0], o[:, 1], color="tab:cyan", lw=0.8)
         ax.set_title("%s, t = %.3f ms" % (r.label, f["t_s"] * 1e3))
         ax.set_aspect("equal")
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
         ax.set_xlabel("x [mm]")
         ax.set_ylabel("y [mm]")
-        xm = x[f["body"] == 0]
-        hot = xm[T[f["body"] == 0] > 350.0] if np.any(T[f["body"] == 0] > 350.0) else xm
-        ax.set_xlim(hot[:, 0].min() - 0.3, hot[:, 0].max() + 0.5)
-        ax.set_ylim(hot[:, 1].min() - 0.3, hot[:, 1].max() + 0.5)
     fig.colorbar(sc, ax=axes[0].tolist(), label="T [K]")
     path = os.path.join(out, "thermal_fields.png")
     os.makedirs(out, exist_ok=True)
