@@ -19,12 +19,12 @@ ToolBuild build_fe_tool(const ToolContext& c) {
   fp.cache_horizon = 2.0 * s.dx_m;  // exact distances (diagnostics) within 2.5 dx of the tool
   fp.use_fcl = c.options.contact_fcl;
   const Options& o = c.options;
+  fp.tool_T0 = o.jc_troom_c + cc::sph::kCelsiusToKelvin;  // the tool's temperature without heat exchange too
   if (o.thermal == cc::sph::ThermalMode::Conduction) {  // lumped tool body: rho c times the profile's area
     fp.heat = true;
     fp.conductance = o.interface_conductance;
     fp.friction_to_tool = o.friction_heat_to_tool;
     fp.tool_heat_capacity = o.tool_density_kg_m3 * o.tool_cp_j_kg_k * c.profile.polygon().area();
-    fp.tool_T0 = o.jc_troom_c + cc::sph::kCelsiusToKelvin;
   }
   const contact::Pose2 ref = contact::Pose2::make(s.tool_angle0_rad, contact::Vec2{s.tool_x0_m, s.tool_y0_m});
   ToolBuild tb;

@@ -295,7 +295,7 @@ void FeTool::reduce_contacts(const sph::Particles& p, double min_dist, double dt
     sqt += qheat_tool_[k];
     sqf += qheat_fric_[k];
     sqp += qheat_part_[k];
-    if (params_.heat && p.has_temperature()) t_iface = std::isnan(t_iface) ? p.T[i] : std::max(t_iface, p.T[i]);
+    if (p.has_temperature()) t_iface = std::isnan(t_iface) ? p.T[i] : std::max(t_iface, p.T[i]);
     ++d.contacts;
     stick += qstick_[k];
     d.max_penetration_m = std::max(d.max_penetration_m, -qgap_[k]);

@@ -88,7 +88,8 @@ class FeTool : public sph::Tool {
   double heat_into_tool() const override { return q_tool_; }
   double heat_to_particles() const override { return q_part_; }
   double friction_heat() const override { return q_fric_; }
-  double tool_temperature() const override { return params_.heat ? T_tool_ : sph::Tool::tool_temperature(); }
+  // without heat exchange (params.heat off) the tool body keeps tool_T0
+  double tool_temperature() const override { return T_tool_; }
   double interface_temperature() const override { return T_iface_; }
   StateArrays save_state() const override;
   void load_state(const StateArrays& s, std::size_t n_particles) override;

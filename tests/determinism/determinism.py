@@ -26,6 +26,9 @@ CASES = {name: regress.with_opt(regress.CASES[name], "--t-end-ms", "0.01")
 # interface exchange; their series (q_tool_W, T_interface_K, T_tool_K) must be thread-independent too
 for _name in ("orthogonal_sph", "orthogonal_fem_cf0.17"):
     CASES[_name + "_conduction"] = regress.with_opt(CASES[_name], "--thermal", "conduction")
+# Johnson-Cook with its default --thermal adiabatic: the heat series exist without any heat exchange (an FE run
+# once stopped here on a NaN tool temperature)
+CASES["orthogonal_fem_cf0.17_jc"] = regress.with_opt(CASES["orthogonal_fem_cf0.17"], "--material", "jc")
 
 
 def main():
