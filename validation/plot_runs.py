@@ -184,7 +184,9 @@ def figure(runs, out_png, ma_us):
             ax.text(0.5, 0.5, "no frame", transform=ax.transAxes, ha="center")
             ax.set_title(label_of(r, several) + st, fontsize=10)
             continue
-        s = draw_chip(ax, fig, fr, box, r.dx, vmax, label_of(r, several) + t + st)
+        tint = r.attr("T_interface_max_K")  # thermal runs: the peak tool-chip interface temperature
+        heat = "\npeak interface T = %.0f K" % float(tint) if tint is not None and np.isfinite(float(tint)) else ""
+        s = draw_chip(ax, fig, fr, box, r.dx, vmax, label_of(r, several) + t + st + heat)
         sc = s if s is not None else sc
         if i == 0:
             ax.set_ylabel("y [mm]")
