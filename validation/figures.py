@@ -10,6 +10,20 @@ import numpy as np  # noqa: E402
 import cutlib  # noqa: E402
 from h5io import BODY_FIXED, BODY_TOOL, BODY_WORKPIECE  # noqa: E402
 
+# The command that made the figures (set by the caller, e.g. report.py); when set, every figure carries it
+# in small type at its bottom edge, so that a PNG seen on its own names how to regenerate it.
+COMMAND = None
+
+
+def _save(fig, path, dpi):
+    """Write ``fig`` to ``path`` (PNG) with the COMMAND footer if one is set; close it; return ``path``."""
+    if COMMAND:
+        fig.text(0.005, 0.003, COMMAND, fontsize=5, ha="left", va="bottom", color="0.35", wrap=True)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
+
+
 COLOURS = {("sph", None): "tab:green", ("fem", 0.0): "tab:blue", ("fem", 0.17): "tab:orange"}
 
 
@@ -92,9 +106,7 @@ def chip_morphology(path, frames, labels, dx, field="von_mises_Pa", title=""):
     if sc is not None:
         cax = fig.add_axes([0.92, 0.15, 0.012, 0.62])
         fig.colorbar(sc, cax=cax, label=("von Mises [%s]" % unit) if field == "von_mises_Pa" else "plastic strain eps_p [-]")
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path, 110)
 
 
 def force_curves(path, series, bands, experiment=None, window=None, title=""):
@@ -171,9 +183,7 @@ def velocity_snapshots(path, rows, labels, dx, speed_m_s, title=""):
     if sc is not None:
         cax = fig.add_axes([0.92, 0.15, 0.012, 0.65])
         fig.colorbar(sc, cax=cax, label="velocity along cutting direction [m/s]")
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return _save(fig, path, 100)
 
 
 def _fx_label(series):
@@ -192,9 +202,7 @@ def _save_time_plot(fig, ax, path, ylabel, title, legend_fontsize=8, legend_loc=
     ax.legend(fontsize=legend_fontsize, loc=legend_loc)
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path, 110)
 
 
 def rotational_raw(path, series, title=""):

@@ -72,9 +72,12 @@ def _validated(studylib, doc, name, job_dir):
         raise BadInput(str(e))
 
 
-def scenes_study(name, per_scene, cf="0,0.17", frames=None, threads=None, job_dir=None):
+def scenes_study(name, per_scene, cf="0,0.17", frames=None, threads=None, job_dir=None, variants=None):
     """One study of the three models over several scenes: per_scene = {scene: (resolutions, {option: value})},
-    the options (e.g. t-end-ms, length-mm, rho-ratio-min) applying to that scene's jobs only ([[set]])."""
+    the options (e.g. t-end-ms, length-mm, rho-ratio-min) applying to that scene's jobs only ([[set]]).
+
+    variants: {scene: {"sph"|"fem": [{option: value}, ...]}}: each model's jobs once per option set (grid
+    coordinates, e.g. the support of each set-up; sets that are equal run once); None = one plain job each."""
     _, studylib = _study_runner()
     base = {"quiet": True}
     if frames:
@@ -85,8 +88,15 @@ def scenes_study(name, per_scene, cf="0,0.17", frames=None, threads=None, job_di
     grids, sets = [], []
     for scene, (res, opts) in per_scene.items():
         res = [int(r) for r in res]
-        grids += [{"scene": [scene], "resolution": res, "tool": ["sph"]},
-                  {"scene": [scene], "resolution": res, "tool": ["fem"], "cf": cfs}]
+        for tool, extra in (("sph", {}), ("fem", {"cf": cfs})):
+            sets_of = ((variants or {}).get(scene) or {}).get(tool) or [{}]
+            uniq = []
+            for v in sets_of:
+                if v not in uniq:
+                    uniq.append(v)
+            for v in uniq:
+                grids.append(dict({"scene": [scene], "resolution": res, "tool": [tool]}, **extra,
+                                  **{k: [_number(x) if isinstance(x, float) else x] for k, x in v.items()}))
         opts = {k: _number(float(v)) for k, v in opts.items() if v is not None}
         if opts:
             sets.append({"when": {"scene": scene}, "options": opts})

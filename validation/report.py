@@ -3,8 +3,12 @@
 
     /usr/bin/python3 validation/report.py --resolutions 6,10                 # runs the driver jobs (a study)
     /usr/bin/python3 validation/report.py --resolutions 6,10 --from runs     # classifies the *.h5 under runs/
+    /usr/bin/python3 validation/report.py --setup both ...                   # the default and the paper's set-up
 
-With --from, files are grouped by their scene and resolution attributes (names do not matter). The report
+With --from, files are grouped by their scene, resolution and set-up attributes (names do not matter; see
+SETUPS: the set-up of a run is read from its root attributes support, sph_tool_state and sph_tool_viscosity).
+Where two set-ups select the same files for a scene (the rotational scene: the set-ups differ only in the
+orthogonal clamp), that scene is reported once, for both. The report
 has every run's resolution, particle count and wall time, every set-up parameter that differs between the
 models, the tables and claim checks per resolution, a resolution summary (does each conclusion hold as the
 particles get finer?), the figures, and the command that regenerates it.
@@ -22,6 +26,7 @@ cclib.require()
 
 import datetime  # noqa: E402
 
+import figures  # noqa: E402
 import cutlib  # noqa: E402
 import h5io  # noqa: E402
 import pipeline  # noqa: E402
@@ -34,33 +39,115 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 
 DEFAULT_OUT = os.path.join(HERE, "report")
 
+# The set-ups a report can compare. Each names the driver options it passes (per scene, and per tool model:
+# "sph" = SPH.NO.F only) and so the root attributes that identify its runs (option name with "_" for "-").
+# "default" = the driver's defaults since the fair-comparison issue (written out, so that the report
+# regenerates the same runs if a default changes); "paper" = the paper's own set-up: the workpiece clamped at
+# its right end only (its free end swings, README "Workpiece support") with SPH.NO.F's rule A1 wall state.
+SETUPS = {
+    "default": {"title": "default (support right-bottom, SPH.NO.F wall state evolved, tool AV on)",
+                "orthogonal": {"support": "right-bottom"},
+                "sph": {"sph-tool-state": "evolved", "sph-tool-viscosity": "on"}},
+    "paper": {"title": "paper (support right: right end only, SPH.NO.F wall state evolved, tool AV on)",
+              "orthogonal": {"support": "right"},
+              "sph": {"sph-tool-state": "evolved", "sph-tool-viscosity": "on"}},
+}
+# The value a file written before an attribute existed stands for: until --support existed the orthogonal
+# workpiece was held at its right end only, and SPH.NO.F had only rule A1 with the tool-pair viscosity on.
+LEGACY_ATTRS = {"support": "right", "sph_tool_state": "evolved", "sph_tool_viscosity": "on"}
+SHARED = "+"  # joins the names of set-ups that share their runs, e.g. "default+paper"
 
-def collect(a, resolutions, scenes):
-    """{scene: {resolution: {key: Run}}}, running the driver where needed; resolutions = {scene: [res, ...]}."""
-    found = {s: {} for s in scenes}
+
+def setup_options(name, scene, tool):
+    """The driver options of set-up ``name`` for one scene and tool model ({option: value})."""
+    st = SETUPS[name]
+    out = dict(st.get(scene, {}))
+    if tool == "sph":
+        out.update(st.get("sph", {}))
+    return out
+
+
+def run_in_setup(run, name):
+    """True when ``run`` (an h5io.Run) was made with set-up ``name``: each of the set-up's options that
+    applies to the run's scene and tool equals the run's root attribute (a file without the attribute:
+    LEGACY_ATTRS)."""
+    for opt, val in setup_options(name, run.scene, run.key[0]).items():
+        attr = opt.replace("-", "_")
+        if str(run.attr(attr, LEGACY_ATTRS.get(attr))) != str(val):
+            return False
+    return True
+
+
+def parse_setups(text):
+    """--setup: 'default', 'paper', 'both' or a comma list of SETUPS names -> [names]."""
+    names = list(SETUPS) if text == "both" else [x.strip() for x in text.split(",") if x.strip()]
+    bad = [x for x in names if x not in SETUPS]
+    if bad or not names:
+        raise BadInput("--setup: unknown %s (known: %s, both)" % (", ".join(bad or ["(empty)"]), ", ".join(SETUPS)))
+    return names
+
+
+def group_by_setup(runs, scenes, resolutions, setups):
+    """{(scene, set-up tag): {resolution: {model key: Run}}} from ``runs``; the tag is a set-up name, or the
+    names joined by SHARED where those set-ups select the same files at every resolution of the scene."""
+    found = {}
+    for s in scenes:
+        per = []
+        for name in setups:
+            sel = {}
+            for r in resolutions[s]:
+                x = h5io.select([u for u in runs if u.scene == s and run_in_setup(u, name)], r)
+                if x:
+                    sel[r] = x
+            per.append((name, sel))
+        merged = []
+        for name, sel in per:
+            same = next((m for m in merged if _same_files(m[1], sel)), None)
+            if same is None:
+                merged.append([[name], sel])
+            else:
+                same[0].append(name)
+        for names, sel in merged:
+            found[(s, SHARED.join(names))] = sel
+    return found
+
+
+def _same_files(a, b):
+    """True when two {resolution: {key: Run}} hold the same files."""
+    return ({r: sorted(x.path for x in sel.values()) for r, sel in a.items()} ==
+            {r: sorted(x.path for x in sel.values()) for r, sel in b.items()})
+
+
+def setup_title(tag):
+    """How a set-up tag reads in the report."""
+    names = tag.split(SHARED)
+    if len(names) == 1:
+        return SETUPS[names[0]]["title"]
+    return "%s (the same runs: the set-ups do not differ in this scene)" % " = ".join(names)
+
+
+def collect(a, resolutions, scenes, setups=("default",)):
+    """{(scene, set-up tag): {resolution: {key: Run}}} (group_by_setup), running the driver where needed;
+    resolutions = {scene: [res, ...]}; and the driver exit statuses {(scene, tag, res): rc}."""
     if a.from_dir:
         runs = h5io.find_runs(a.from_dir, skip_unreadable=True)
-        for s in scenes:
-            for r in resolutions[s]:
-                sel = h5io.select([x for x in runs if x.scene == s], r)
-                if sel:
-                    found[s][r] = sel
-        return found, {}
-    # one study (bench/study) of the three models over every scene and resolution, <runs dir>/<scene>_r<res>/
+        return group_by_setup(runs, scenes, resolutions, setups), {}
+    # one study (bench/study) of the three models over every scene, resolution and set-up,
+    # <runs dir>/<scene>_r<res>/<tool><cf>_<support>/ (jobs that two set-ups share run once)
     per = {s: (resolutions[s], {"t-end-ms": a.t_end_ms, "length-mm": a.length_mm} if s == "orthogonal" else
                {"t-end-ms": a.rot_t_end_ms, "rho-ratio-min": a.rot_rho_ratio_min}) for s in scenes}
+    variants = {s: {tool: [setup_options(n, s, tool) for n in setups] for tool in ("sph", "fem")} for s in scenes}
     st = pipeline.scenes_study("validation-report", per, a.cf, a.frames, a.threads,
-                               job_dir="{scene}_r{resolution}/{tool}{cf}")
+                               job_dir="{scene}_r{resolution}/{tool}{cf}_{support}", variants=variants)
     _, done = pipeline.run_study(a.driver, st, a.runs_dir, jobs=a.jobs)
+    found = group_by_setup([h5io.Run(d["file"]) for d in done if d["file"]], scenes, resolutions, setups)
     rcs = {}
-    for s in scenes:
+    for (s, tag), sel in found.items():
         for r in resolutions[s]:
-            mine = [d for d in done if d["job"]["options"]["scene"] == s and int(d["job"]["options"]["resolution"]) == r]
+            mine = [d for d in done if d["job"]["options"]["scene"] == s and int(d["job"]["options"]["resolution"]) == r
+                    and (d["file"] is None or any(run_in_setup(h5io.Run(d["file"]), n) for n in tag.split(SHARED)))]
             bad = [d["rc"] for d in mine if d["rc"] != 0]
-            rcs[(s, r)] = bad[0] if bad else 0
-            sel = h5io.select([h5io.Run(d["file"]) for d in mine if d["file"]], r)
-            if sel:
-                found[s][r] = sel
+            rcs[(s, tag, r)] = bad[0] if bad else 0
     return found, rcs
 
 
@@ -136,6 +223,12 @@ def _ortho_model_numbers(m):
         "rake standoff [dx]": st.get("median_dx"),
         "rake standoff [um]": _f(st.get("median_m"), 1e6),
         "workpiece corner dy at end [mm]": _f(m.get("corner_dy"), 1e3),
+        "Fc, driver: mean +- 95 % CI [N]": _with_ci(m["run"], "Fc"),
+        "Ff, driver: mean +- 95 % CI [N]": _with_ci(m["run"], "Ff"),
+        "depth-of-cut error, driver [um]": _f(m["run"].attr("depth_of_cut_error_m"), 1e6),
+        "depth-of-cut error, driver [% of feed]": _f(m["run"].attr("depth_of_cut_error_m"),
+                                                     100.0 / m["params"]["feed_m"]),
+        "rake stand-off, driver [dx]": _f(m["run"].attr("rake_standoff_m"), 1.0 / m["run"].dx),
     }
     vs = ["%.3f" % (x["chip_vc_median"] / m["params"]["speed_m_s"]) if x.get("chip_vc_median") is not None else "-"
           for x in m.get("snapshots") or []]
@@ -152,6 +245,15 @@ def _rot_model_numbers(m):
     return {"Fx fitted peak [N]": m["peak"]["F_peak"], "Fx fitted peak time [ms]": m["peak"]["t_peak"] * 1e3,
             "Fx raw max [N]": m["raw_peak"]["F_peak"], "Fx raw max time [ms]": m["raw_peak"]["t_peak"] * 1e3,
             "engagement (|Fx| > 2 % max) [ms]": "%.4g-%.4g" % (m["window"].t0 * 1e3, m["window"].t1 * 1e3)}
+
+
+def _with_ci(run, q):
+    """'mean +- half-width' of the driver's steady-window mean of q (Fc or Ff) and its block-averaged 95 %
+    interval (root attributes <q>_mean_N, <q>_ci95_N); '-' for the interval where there is none."""
+    mean, ci = _f(run.attr(q + "_mean_N")), _f(run.attr(q + "_ci95_N"))
+    if mean != mean:
+        return None
+    return "%.1f +- %s" % (mean, "%.1f" % ci if ci == ci else "-")
 
 
 def _f(v, scale=1.0):
@@ -190,10 +292,10 @@ def _header_lines(found):
     return L
 
 
-def _orthogonal_section(sel, r, out_dir, opts):
+def _orthogonal_section(sel, r, out_dir, opts, tag=None):
     """Analysis, Markdown lines, numbers and figures of the orthogonal runs ``sel`` at resolution r."""
     res = vo.analyse(sel, opts)
-    figs = vo.make_figures(res, out_dir, "von_mises_Pa", "_r%s" % r)
+    figs = vo.make_figures(res, out_dir, "von_mises_Pa", _fig_tag(r, tag))
     S = [res["comparison"], "", cclib.md_table(vo.MODEL_HEADER, vo.model_rows(res)), "",
          "rake standoff: median over 2 dx bins along the rake face of the nearest workpiece particle's "
          "distance from the SPH.NO.F tool's outer particle layer at the last frame (1 dx = touching "
@@ -207,57 +309,77 @@ def _orthogonal_section(sel, r, out_dir, opts):
     return res, S, _per_model(res, "Fc", _ortho_model_numbers), figs
 
 
-def _rotational_section(sel, r, out_dir):
+def _rotational_section(sel, r, out_dir, tag=None):
     """Analysis, Markdown lines, numbers and figures of the rotational runs ``sel`` at resolution r."""
     res = vr.analyse(sel)
-    figs = vr.make_figures(res, out_dir, "_r%s" % r)
+    figs = vr.make_figures(res, out_dir, _fig_tag(r, tag))
     S = [cclib.md_table(vr.MODEL_HEADER, vr.model_rows(res)), "",
          "Fx is the x-component of the force on the tool; it is negative while the tool resists the +x "
          "motion of its tip, so -Fx is plotted and fitted (column 'Fx sign used').", ""]
     return res, S, _per_model(res, "peak", _rot_model_numbers), figs
 
 
-def _analyse_all(found, out_dir, opts):
-    """Every scene and resolution analysed: (section lines, summary {(scene, res): {check id: check} or None
-    when not analysed}, numbers {(scene, res, label): {quantity: value}}, problems)."""
+def _fig_tag(r, tag):
+    """The figure-name suffix of resolution r and set-up tag (None: the scene has one group): _r10, _r10_paper."""
+    return "_r%s" % r + ("_" + tag if tag else "")
+
+
+def _group_title(g):
+    """'Orthogonal, set-up default' for a group (scene, set-up tag)."""
+    return "%s, set-up %s" % (g[0].capitalize(), g[1])
+
+
+def _analyse_all(found, out_dir, opts, command):
+    """Every group (scene, set-up) and resolution analysed: (section lines, summary {(scene, tag, res):
+    {check id: check} or None when not analysed}, numbers {(scene, tag, res, label): {quantity: value}},
+    problems). ``command``: the report's command, named on every figure."""
     sections, summary, numbers, problems = [], {}, {}, []
-    for s in found:
-        for r in sorted(found[s]):
-            sel = found[s][r]
-            title = "## %s cut, resolution %s" % (s.capitalize(), r)
+    several = {g[0] for g in found if sum(1 for h in found if h[0] == g[0]) > 1}
+    for g in found:
+        s, tag = g
+        ftag = tag if s in several else None
+        for r in sorted(found[g]):
+            sel = found[g][r]
+            title = "## %s cut, resolution %s, set-up %s" % (s.capitalize(), r, tag)
             bad = _status_problem(sel)
             if bad:
                 sections += [title, "", "**Not analysed: run(s) did not complete** -- " +
                              "; ".join("%s: %s" % b for b in bad), "",
                              "The claims of this scene are NOT CHECKED at this resolution.", ""]
-                summary[(s, r)] = None
-                problems += ["%s r%s: %s status %s" % (s, r, b[0], b[1]) for b in bad]
+                summary[(s, tag, r)] = None
+                problems += ["%s %s r%s: %s status %s" % (s, tag, r, b[0], b[1]) for b in bad]
                 continue
-            if s == "orthogonal":
-                res, S, nums, figs = _orthogonal_section(sel, r, out_dir, opts)
-            else:
-                res, S, nums, figs = _rotational_section(sel, r, out_dir)
-            numbers.update({(s, r, lab): d for lab, d in nums.items()})
-            S = [title, ""] + S + _claim_lines_md(res["claims"]) + [""]
+            figures.COMMAND = "%s   [%s, resolution %s, set-up %s]" % (command, s, r, tag)
+            try:
+                if s == "orthogonal":
+                    res, S, nums, figs = _orthogonal_section(sel, r, out_dir, opts, ftag)
+                else:
+                    res, S, nums, figs = _rotational_section(sel, r, out_dir, ftag)
+            finally:
+                figures.COMMAND = None
+            numbers.update({(s, tag, r, lab): d for lab, d in nums.items()})
+            S = [title, "", "Set-up: %s." % setup_title(tag), ""] + S + _claim_lines_md(res["claims"]) + [""]
             if res["problems"]:
                 S += ["Problems: " + "; ".join(res["problems"]), ""]
-            problems += ["%s r%s: %s" % (s, r, p) for p in res["problems"]]
+            problems += ["%s %s r%s: %s" % (s, tag, r, p) for p in res["problems"]]
             for f in figs:
-                S += ["![%s](%s)" % (os.path.basename(f), os.path.relpath(f, out_dir)), ""]
-            summary[(s, r)] = _flatten(res["claims"])
+                S += ["![%s](%s)" % (os.path.basename(f), os.path.relpath(f, out_dir)), "",
+                      "*%s* -- made by the command at the top of this report (also printed at the figure's "
+                      "bottom edge)." % os.path.basename(f), ""]
+            summary[(s, tag, r)] = _flatten(res["claims"])
             sections += S
     return sections, summary, numbers, problems
 
 
 def _summary_lines(summary):
-    """The claims x resolutions table."""
-    cols = sorted(summary, key=lambda x: (x[0], x[1]))
+    """The claims x (scene, set-up, resolution) table."""
+    cols = sorted(summary, key=lambda x: (x[0], x[1], x[2]))
     ids = []
     for d in summary.values():
         for i in (d or {}):
             if i not in ids:
                 ids.append(i)
-    hdr = ["check"] + ["%s r%s" % sr for sr in cols]
+    hdr = ["check"] + ["%s r%s %s" % (c[0], c[2], c[1]) for c in cols]
     rows = []
     for i in ids:
         row = [i + " " + next(d[i].text for d in summary.values() if d and i in d)]
@@ -265,26 +387,29 @@ def _summary_lines(summary):
             d = summary[sr]
             row.append("not run" if d is None else (d[i].verdict if i in d else "-"))
         rows.append(row)
+    tags = sorted({c[1] for c in cols})
     return ["## Summary: does each claim reproduce, and does it hold as the particles get finer?", "",
-            cclib.md_table(hdr, rows), "",
+            "Columns: scene, resolution, set-up (%s)." % "; ".join("**%s** = %s" % (t, setup_title(t)) for t in tags),
+            "", cclib.md_table(hdr, rows), "",
             "A claim PASSes only if every part PASSes; each part's numbers are in the per-resolution sections below.",
             ""]
 
 
 def _numbers_lines(found, numbers):
-    """Per scene, the quantities x models x resolutions table."""
+    """Per group (scene, set-up), the quantities x models x resolutions table."""
     L = []
-    for s in found:
+    for g in found:
+        s, tag = g
         labs = []
-        for (ss, r, lab) in numbers:
-            if ss == s and lab not in labs:
+        for (ss, tt, r, lab) in numbers:
+            if (ss, tt) == g and lab not in labs:
                 labs.append(lab)
         labs.sort(key=lambda x: (not x.startswith("SPH"), x))
-        rs = sorted(found[s])
+        rs = sorted(found[g])
         qs = []
         for lab in labs:
             for r in rs:
-                for q in numbers.get((s, r, lab), {}):
+                for q in numbers.get((s, tag, r, lab), {}):
                     if q not in qs:
                         qs.append(q)
         if not qs:
@@ -292,10 +417,57 @@ def _numbers_lines(found, numbers):
         trows = []
         for q in qs:
             for lab in labs:
-                trows.append([q, lab] + [_cell(numbers.get((s, r, lab), {}).get(q)) for r in rs])
-        L += ["### %s: numbers per resolution" % s.capitalize(), "",
+                trows.append([q, lab] + [_cell(numbers.get((s, tag, r, lab), {}).get(q)) for r in rs])
+        L += ["### %s: numbers per resolution" % _group_title(g), "",
               cclib.md_table(["quantity", "model"] + ["r%s" % r for r in rs], trows), ""]
     return L
+
+
+# The quantities of the set-up comparison table (keys of _ortho_model_numbers)
+SETUP_QUANTITIES = ("Fc, driver: mean +- 95 % CI [N]", "Ff, driver: mean +- 95 % CI [N]", "chip thickness [mm]",
+                    "depth-of-cut error, driver [% of feed]", "rake stand-off, driver [dx]")
+
+
+def _setups_lines(found, numbers):
+    """Orthogonal: per resolution, the models' forces, chip, swing and stand-off side by side per set-up
+    (only when more than one orthogonal set-up is in the report)."""
+    tags = [g[1] for g in found if g[0] == "orthogonal"]
+    if len(tags) < 2:
+        return []
+    rs = sorted({r for g in found if g[0] == "orthogonal" for r in found[g]})
+    L = ["## Set-ups side by side (orthogonal)", "",
+         "; ".join("**%s** = %s" % (t, setup_title(t)) for t in tags) + ". Swing = `depth_of_cut_error_m` "
+         "(mean vertical displacement of the uncut surface 1.5-2.5 f ahead of the tip over the steady window, "
+         "positive = the workpiece rose into the tool), stand-off = `rake_standoff_m` (median chip-rake gap, 1 dx = "
+         "touching lattices); both are the driver's root attributes. CI: the driver's block-averaged 95 % "
+         "interval (README, *Significance*; '-' where the window holds fewer than 4 blocks).", ""]
+    for r in rs:
+        labs = []
+        for (ss, tt, rr, lab) in numbers:
+            if ss == "orthogonal" and rr == r and lab not in labs:
+                labs.append(lab)
+        labs.sort(key=lambda x: (not x.startswith("SPH"), x))
+        rows = []
+        for lab in labs:
+            for q in SETUP_QUANTITIES:
+                rows.append([lab, q] + [_cell(numbers.get(("orthogonal", t, r, lab), {}).get(q)) for t in tags])
+        L += ["**Resolution %s**" % r, "", cclib.md_table(["model", "quantity"] + tags, rows), ""]
+    return L
+
+
+def _equivalent_cf_lines(path):
+    """The equivalent-CF tables of validation/equivalent_cf.py's Markdown report ``path`` (its own command and
+    runs are named in its first lines), headings moved one level down."""
+    if not path:
+        return []
+    with open(path) as fh:
+        text = fh.read().splitlines()
+    head = [x for x in text[:6] if x.startswith("Generated by")]
+    first = next((i for i, x in enumerate(text) if x.startswith("## ")), len(text))
+    body = [("#" + x) if x.startswith("#") else x for x in text[first:]]
+    rel = os.path.relpath(path, pipeline.PROJECT_ROOT)
+    return (["## Equivalent friction coefficient of SPH.NO.F (from %s)" % rel, "",
+             "Copied from `%s` (not recomputed by this report). %s" % (rel, " ".join(head)), ""] + body + [""])
 
 
 def _reference_lines(opts):
@@ -349,25 +521,26 @@ def _definition_lines():
 def _runs_lines(found, rcs):
     """Every run: resolution, spacing, steps, wall time, density bound seen, status, command; driver exit codes."""
     rows = []
-    for s in found:
-        for r in sorted(found[s]):
-            for run in _ordered_runs(found[s][r]):
-                rows.append((s, run.label, run.resolution, "%.4g" % (run.dx * 1e3),
+    for g in found:
+        s, tag = g
+        for r in sorted(found[g]):
+            for run in _ordered_runs(found[g][r]):
+                rows.append((s, tag, run.label, run.resolution, "%.4g" % (run.dx * 1e3),
                              cclib.num(run.attr("h_m"), scale=1e3), cclib.num(run.attr("dt_s"), scale=1e9), run.attr("n_particles", "?"),
                              run.attr("n_steps", "?"), cclib.num(run.attr("wall_s")),
                              cclib.num(run.attr("particle_steps_per_s")), cclib.num(run.attr("rho_ratio_min_seen")),
                              run.status, "`%s`" % run.attr("command_line", "?")))
     L = ["## Runs", "",
-         cclib.md_table(("scene", "model", "res", "dx [mm]", "h [mm]", "dt [ns]", "particles", "steps", "wall [s]",
+         cclib.md_table(("scene", "set-up", "model", "res", "dx [mm]", "h [mm]", "dt [ns]", "particles", "steps", "wall [s]",
                          "particle-steps/s", "min rho/rho0", "status", "command"), rows), "",
          "min rho/rho0: the smallest workpiece density ratio the driver's health checks saw (every 10 steps; "
          "'?' for files written before the attribute existed). The driver stops a run below --rho-ratio-min "
          "(default 0.9); a run whose command sets another bound says so in its command.", "",
          "Wall times depend on the machine's load while the runs ran (see the findings): compare them between "
          "models only loosely; particle-steps/s of an idle machine are several times higher.", ""]
-    for (s, r), rc in sorted(rcs.items()):
+    for (s, tag, r), rc in sorted(rcs.items()):
         if rc:
-            L.append("- driver exit status %d for %s at resolution %d" % (rc, s, r))
+            L.append("- driver exit status %d for %s (set-up %s) at resolution %d" % (rc, s, tag, r))
     return L
 
 
@@ -377,11 +550,11 @@ def _differences_lines(found):
          "How the tool models differ (the point of the comparison; the same at every resolution):", "",
          cclib.md_table(("aspect", "SPH.NO.F", "FE tool (CF = 0, 0.17)"), MODEL_DIFFERENCES), "",
          "Set-up attributes of the run files whose values differ between the models (all others are equal):", ""]
-    for s in found:
-        for r in sorted(found[s]):
-            runs = _ordered_runs(found[s][r])
+    for g in found:
+        for r in sorted(found[g]):
+            runs = _ordered_runs(found[g][r])
             diff = h5io.differing_attrs(runs)
-            L.append("**%s, resolution %s**" % (s, r))
+            L.append("**%s, resolution %s**" % (_group_title(g), r))
             L.append("")
             if diff:
                 L.append(cclib.md_table(["attribute"] + [x.label for x in runs],
@@ -401,10 +574,11 @@ NOT_COVERED = ["## Not covered", "",
 
 
 def build_report(a, found, rcs, out_dir, opts):
-    """Analyse every run of ``found`` ({scene: {resolution: {key: Run}}}) and write out_dir/REPORT.md with its
-    figures; return (path, failed [((scene, res), claim id or "not run")], problems)."""
-    sections, summary, numbers, all_problems = _analyse_all(found, out_dir, opts)
-    L = _header_lines(found) + _summary_lines(summary) + _numbers_lines(found, numbers)
+    """Analyse every run of ``found`` ({(scene, set-up tag): {resolution: {key: Run}}}) and write out_dir/REPORT.md with its
+    figures; return (path, failed [((scene, set-up tag, res), claim id or "not run")], problems)."""
+    sections, summary, numbers, all_problems = _analyse_all(found, out_dir, opts, pipeline.command_line())
+    L = _header_lines(found) + _summary_lines(summary) + _setups_lines(found, numbers)
+    L += _equivalent_cf_lines(a.equivalent_cf) + _numbers_lines(found, numbers)
     L += _reference_lines(opts) + _definition_lines() + _runs_lines(found, rcs) + _differences_lines(found)
     L += sections
     if a.findings and os.path.isfile(a.findings):
@@ -425,6 +599,10 @@ def main(argv=None):
     ap.add_argument("--resolutions", default="10", help="comma list, e.g. 6,10 (default 10)")
     ap.add_argument("--rot-resolutions", help="rotational resolutions if not --resolutions, e.g. 4,5")
     ap.add_argument("--scenes", default="orthogonal,rotational")
+    ap.add_argument("--setup", default="default", help="which set-ups (SETUPS): default, paper, both, or a comma "
+                    "list (default: default). Each set-up's runs are classified by their root attributes")
+    ap.add_argument("--equivalent-cf", metavar="MD", help="validation/equivalent_cf.py's Markdown report whose "
+                    "tables the report copies (e.g. validation/report/EQUIVALENT_CF.md); not recomputed")
     ap.add_argument("--findings", help="Markdown file with the engineer's reading of the numbers, appended to the "
                     "report before 'Not covered' (e.g. validation/report/findings.md)")
     ap.add_argument("--from", dest="from_dir", metavar="DIR", help="classify existing *.h5 under DIR")
@@ -459,9 +637,12 @@ def main(argv=None):
                 "snapshot_times_s": vo.SNAPSHOT_TIMES_S, "table": refdata.load_table(a.reference_table)}
         if a.experiment_csv:
             opts["experiment"] = refdata.load_experiment_csv(a.experiment_csv, a.experiment_source)
+        setups = parse_setups(a.setup)
+        if a.equivalent_cf and not os.path.isfile(a.equivalent_cf):
+            raise BadInput("--equivalent-cf: no such file: %s" % a.equivalent_cf)
         per_scene = {"orthogonal": res, "rotational": rot_res}
-        found, rcs = collect(a, per_scene, scenes)
-        missing = ["%s r%d" % (s, r) for s in scenes for r in per_scene[s] if r not in found[s]]
+        found, rcs = collect(a, per_scene, scenes, setups)
+        missing = ["%s r%d (set-up %s)" % (g[0], r, g[1]) for g in found for r in per_scene[g[0]] if r not in found[g]]
         if missing:
             raise BadInput("no runs for: %s" % ", ".join(missing))
         os.makedirs(a.out, exist_ok=True)
@@ -470,8 +651,8 @@ def main(argv=None):
         sys.stderr.write("error: %s\n" % e)
         return EXIT_BAD_INPUT
     print("wrote", path)
-    for (s, r), i in failed:
-        print("  %s at %s resolution %s: not PASS" % (i, s, r))
+    for (s, tag, r), i in failed:
+        print("  %s at %s resolution %s, set-up %s: not PASS" % (i, s, r, tag))
     if a.strict and (failed or problems):
         return EXIT_CHECK_FAILED
     return EXIT_OK

@@ -62,8 +62,21 @@ def _common_attrs(scene, key, resolution, dx, n, t_end, nsteps, extra):
         a["contact_penalty_factor"] = 1.0
     else:
         a["tool_particle_layers"] = 3
+        a["sph_tool_state"], a["sph_tool_viscosity"] = "evolved", "on"  # the driver's defaults
+    if scene == "orthogonal":
+        a["support"] = "right-bottom"  # the driver's default
     a.update(extra)
     return a
+
+
+def _more_attrs(a, attrs, key):
+    """a updated with ``attrs`` (a dict, or a function of the model key giving one); a value None removes the
+    attribute (a file of an older driver)."""
+    for k, v in ((attrs(key) if callable(attrs) else attrs) or {}).items():
+        if v is None:
+            a.pop(k, None)
+        else:
+            a[k] = v
 
 
 def _write(path, attrs, force, frames):
@@ -132,8 +145,9 @@ def orthogonal_frame(t, key, dx, final_len, thick, vc, seed):
 
 
 def write_orthogonal(out_dir, resolution=4, variant="pass", t_end=0.2e-3, frame_times=None, noise=0.08,
-                     overrides=None, status=None):
-    """Write three orthogonal runs; return their paths. overrides: {key: (F_inf, tau, L, t)}."""
+                     overrides=None, status=None, attrs=None):
+    """Write three orthogonal runs; return their paths. overrides: {key: (F_inf, tau, L, t)}; attrs: further
+    root attributes of every file (e.g. support), or a function of the model key returning them."""
     import numpy as np
     os.makedirs(out_dir, exist_ok=True)
     vc = ORTHO["speed_m_min"] / 60.0
@@ -155,6 +169,7 @@ def write_orthogonal(out_dir, resolution=4, variant="pass", t_end=0.2e-3, frame_
             a["status"] = status
         a["Fc_mean_N"] = float(finf)
         a["chip_length_m"] = float(clen)
+        _more_attrs(a, attrs, key)
         name = "orthogonal_%s.h5" % ("sph" if key[0] == "sph" else "fem_cf%g" % key[1])
         p = os.path.join(out_dir, name)
         _write(p, a, {"t_s": t, "Fc_N": fc, "Ff_N": ff}, frames)
@@ -170,7 +185,8 @@ def rot_quadratic(t, f_entry, t_peak, f_peak):
     return np.where((s >= 0) & (s <= ROT_DURATION), f, 0.0)
 
 
-def write_rotational(out_dir, resolution=4, variant="pass", noise=0.06, overrides=None):
+def write_rotational(out_dir, resolution=4, variant="pass", noise=0.06, overrides=None, attrs=None):
+    """Write three rotational runs; return their paths. attrs: as write_orthogonal's."""
     import numpy as np
     os.makedirs(out_dir, exist_ok=True)
     dx = ROT["radial_depth_mm"] * 1e-3 / resolution
@@ -193,6 +209,7 @@ def write_rotational(out_dir, resolution=4, variant="pass", noise=0.06, override
         frame = {"t_s": t_end, "x_m": wp, "v_m_s": np.zeros_like(wp), "rho_kg_m3": np.full(n, 2700.0),
                  "p_Pa": np.zeros(n), "von_mises_Pa": np.zeros(n), "eps_p": np.zeros(n), "body": body}
         a = _common_attrs("rotational", key, resolution, dx, n, t_end, 4000, ROT)
+        _more_attrs(a, attrs, key)
         name = "rotational_%s.h5" % ("sph" if key[0] == "sph" else "fem_cf%g" % key[1])
         p = os.path.join(out_dir, name)
         _write(p, a, {"t_s": t, "Fc_N": fx, "Ff_N": fy, "Fx_N": fx, "Fy_N": fy, "torque_Nm": tq}, [frame])
