@@ -1,0 +1,215 @@
+#!/usr/bin/python3
+"""Why does the rotational Fc converge slowly? Measurements on rotational runs at several resolutions.
+
+    /usr/bin/python3 validation/rotational_convergence.py --from runs/report14 --json out.json \
+        --figure docs/figures/rotational_convergence.png
+
+For each tool model and resolution it measures, from the run files (no driver run):
+
+* the window means of Fc over nested windows of tool angle phi (measured from the middle of the engagement,
+  phi_e = half the engaged arc angle): |phi| <= 0.5 phi_e (the driver's steady window, the middle half of the
+  engagement), <= 0.25 phi_e and <= 0.1 phi_e, and each sequence's observed order (Richardson, three finest);
+* a linear fit Fc(phi) = k h(phi) + b over the driver's window, h(phi) = a - R (1 - cos phi) the nominal
+  depth of the tool tip below the original surface at angle phi: k is the cutting force per depth [N/m] and
+  d = b / k [m] the depth the force behaves as if the cut were deeper by (d / dx: in particle spacings). If
+  d / dx is the same at every resolution, the error is an O(dx) offset, i.e. order 1;
+* the groove the tool leaves (last frame, after the exit): the top of the solid workpiece column at each
+  x (bottom-up, a gap > 1.5 dx ends it) + dx/2 against the tip circle, over |x| <= 0.5 x_e; its mean
+  difference e = groove depth - tip depth (negative: the cut is shallower than the tip path), in dx.
+
+Exit codes: 0 ok; 2 bad input.
+"""
+import json
+import math
+import os
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import cclib  # noqa: E402
+
+cclib.require("numpy", "h5py")
+import numpy as np  # noqa: E402
+
+import h5io  # noqa: E402
+
+sys.path.insert(0, os.path.join(cclib.PROJECT_ROOT, "bench", "study"))
+import sweeplib  # noqa: E402
+
+WINDOWS = (0.5, 0.25, 0.1)  # |phi| <= w phi_e; 0.5 = the driver's window (the middle half of the engagement)
+
+
+def geometry(run):
+    """(R, a, omega, t_mid, phi_e) of a rotational run from its root attributes (SI)."""
+    R = float(run.attr("tool_radius_mm")) * 1e-3
+    a = float(run.attr("radial_depth_mm")) * 1e-3
+    omega = float(run.attr("omega_rad_s"))
+    t_in, t_out = float(run.attr("engagement_start_ms")) * 1e-3, float(run.attr("engagement_end_ms")) * 1e-3
+    return R, a, omega, 0.5 * (t_in + t_out), math.acos((R - a) / R)
+
+
+def nominal_depth(phi, R, a):
+    """Depth of the tool tip below the original surface at angle phi from the middle of the engagement [m]."""
+    return a - R * (1.0 - np.cos(phi))
+
+
+def tip_depth_at_x(x, R, a):
+    """Depth of the tip circle (centre (0, R - a), radius R) below the surface y = 0 at abscissa x [m]."""
+    return np.sqrt(np.maximum(R * R - x * x, 0.0)) - (R - a)
+
+
+def window_means(phi, f, phi_e, windows=WINDOWS):
+    """{w: mean of f over |phi| <= w phi_e}."""
+    return {w: float(np.mean(f[np.abs(phi) <= w * phi_e])) for w in windows}
+
+
+def depth_fit(phi, f, R, a, phi_e, w=0.5):
+    """Least squares f = k h(phi) + b over |phi| <= w phi_e: (k [N/m], b [N], d = b / k [m])."""
+    m = np.abs(phi) <= w * phi_e
+    h = nominal_depth(phi[m], R, a)
+    k, b = np.polyfit(h, f[m], 1)
+    return float(k), float(b), float(b / k)
+
+
+def surface_tops(xy, dx, x_centres):
+    """Per x column (width dx, centred at x_centres), the y of the top of the solid column grown from the
+    lowest particle upwards (a vertical gap > 1.5 dx ends it); NaN for an empty column."""
+    out = np.full(len(x_centres), np.nan)
+    for i, xc in enumerate(x_centres):
+        y = np.sort(xy[np.abs(xy[:, 0] - xc) < 0.5 * dx, 1])
+        if y.size == 0:
+            continue
+        gaps = np.nonzero(np.diff(y) > 1.5 * dx)[0]
+        out[i] = y[gaps[0]] if gaps.size else y[-1]
+    return out
+
+
+def groove_error(run, frac=0.5):
+    """Mean and spread over |x| <= frac x_e of (groove depth - tip depth) [m] at the last frame, or None when
+    the tool has not left the workpiece by then; groove depth = -(top of the solid column + dx/2)."""
+    R, a, omega, t_mid, phi_e = geometry(run)
+    fr = run.frame(-1)
+    phi_last = omega * (fr["t_s"] - t_mid)
+    if phi_last < phi_e:
+        return None
+    dx = run.dx
+    x_e = R * math.sin(phi_e)
+    wp = fr["x_m"][fr["body"] == h5io.BODY_WORKPIECE]
+    xs = np.arange(-frac * x_e, frac * x_e + 1e-12, dx)
+    # column centres on the particle lattice (the block is centred on x = 0 with an integer number of columns)
+    x0 = wp[np.argmin(np.abs(wp[:, 0])), 0]
+    xs = x0 + np.round((xs - x0) / dx) * dx
+    top = surface_tops(wp, dx, xs)
+    e = -(top + 0.5 * dx) - tip_depth_at_x(xs, R, a)
+    e = e[np.isfinite(e)]
+    return {"mean_m": float(np.mean(e)), "std_m": float(np.std(e)), "n": int(e.size)}
+
+
+def analyse_run(run):
+    R, a, omega, t_mid, phi_e = geometry(run)
+    t, fc = run.force["t_s"], run.force["Fc_N"]
+    phi = omega * (t - t_mid)
+    k, b, d = depth_fit(phi, fc, R, a, phi_e)
+    out = {"label": run.label, "resolution": int(run.resolution), "dx_m": run.dx, "status": run.status,
+           "Fc_mean_N_driver": run.attr("Fc_mean_N"), "windows": window_means(phi, fc, phi_e),
+           "k_N_per_m": k, "b_N": b, "depth_offset_m": d, "depth_offset_dx": d / run.dx,
+           "groove": groove_error(run)}
+    # the force curve against angle, binned (for the figure): 1 % of phi_e bins
+    edges = np.linspace(-1.1 * phi_e, 1.1 * phi_e, 221)
+    idx = np.digitize(phi, edges)
+    curve = [(0.5 * (edges[i - 1] + edges[i]) / phi_e, float(np.mean(fc[idx == i])))
+             for i in range(1, len(edges)) if np.any(idx == i)]
+    out["curve"] = curve
+    return out
+
+
+def orders(rows, value):
+    """Observed order and extrapolated value of value(row) over the rows (one model, several resolutions)."""
+    pts = [(r["dx_m"], value(r)) for r in rows if value(r) is not None]
+    if len(pts) < 3:
+        return {"p": None, "f_inf": None, "note": "fewer than 3 resolutions"}
+    c = sweeplib.converged_value([h for h, _ in pts], [f for _, f in pts])
+    return {"p": c["p"], "f_inf": c["f_inf"], "note": c["note"], "used_dx_m": c["used_h"]}
+
+
+def analyse(runs):
+    """{model label: {"rows": [per resolution], "orders": {quantity: {...}}}} over rotational runs."""
+    by = {}
+    for r in runs:
+        by.setdefault(r.label, []).append(r)
+    out = {}
+    for lab, rs in sorted(by.items(), key=lambda kv: (not kv[0].startswith("SPH"), kv[0])):
+        rows = sorted((analyse_run(r) for r in rs), key=lambda x: x["resolution"])
+        od = {"window %g" % w: orders(rows, lambda r, w=w: r["windows"][w]) for w in WINDOWS}
+        od["k"] = orders(rows, lambda r: r["k_N_per_m"])
+        out[lab] = {"rows": rows, "orders": od}
+    return out
+
+
+def text(res):
+    L = []
+    for lab, d in res.items():
+        L.append("## %s" % lab)
+        L.append("| res | dx [um] | Fc driver [N] | Fc |phi|<=0.5 [N] | <=0.25 | <=0.1 | k [N/mm] | b [N] | "
+                 "d = b/k [dx] | groove - tip [dx] (std) |")
+        L.append("|---|---|---|---|---|---|---|---|---|---|")
+        for r in d["rows"]:
+            g = r["groove"]
+            L.append("| %d | %.2f | %s | %.3f | %.3f | %.3f | %.2f | %.3f | %.3f | %s |" % (
+                r["resolution"], r["dx_m"] * 1e6, cclib.num(r["Fc_mean_N_driver"], "%.3f"), r["windows"][0.5],
+                r["windows"][0.25], r["windows"][0.1], r["k_N_per_m"] * 1e-3, r["b_N"], r["depth_offset_dx"],
+                "-" if g is None else "%.2f (%.2f)" % (g["mean_m"] / r["dx_m"], g["std_m"] / r["dx_m"])))
+        for q, o in d["orders"].items():
+            L.append("- %s: p = %s, extrapolated %s (%s)" % (q, cclib.num(o["p"], "%.2f"), cclib.num(o["f_inf"], "%.4g"),
+                                                          o["note"]))
+        L.append("")
+    return "\n".join(L)
+
+
+def figure(res, path, command):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, len(res), figsize=(5 * len(res), 4), squeeze=False)
+    for ax, (lab, d) in zip(axes[0], res.items()):
+        for r in d["rows"]:
+            c = np.array(r["curve"])
+            ax.plot(c[:, 0], c[:, 1], lw=1, label="r%d" % r["resolution"])
+        for w in (-0.5, 0.5):
+            ax.axvline(w, color="0.6", ls=":", lw=0.8)
+        ax.set_title(lab, fontsize=10)
+        ax.set_xlabel("tool angle phi / phi_e (0 = middle of the engagement)")
+        ax.set_ylabel("Fc [N]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle("Rotational Fc against tool angle per resolution (dotted: the driver's window)", fontsize=10)
+    fig.text(0.005, 0.003, command, fontsize=6, color="0.35")
+    fig.tight_layout(rect=(0, 0.03, 1, 0.95))
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(argv=None):
+    ap = cclib.arg_parser(__doc__)
+    ap.add_argument("--from", dest="src", action="append", required=True, help="directory of run files (repeatable)")
+    ap.add_argument("--json", help="write the numbers here")
+    ap.add_argument("--figure", help="write the force-against-angle figure here (PNG)")
+    a = ap.parse_args(argv)
+    runs = [r for d in a.src for r in h5io.find_runs(d, scene="rotational", skip_unreadable=True)]
+    runs = [r for r in runs if r.status == "completed" or r.attr("Fc_mean_N") is not None]
+    if not runs:
+        sys.stderr.write("error: no rotational runs in %s\n" % ", ".join(a.src))
+        return 2
+    res = analyse(runs)
+    print(text(res))
+    if a.json:
+        with open(a.json, "w") as fh:
+            json.dump(res, fh, indent=1, default=str)
+    if a.figure:
+        figure(res, a.figure, "/usr/bin/python3 validation/rotational_convergence.py " + " ".join(
+            argv if argv is not None else sys.argv[1:]))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,62 @@
+#!/usr/bin/python3
+"""validation/rotational_convergence.py on known answers: the solid-column top under a detached chip, the
+depth fit of an exactly linear force, and the groove of a lattice cut exactly along the tip circle.
+Run:  /usr/bin/python3 -m unittest discover -s validation/tests -p 'test_rotational_convergence.py' -v
+"""
+import math
+import os
+import sys
+import unittest
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))  # validation/
+import rotational_convergence as rc  # noqa: E402
+
+R, A = 10e-3, 0.2e-3
+PHI_E = math.acos((R - A) / R)
+
+
+class RotationalConvergenceTest(unittest.TestCase):
+    def test_column_top_ignores_a_chip_above_a_gap(self):
+        dx = 1e-5
+        ys = -(np.arange(20) + 0.5) * dx  # a column of 20 particles, top centre at -dx/2
+        chip = np.array([2.5, 3.5]) * dx  # two particles 3 dx above it
+        xy = np.column_stack([np.zeros(22), np.concatenate([ys, chip])])
+        self.assertAlmostEqual(rc.surface_tops(xy, dx, np.array([0.0]))[0], -0.5 * dx, delta=1e-18)
+        self.assertTrue(np.isnan(rc.surface_tops(xy, dx, np.array([5 * dx]))[0]))
+
+    def test_depth_fit_of_a_linear_force(self):
+        # Fc = k (h + d) with k = 7e4 N/m and d = 3 um: the fit returns k, b = k d and d to round-off
+        phi = np.linspace(-PHI_E, PHI_E, 2001)
+        f = 7e4 * (rc.nominal_depth(phi, R, A) + 3e-6)
+        k, b, d = rc.depth_fit(phi, f, R, A, PHI_E)
+        self.assertAlmostEqual(k / 7e4, 1.0, places=9)
+        self.assertAlmostEqual(d / 3e-6, 1.0, places=6)
+        self.assertAlmostEqual(b, 7e4 * 3e-6, places=9)
+
+    def test_window_means_nest(self):
+        phi = np.linspace(-PHI_E, PHI_E, 4001)
+        m = rc.window_means(phi, np.abs(phi) / PHI_E, PHI_E)
+        # mean of |phi|/phi_e over |phi| <= w phi_e is w / 2 (to the sampling)
+        for w in rc.WINDOWS:
+            self.assertAlmostEqual(m[w], w / 2, delta=2e-3)
+
+    def test_groove_of_a_lattice_cut_along_the_tip_circle(self):
+        # the particles whose centres lie below the tip circle remain (a cell more than half below it): the mean groove - tip error is the
+        # lattice's, |e| < 0.1 dx over the middle half (the fractional parts of the depth are spread over a cell)
+        dx = A / 10
+        xs = (np.arange(-120, 120) + 0.5) * dx
+        ys = -(np.arange(40) + 0.5) * dx
+        X, Y = np.meshgrid(xs, ys)
+        keep = Y.ravel() < -rc.tip_depth_at_x(X.ravel(), R, A)
+        xy = np.column_stack([X.ravel()[keep], Y.ravel()[keep]])
+        x_e = R * math.sin(PHI_E)
+        cols = xs[np.abs(xs) <= 0.5 * x_e]
+        e = -(rc.surface_tops(xy, dx, cols) + 0.5 * dx) - rc.tip_depth_at_x(cols, R, A)
+        self.assertLess(abs(float(np.mean(e))), 0.1 * dx)
+        self.assertLessEqual(float(np.max(np.abs(e))), 0.5 * dx + 1e-15)
+
+
+if __name__ == "__main__":
+    unittest.main()
