@@ -13,9 +13,9 @@ For each tool model and resolution it measures, from the run files (no driver ru
   depth of the tool tip below the original surface at angle phi: k is the cutting force per depth [N/m] and
   d = b / k [m] the depth the force behaves as if the cut were deeper by (d / dx: in particle spacings). If
   d / dx is the same at every resolution, the error is an O(dx) offset, i.e. order 1;
-* the groove the tool leaves (last frame, after the exit): the top of the solid workpiece column at each
-  x (bottom-up, a gap > 1.5 dx ends it) + dx/2 against the tip circle, over |x| <= 0.5 x_e; its mean
-  difference e = groove depth - tip depth (negative: the cut is shallower than the tip path), in dx.
+* the groove the tool leaves (last frame, after the exit): per dx column over |x| <= 0.5 x_e, the highest
+  workpiece particle below the tip path + 4 dx, + dx/2 (the material surface), against the tip circle; the
+  median and quartiles of e = groove depth - tip depth (positive: cut deeper than the tip path), in dx.
 
 Exit codes: 0 ok; 2 bad input.
 """
@@ -36,7 +36,10 @@ import h5io  # noqa: E402
 sys.path.insert(0, os.path.join(cclib.PROJECT_ROOT, "bench", "study"))
 import sweeplib  # noqa: E402
 
-WINDOWS = (0.5, 0.25, 0.1)  # |phi| <= w phi_e; 0.5 = the driver's window (the middle half of the engagement)
+# windows of phi / phi_e: (-0.5, 0.5) = the driver's window (the middle half of the engagement), two narrower
+# central ones, and the window's first (entry side) and second half
+WINDOWS = ((-0.5, 0.5), (-0.25, 0.25), (-0.1, 0.1), (-0.5, 0.0), (0.0, 0.5))
+CAP_DX = 4.0  # the groove surface is searched below the tip path + CAP_DX dx (the chip is further up)
 
 
 def geometry(run):
@@ -59,8 +62,8 @@ def tip_depth_at_x(x, R, a):
 
 
 def window_means(phi, f, phi_e, windows=WINDOWS):
-    """{w: mean of f over |phi| <= w phi_e}."""
-    return {w: float(np.mean(f[np.abs(phi) <= w * phi_e])) for w in windows}
+    """{(lo, hi): mean of f over lo phi_e <= phi <= hi phi_e}."""
+    return {w: float(np.mean(f[(phi >= w[0] * phi_e) & (phi <= w[1] * phi_e)])) for w in windows}
 
 
 def depth_fit(phi, f, R, a, phi_e, w=0.5):
@@ -71,16 +74,16 @@ def depth_fit(phi, f, R, a, phi_e, w=0.5):
     return float(k), float(b), float(b / k)
 
 
-def surface_tops(xy, dx, x_centres):
-    """Per x column (width dx, centred at x_centres), the y of the top of the solid column grown from the
-    lowest particle upwards (a vertical gap > 1.5 dx ends it); NaN for an empty column."""
+def surface_tops(xy, dx, x_centres, y_cap):
+    """Per x column (width dx, centred at x_centres), the y of the highest particle below y_cap (one value per
+    column: material further up, e.g. the chip, is left out); NaN for an empty column. A top-down search, not
+    a bottom-up walk: the workpiece under the cut holds small voids (tensile fracture) that a walk would stop
+    at."""
     out = np.full(len(x_centres), np.nan)
-    for i, xc in enumerate(x_centres):
-        y = np.sort(xy[np.abs(xy[:, 0] - xc) < 0.5 * dx, 1])
-        if y.size == 0:
-            continue
-        gaps = np.nonzero(np.diff(y) > 1.5 * dx)[0]
-        out[i] = y[gaps[0]] if gaps.size else y[-1]
+    for i, (xc, cap) in enumerate(zip(x_centres, np.broadcast_to(y_cap, np.shape(x_centres)))):
+        col = xy[(np.abs(xy[:, 0] - xc) < 0.5 * dx) & (xy[:, 1] < cap), 1]
+        if col.size:
+            out[i] = col.max()
     return out
 
 
@@ -99,10 +102,12 @@ def groove_error(run, frac=0.5):
     # column centres on the particle lattice (the block is centred on x = 0 with an integer number of columns)
     x0 = wp[np.argmin(np.abs(wp[:, 0])), 0]
     xs = x0 + np.round((xs - x0) / dx) * dx
-    top = surface_tops(wp, dx, xs)
-    e = -(top + 0.5 * dx) - tip_depth_at_x(xs, R, a)
+    D = tip_depth_at_x(xs, R, a)
+    top = surface_tops(wp, dx, xs, -D + CAP_DX * dx)
+    e = -(top + 0.5 * dx) - D
     e = e[np.isfinite(e)]
-    return {"mean_m": float(np.mean(e)), "std_m": float(np.std(e)), "n": int(e.size)}
+    q1, med, q3 = np.percentile(e, [25, 50, 75])
+    return {"median_m": float(med), "q1_m": float(q1), "q3_m": float(q3), "mean_m": float(np.mean(e)), "n": int(e.size)}
 
 
 def analyse_run(run):
@@ -140,7 +145,7 @@ def analyse(runs):
     out = {}
     for lab, rs in sorted(by.items(), key=lambda kv: (not kv[0].startswith("SPH"), kv[0])):
         rows = sorted((analyse_run(r) for r in rs), key=lambda x: x["resolution"])
-        od = {"window %g" % w: orders(rows, lambda r, w=w: r["windows"][w]) for w in WINDOWS}
+        od = {"Fc over phi/phi_e in [%g, %g]" % w: orders(rows, lambda r, w=w: r["windows"][w]) for w in WINDOWS}
         od["k"] = orders(rows, lambda r: r["k_N_per_m"])
         out[lab] = {"rows": rows, "orders": od}
     return out
@@ -150,15 +155,16 @@ def text(res):
     L = []
     for lab, d in res.items():
         L.append("## %s" % lab)
-        L.append("| res | dx [um] | Fc driver [N] | Fc |phi|<=0.5 [N] | <=0.25 | <=0.1 | k [N/mm] | b [N] | "
-                 "d = b/k [dx] | groove - tip [dx] (std) |")
-        L.append("|---|---|---|---|---|---|---|---|---|---|")
+        L.append("| res | dx [um] | Fc driver [N] | " + " | ".join("Fc [%g, %g] [N]" % w for w in WINDOWS) +
+                 " | k [N/mm] | b [N] | d = b/k [dx] | groove - tip [dx] median (quartiles) |")
+        L.append("|---" * (7 + len(WINDOWS)) + "|")
         for r in d["rows"]:
             g = r["groove"]
-            L.append("| %d | %.2f | %s | %.3f | %.3f | %.3f | %.2f | %.3f | %.3f | %s |" % (
-                r["resolution"], r["dx_m"] * 1e6, cclib.num(r["Fc_mean_N_driver"], "%.3f"), r["windows"][0.5],
-                r["windows"][0.25], r["windows"][0.1], r["k_N_per_m"] * 1e-3, r["b_N"], r["depth_offset_dx"],
-                "-" if g is None else "%.2f (%.2f)" % (g["mean_m"] / r["dx_m"], g["std_m"] / r["dx_m"])))
+            L.append("| %d | %.2f | %s | " % (r["resolution"], r["dx_m"] * 1e6, cclib.num(r["Fc_mean_N_driver"], "%.3f")) +
+                     " | ".join("%.3f" % r["windows"][w] for w in WINDOWS) + " | %.2f | %.3f | %.3f | %s |" % (
+                r["k_N_per_m"] * 1e-3, r["b_N"], r["depth_offset_dx"],
+                "-" if g is None else "%.2f (%.2f, %.2f)" % (g["median_m"] / r["dx_m"], g["q1_m"] / r["dx_m"],
+                                                             g["q3_m"] / r["dx_m"])))
         for q, o in d["orders"].items():
             L.append("- %s: p = %s, extrapolated %s (%s)" % (q, cclib.num(o["p"], "%.2f"), cclib.num(o["f_inf"], "%.4g"),
                                                           o["note"]))
@@ -189,6 +195,15 @@ def figure(res, path, command):
     plt.close(fig)
 
 
+def _jsonable(x):
+    """x with tuple keys (the windows) written as "lo,hi"."""
+    if isinstance(x, dict):
+        return {("%g,%g" % k if isinstance(k, tuple) else k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_jsonable(v) for v in x]
+    return x
+
+
 def main(argv=None):
     ap = cclib.arg_parser(__doc__)
     ap.add_argument("--from", dest="src", action="append", required=True, help="directory of run files (repeatable)")
@@ -204,7 +219,7 @@ def main(argv=None):
     print(text(res))
     if a.json:
         with open(a.json, "w") as fh:
-            json.dump(res, fh, indent=1, default=str)
+            json.dump(_jsonable(res), fh, indent=1, default=str)
     if a.figure:
         figure(res, a.figure, "/usr/bin/python3 validation/rotational_convergence.py " + " ".join(
             argv if argv is not None else sys.argv[1:]))

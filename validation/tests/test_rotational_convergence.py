@@ -18,13 +18,14 @@ PHI_E = math.acos((R - A) / R)
 
 
 class RotationalConvergenceTest(unittest.TestCase):
-    def test_column_top_ignores_a_chip_above_a_gap(self):
+    def test_column_top_below_the_cap_ignores_the_chip_and_voids(self):
         dx = 1e-5
         ys = -(np.arange(20) + 0.5) * dx  # a column of 20 particles, top centre at -dx/2
-        chip = np.array([2.5, 3.5]) * dx  # two particles 3 dx above it
-        xy = np.column_stack([np.zeros(22), np.concatenate([ys, chip])])
-        self.assertAlmostEqual(rc.surface_tops(xy, dx, np.array([0.0]))[0], -0.5 * dx, delta=1e-18)
-        self.assertTrue(np.isnan(rc.surface_tops(xy, dx, np.array([5 * dx]))[0]))
+        ys = np.delete(ys, [3, 4, 5])  # a void 3 particles high under the surface
+        chip = np.array([4.5, 5.5]) * dx  # the chip, above the cap
+        xy = np.column_stack([np.zeros(ys.size + 2), np.concatenate([ys, chip])])
+        self.assertAlmostEqual(rc.surface_tops(xy, dx, np.array([0.0]), 3 * dx)[0], -0.5 * dx, delta=1e-18)
+        self.assertTrue(np.isnan(rc.surface_tops(xy, dx, np.array([5 * dx]), 3 * dx)[0]))
 
     def test_depth_fit_of_a_linear_force(self):
         # Fc = k (h + d) with k = 7e4 N/m and d = 3 um: the fit returns k, b = k d and d to round-off
@@ -38,9 +39,11 @@ class RotationalConvergenceTest(unittest.TestCase):
     def test_window_means_nest(self):
         phi = np.linspace(-PHI_E, PHI_E, 4001)
         m = rc.window_means(phi, np.abs(phi) / PHI_E, PHI_E)
-        # mean of |phi|/phi_e over |phi| <= w phi_e is w / 2 (to the sampling)
-        for w in rc.WINDOWS:
-            self.assertAlmostEqual(m[w], w / 2, delta=2e-3)
+        # mean of |phi|/phi_e over a window [lo, hi] on one side of 0 is (lo + hi) / 2 in magnitude, over a
+        # symmetric one hi / 2 (to the sampling)
+        for lo, hi in rc.WINDOWS:
+            want = hi / 2 if lo == -hi else abs(lo + hi) / 2
+            self.assertAlmostEqual(m[(lo, hi)], want, delta=2e-3)
 
     def test_groove_of_a_lattice_cut_along_the_tip_circle(self):
         # the particles whose centres lie below the tip circle remain (a cell more than half below it): the mean groove - tip error is the
@@ -53,7 +56,8 @@ class RotationalConvergenceTest(unittest.TestCase):
         xy = np.column_stack([X.ravel()[keep], Y.ravel()[keep]])
         x_e = R * math.sin(PHI_E)
         cols = xs[np.abs(xs) <= 0.5 * x_e]
-        e = -(rc.surface_tops(xy, dx, cols) + 0.5 * dx) - rc.tip_depth_at_x(cols, R, A)
+        D = rc.tip_depth_at_x(cols, R, A)
+        e = -(rc.surface_tops(xy, dx, cols, -D + rc.CAP_DX * dx) + 0.5 * dx) - D
         self.assertLess(abs(float(np.mean(e))), 0.1 * dx)
         self.assertLessEqual(float(np.max(np.abs(e))), 0.5 * dx + 1e-15)
 
