@@ -253,7 +253,7 @@ def _with_ci(run, q):
     mean, ci = _f(run.attr(q + "_mean_N")), _f(run.attr(q + "_ci95_N"))
     if mean != mean:
         return None
-    return "%.1f +- %s" % (mean, "%.1f" % ci if ci == ci else "-")
+    return "%.1f +- %.1f" % (mean, ci) if ci == ci else "%.1f (no CI)" % mean
 
 
 def _f(v, scale=1.0):
