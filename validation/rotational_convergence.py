@@ -13,6 +13,7 @@ For each tool model and resolution it measures, from the run files (no driver ru
   depth of the tool tip below the original surface at angle phi: k is the cutting force per depth [N/m] and
   d = b / k [m] the depth the force behaves as if the cut were deeper by (d / dx: in particle spacings). If
   d / dx is the same at every resolution, the error is an O(dx) offset, i.e. order 1;
+* a first-order fit Fc = F_inf (1 + c dx / a) over all resolutions (c: the O(dx) error in units of dx / a);
 * the groove the tool leaves (last frame, after the exit): per dx column over |x| <= 0.5 x_e, the highest
   workpiece particle below the tip path + 4 dx, + dx/2 (the material surface), against the tip circle; the
   median and quartiles of e = groove depth - tip depth (positive: cut deeper than the tip path), in dx.
@@ -137,6 +138,19 @@ def orders(rows, value):
     return {"p": c["p"], "f_inf": c["f_inf"], "note": c["note"], "used_dx_m": c["used_h"]}
 
 
+def order_one_fit(rows, value, depth_m):
+    """Least squares value = F_inf (1 + c dx / a) over every resolution (first order in dx, a = the radial
+    depth): {"F_inf", "c", "max_residual", "n"}, or None with fewer than 3 resolutions."""
+    pts = [(r["dx_m"], value(r)) for r in rows if value(r) is not None]
+    if len(pts) < 3:
+        return None
+    x = np.array([h / depth_m for h, _ in pts])
+    f = np.array([v for _, v in pts])
+    (f_inf, C), *_ = np.linalg.lstsq(np.column_stack([np.ones_like(x), x]), f, rcond=None)
+    return {"F_inf": float(f_inf), "c": float(C / f_inf), "max_residual": float(np.max(np.abs(f - f_inf - C * x))),
+            "n": len(pts)}
+
+
 def analyse(runs):
     """{model label: {"rows": [per resolution], "orders": {quantity: {...}}}} over rotational runs."""
     by = {}
@@ -147,7 +161,10 @@ def analyse(runs):
         rows = sorted((analyse_run(r) for r in rs), key=lambda x: x["resolution"])
         od = {"Fc over phi/phi_e in [%g, %g]" % w: orders(rows, lambda r, w=w: r["windows"][w]) for w in WINDOWS}
         od["k"] = orders(rows, lambda r: r["k_N_per_m"])
-        out[lab] = {"rows": rows, "orders": od}
+        depth = float(rs[0].attr("radial_depth_mm")) * 1e-3
+        fits = {"Fc over phi/phi_e in [%g, %g]" % w: order_one_fit(rows, lambda r, w=w: r["windows"][w], depth)
+                for w in WINDOWS}
+        out[lab] = {"rows": rows, "orders": od, "order_one": fits}
     return out
 
 
@@ -168,6 +185,10 @@ def text(res):
         for q, o in d["orders"].items():
             L.append("- %s: p = %s, extrapolated %s (%s)" % (q, cclib.num(o["p"], "%.2f"), cclib.num(o["f_inf"], "%.4g"),
                                                           o["note"]))
+        for q, o in d["order_one"].items():
+            if o:
+                L.append("- %s, first-order fit F_inf (1 + c dx/a) over %d resolutions: F_inf = %.4g N, c = %.3g, "
+                         "largest residual %.3g N" % (q, o["n"], o["F_inf"], o["c"], o["max_residual"]))
         L.append("")
     return "\n".join(L)
 

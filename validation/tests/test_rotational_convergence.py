@@ -36,6 +36,14 @@ class RotationalConvergenceTest(unittest.TestCase):
         self.assertAlmostEqual(d / 3e-6, 1.0, places=6)
         self.assertAlmostEqual(b, 7e4 * 3e-6, places=9)
 
+    def test_order_one_fit_returns_the_known_line(self):
+        rows = [{"dx_m": A / n, "v": 9.2 * (1 + 1.5 / n)} for n in (5, 7, 10, 14)]
+        o = rc.order_one_fit(rows, lambda r: r["v"], A)
+        self.assertAlmostEqual(o["F_inf"], 9.2, places=10)
+        self.assertAlmostEqual(o["c"], 1.5, places=10)
+        self.assertLess(o["max_residual"], 1e-12)
+        self.assertIsNone(rc.order_one_fit(rows[:2], lambda r: r["v"], A))
+
     def test_window_means_nest(self):
         phi = np.linspace(-PHI_E, PHI_E, 4001)
         m = rc.window_means(phi, np.abs(phi) / PHI_E, PHI_E)
