@@ -577,6 +577,9 @@ def build_report(a, found, rcs, out_dir, opts):
     """Analyse every run of ``found`` ({(scene, set-up tag): {resolution: {key: Run}}}) and write out_dir/REPORT.md with its
     figures; return (path, failed [((scene, set-up tag, res), claim id or "not run")], problems)."""
     sections, summary, numbers, all_problems = _analyse_all(found, out_dir, opts, pipeline.command_line())
+    missing = getattr(a, "missing", [])
+    for k in missing:
+        summary[k] = None  # 'not run' in the summary table
     L = _header_lines(found) + _summary_lines(summary) + _setups_lines(found, numbers)
     L += _equivalent_cf_lines(a.equivalent_cf) + _numbers_lines(found, numbers)
     L += _reference_lines(opts) + _definition_lines() + _runs_lines(found, rcs) + _differences_lines(found)
@@ -585,6 +588,9 @@ def build_report(a, found, rcs, out_dir, opts):
         with open(a.findings) as fh:
             L += [fh.read().rstrip(), ""]
     L += NOT_COVERED
+    if missing:
+        L += ["- Not run (no run files; `--allow-missing`): " +
+              ", ".join("%s resolution %s, set-up %s" % (sc, r, tag) for sc, tag, r in sorted(missing)) + ".", ""]
     path = os.path.join(out_dir, "REPORT.md")
     with open(path, "w") as fh:
         fh.write("\n".join(L))
@@ -601,6 +607,8 @@ def main(argv=None):
     ap.add_argument("--scenes", default="orthogonal,rotational")
     ap.add_argument("--setup", default="default", help="which set-ups (SETUPS): default, paper, both, or a comma "
                     "list (default: default). Each set-up's runs are classified by their root attributes")
+    ap.add_argument("--allow-missing", action="store_true", help="report a (scene, set-up, resolution) without runs "
+                    "as 'not run' (and exit 1 with --strict) instead of refusing (exit 2)")
     ap.add_argument("--equivalent-cf", metavar="MD", help="validation/equivalent_cf.py's Markdown report whose "
                     "tables the report copies (e.g. validation/report/EQUIVALENT_CF.md); not recomputed")
     ap.add_argument("--findings", help="Markdown file with the engineer's reading of the numbers, appended to the "
@@ -643,7 +651,9 @@ def main(argv=None):
         per_scene = {"orthogonal": res, "rotational": rot_res}
         found, rcs = collect(a, per_scene, scenes, setups)
         missing = ["%s r%d (set-up %s)" % (g[0], r, g[1]) for g in found for r in per_scene[g[0]] if r not in found[g]]
-        if missing:
+        if missing and a.allow_missing:
+            a.missing = [(g[0], g[1], r) for g in found for r in per_scene[g[0]] if r not in found[g]]
+        elif missing:
             raise BadInput("no runs for: %s" % ", ".join(missing))
         os.makedirs(a.out, exist_ok=True)
         path, failed, problems = build_report(a, found, rcs, a.out, opts)

@@ -186,6 +186,20 @@ class SetupReportTest(unittest.TestCase):
                           "--out", os.path.join(self.tmp.name, "rep2"))
         self.assertEqual(rc, 2, out)
         self.assertIn("orthogonal r10 (set-up paper)", out)
+        # --allow-missing: the report is written, the missing set-up is 'not run' and --strict fails on it
+        rep = os.path.join(self.tmp.name, "rep3")
+        rc, out = _script("--resolutions", "10", "--scenes", "orthogonal", "--from", d, "--setup", "both",
+                          "--allow-missing", "--out", rep)
+        self.assertEqual(rc, 0, out)
+        with open(os.path.join(rep, "REPORT.md")) as fh:
+            md = fh.read()
+        self.assertIn("| orthogonal r10 default | orthogonal r10 paper |", md.replace("check | ", ""))
+        self.assertIn("| not run |", md)
+        self.assertIn("Not run (no run files; `--allow-missing`): orthogonal resolution 10, set-up paper.", md)
+        rc, out = _script("--resolutions", "10", "--scenes", "orthogonal", "--from", d, "--setup", "both",
+                          "--allow-missing", "--strict", "--out", rep)
+        self.assertEqual(rc, 1, out)
+        self.assertIn("not run at orthogonal resolution 10, set-up paper", out)
 
 
 if __name__ == "__main__":
