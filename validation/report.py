@@ -225,6 +225,7 @@ def _ortho_model_numbers(m):
         "workpiece corner dy at end [mm]": _f(m.get("corner_dy"), 1e3),
         "Fc, driver: mean +- 95 % CI [N]": _with_ci(m["run"], "Fc"),
         "Ff, driver: mean +- 95 % CI [N]": _with_ci(m["run"], "Ff"),
+        "chip thickness, driver [mm]": _f(m["run"].attr("chip_thickness_m"), 1e3),
         "depth-of-cut error, driver [um]": _f(m["run"].attr("depth_of_cut_error_m"), 1e6),
         "depth-of-cut error, driver [% of feed]": _f(m["run"].attr("depth_of_cut_error_m"),
                                                      100.0 / m["params"]["feed_m"]),
@@ -424,7 +425,8 @@ def _numbers_lines(found, numbers):
 
 
 # The quantities of the set-up comparison table (keys of _ortho_model_numbers)
-SETUP_QUANTITIES = ("Fc, driver: mean +- 95 % CI [N]", "Ff, driver: mean +- 95 % CI [N]", "chip thickness [mm]",
+SETUP_QUANTITIES = ("Fc, driver: mean +- 95 % CI [N]", "Ff, driver: mean +- 95 % CI [N]", "chip thickness, driver [mm]",
+                    "chip thickness [mm]",
                     "depth-of-cut error, driver [% of feed]", "rake stand-off, driver [dx]")
 
 
@@ -439,7 +441,9 @@ def _setups_lines(found, numbers):
          "; ".join("**%s** = %s" % (t, setup_title(t)) for t in tags) + ". Swing = `depth_of_cut_error_m` "
          "(mean vertical displacement of the uncut surface 1.5-2.5 f ahead of the tip over the steady window, "
          "positive = the workpiece rose into the tool), stand-off = `rake_standoff_m` (median chip-rake gap, 1 dx = "
-         "touching lattices); both are the driver's root attributes. CI: the driver's block-averaged 95 % "
+         "touching lattices); both are the driver's root attributes, as are the forces and the driver's chip thickness
+(`chip_thickness_m`, the definition of README *Chip metrics* and of EQUIVALENT_CF.md); "chip thickness [mm]"
+is this report's own measurement (Definitions). CI: the driver's block-averaged 95 % "
          "interval (README, *Significance*; '-' where the window holds fewer than 4 blocks).", ""]
     for r in rs:
         labs = []
