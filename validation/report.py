@@ -441,10 +441,10 @@ def _setups_lines(found, numbers):
          "; ".join("**%s** = %s" % (t, setup_title(t)) for t in tags) + ". Swing = `depth_of_cut_error_m` "
          "(mean vertical displacement of the uncut surface 1.5-2.5 f ahead of the tip over the steady window, "
          "positive = the workpiece rose into the tool), stand-off = `rake_standoff_m` (median chip-rake gap, 1 dx = "
-         "touching lattices); both are the driver's root attributes, as are the forces and the driver's chip thickness
-(`chip_thickness_m`, the definition of README *Chip metrics* and of EQUIVALENT_CF.md); "chip thickness [mm]"
-is this report's own measurement (Definitions). CI: the driver's block-averaged 95 % "
-         "interval (README, *Significance*; '-' where the window holds fewer than 4 blocks).", ""]
+         "touching lattices); both are the driver's root attributes, as are the forces and the driver's chip "
+         "thickness (`chip_thickness_m`, the definition of README *Chip metrics* and of EQUIVALENT_CF.md); 'chip "
+         "thickness [mm]' is this report's own measurement (Definitions). CI: the driver's block-averaged 95 % "
+         "interval (README, *Significance*; '(no CI)' where the window holds fewer than 4 blocks).", ""]
     for r in rs:
         labs = []
         for (ss, tt, rr, lab) in numbers:
