@@ -574,7 +574,10 @@ NOT_COVERED = ["## Not covered", "",
                "above.",
                "- The FE tool mesh is not in the output contract; Fig. 5 draws the SPH.NO.F tool's particles at the "
                "same time in light grey in the FE panels (same profile and prescribed motion).",
-               "- Fig. 7 has no numbers in the paper: claim 3 is a plausibility check of the figure.", ""]
+               "- Fig. 7 has no numbers in the paper: claim 3 is a plausibility check of the figure.",
+               "- The claim checks use the fixed thresholds of *Definitions* on this report's window means; the "
+               "driver's block-averaged 95 % intervals are shown beside them (set-up table, numbers tables) but do "
+               "not yet decide a verdict.", ""]
 
 
 def build_report(a, found, rcs, out_dir, opts):
