@@ -284,7 +284,7 @@ def _header_lines(found):
     L.append("Generated %s from project commit %s." % (
         datetime.datetime.now().strftime("%Y-%m-%d %H:%M"),
         cclib.git_head(pipeline.PROJECT_ROOT, dirty=" (with uncommitted changes)") or "unknown"))
-    L += ["", "Regenerate with (from the run files; drop `--from` to rerun the driver, which takes tens of minutes):",
+    L += ["", "Regenerate with (from the run files; drop `--from` to rerun the driver; the wall time of every run is in *Runs*):",
           "", "```", pipeline.command_line(), "```", ""]
     synthetic = any(r.attr("synthetic") for s in found.values() for sel in s.values() for r in sel.values())
     if synthetic:
