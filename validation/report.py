@@ -372,21 +372,28 @@ def _analyse_all(found, out_dir, opts, command):
     return sections, summary, numbers, problems
 
 
-def _summary_lines(summary):
-    """The claims x (scene, set-up, resolution) table."""
+def _summary_lines(summary, missing=()):
+    """The claims x (scene, set-up, resolution) table; a column whose runs did not complete reads 'not
+    analysed', one without runs (``missing``, --allow-missing) 'not run', in the rows of its scene's claims."""
     cols = sorted(summary, key=lambda x: (x[0], x[1], x[2]))
     ids = []
     for d in summary.values():
         for i in (d or {}):
             if i not in ids:
                 ids.append(i)
+    of_scene = {}
+    for c, d in summary.items():
+        of_scene.setdefault(c[0], set()).update(d or {})
     hdr = ["check"] + ["%s r%s %s" % (c[0], c[2], c[1]) for c in cols]
     rows = []
     for i in ids:
         row = [i + " " + next(d[i].text for d in summary.values() if d and i in d)]
         for sr in cols:
             d = summary[sr]
-            row.append("not run" if d is None else (d[i].verdict if i in d else "-"))
+            if d is None:
+                row.append(("not run" if sr in missing else "not analysed") if i in of_scene.get(sr[0], ()) else "-")
+            else:
+                row.append(d[i].verdict if i in d else "-")
         rows.append(row)
     tags = sorted({c[1] for c in cols})
     return ["## Summary: does each claim reproduce, and does it hold as the particles get finer?", "",
@@ -587,7 +594,7 @@ def build_report(a, found, rcs, out_dir, opts):
     missing = getattr(a, "missing", [])
     for k in missing:
         summary[k] = None  # 'not run' in the summary table
-    L = _header_lines(found) + _summary_lines(summary) + _setups_lines(found, numbers)
+    L = _header_lines(found) + _summary_lines(summary, missing) + _setups_lines(found, numbers)
     L += _equivalent_cf_lines(a.equivalent_cf) + _numbers_lines(found, numbers)
     L += _reference_lines(opts) + _definition_lines() + _runs_lines(found, rcs) + _differences_lines(found)
     L += sections
@@ -603,7 +610,8 @@ def build_report(a, found, rcs, out_dir, opts):
         fh.write("\n".join(L))
     failed = [(sr, i) for sr, d in summary.items() for i, c in (d or {}).items()
               if i.startswith("claim") and c.verdict != cutlib.PASS]
-    failed += [(sr, "not run") for sr, d in summary.items() if d is None]
+    failed += [(sr, "not run" if sr in missing else "not analysed (a run did not complete)")
+               for sr, d in summary.items() if d is None]
     return path, failed, all_problems
 
 

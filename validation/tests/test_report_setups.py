@@ -179,6 +179,22 @@ class SetupReportTest(unittest.TestCase):
             figures.COMMAND = old
         self.assertEqual([t.get_text() for t in fig.texts], ["report.py --setup both   [orthogonal, resolution 10]"])
 
+    def test_a_setup_whose_runs_stopped_is_not_analysed(self):
+        d = os.path.join(self.tmp.name, "stopped")
+        synth.write_orthogonal(os.path.join(d, "rb"), resolution=10, attrs={"support": "right-bottom"})
+        synth.write_orthogonal(os.path.join(d, "r"), resolution=10, attrs={"support": "right"},
+                               status="unstable: health check 'particle left the grid' failed")
+        synth.write_rotational(os.path.join(d, "rot"), resolution=10)
+        rep = os.path.join(self.tmp.name, "rep4")
+        rc, out = _script("--resolutions", "10", "--from", d, "--setup", "both", "--out", rep)
+        self.assertEqual(rc, 0, out)
+        with open(os.path.join(rep, "REPORT.md")) as fh:
+            md = fh.read()
+        # columns: orthogonal default, orthogonal paper, rotational default+paper
+        self.assertIn("| 2a Fc grows from CF=0 to CF=0.17 | PASS | not analysed | - |", md)
+        self.assertRegex(md, r"\| claim4 [^|]+\| - \| - \| PASS \|")
+        self.assertIn("**Not analysed: run(s) did not complete**", md)
+
     def test_missing_setup_is_bad_input(self):
         d = os.path.join(self.tmp.name, "only_default")
         synth.write_orthogonal(d, resolution=10, attrs=lambda k: dict(_sph_attrs()(k), support="right-bottom"))
