@@ -167,7 +167,7 @@ class DepthOfCutProbe {
 };
 
 // The workpiece material: the EPP yield stress [MPa], or the Johnson-Cook constants of the run.
-void write_heat_attributes(RunWriter& out, const Options& opt, const cc::sph::Solver& solver) {
+void write_heat_attributes(RunWriter& out, const cc::sph::Solver& solver) {
   const cc::sph::SolverConfig& c = solver.config();
   out.set_attribute("thermal", cc::sph::to_string(c.thermal));
   if (c.thermal == cc::sph::ThermalMode::Off) return;
@@ -176,11 +176,10 @@ void write_heat_attributes(RunWriter& out, const Options& opt, const cc::sph::So
   set_attributes(out, {{"conductivity_W_mK", c.heat.k_wp}, {"tool_conductivity_W_mK", c.heat.k_tool},
                        {"tool_c_p_J_per_kg_K", c.heat.c_tool}, {"tool_density_kg_m3", c.heat.rho_tool},
                        {"conduction_eta_over_h", c.heat.eta}});
-  (void)opt;
 }
 
 void write_material_attributes(RunWriter& out, const Options& opt, const cc::sph::Solver& solver) {
-  write_heat_attributes(out, opt, solver);
+  write_heat_attributes(out, solver);
   out.set_attribute("material", to_string(opt.material));
   out.set_attribute("damage", to_string(opt.damage));
   if (opt.material == cc::sph::MaterialModel::ElasticPerfectlyPlastic) out.set_attribute("yield_stress_MPa", solver.material().sigma_y * 1e-6);

@@ -275,7 +275,7 @@ void FeTool::contact_of_query(sph::Particles& p, std::size_t k, double t, double
 // for any thread count; the new contact list; the diagnostics.
 void FeTool::reduce_contacts(const sph::Particles& p, double min_dist, double dt) {
   double sfx = 0, sfy = 0, sftx = 0, sfty = 0, spow = 0, sint = 0, stq = 0, sqt = 0, sqf = 0, sqp = 0;
-  double t_iface = std::numeric_limits<double>::quiet_NaN();
+  double t_iface = -std::numeric_limits<double>::infinity();
   sph::ToolDiagnostics d;
   long stick = 0;
   contacts_.clear();
@@ -295,7 +295,7 @@ void FeTool::reduce_contacts(const sph::Particles& p, double min_dist, double dt
     sqt += qheat_tool_[k];
     sqf += qheat_fric_[k];
     sqp += qheat_part_[k];
-    if (p.has_temperature()) t_iface = std::isnan(t_iface) ? p.T[i] : std::max(t_iface, p.T[i]);
+    if (p.has_temperature()) t_iface = std::max(t_iface, p.T[i]);
     ++d.contacts;
     stick += qstick_[k];
     d.max_penetration_m = std::max(d.max_penetration_m, -qgap_[k]);
@@ -312,7 +312,7 @@ void FeTool::reduce_contacts(const sph::Particles& p, double min_dist, double dt
   q_tool_ = sqt;
   q_fric_ = sqf;
   q_part_ = sqp;
-  T_iface_ = t_iface;
+  T_iface_ = std::isfinite(t_iface) ? t_iface : std::numeric_limits<double>::quiet_NaN();  // no contact: NaN
   if (params_.heat) T_tool_ += dt * sqt / params_.tool_heat_capacity;  // the lumped body, explicit
   d.fallbacks = mesh_->fallbacks();
   diag_ = d;

@@ -118,7 +118,6 @@ void Solver::initialize() {
     std::vector<double>().swap(p_.qdot);
     std::vector<double>().swap(T0_);
   }
-  build_tool_heat_pairs();
   if (jc) {
     p_.epsdot_p.assign(n, 0.0);
   } else {
@@ -143,6 +142,7 @@ void Solver::initialize() {
   for (auto* tool : tools_) tool->move_to(0.0, p_);
   xb_.clear();
   update_neighbour_list(true);
+  build_tool_heat_pairs();  // on the grid of the initial list build
   update_budgets();
   budgets_.energy0 = budgets_.kinetic + budgets_.internal + budgets_.interface;
   budgets_.px0 = budgets_.px;
@@ -378,8 +378,6 @@ struct PairSums {
   double qd;                  // heat flow [W/m] (conduction)
 };
 
-// The per-particle rates from the pair sums: corrected L, Jaumann stress rate (docs/numerics.md §2.5),
-// continuity, acceleration, energy rate and the XSPH correction. Tool particles carry no deviatoric stress.
 // Heat flow from j into i [W/m] (sph/thermal.hpp): the pair conductivity by the bodies of i and j.
 template <class View>
 inline double pair_heat(const View& v, const PairI& pi, double vol_i, double T_i, std::uint32_t j, const PairCore& q) {
@@ -388,6 +386,9 @@ inline double pair_heat(const View& v, const PairI& pi, double vol_i, double T_i
   return pair::conduction_heat_flow(vol_i, q.volj, kij, T_i, v.T[j], q.F, q.r2, v.eta2);
 }
 
+// The per-particle rates from the pair sums: corrected L, Jaumann stress rate (docs/numerics.md §2.5),
+// continuity, acceleration, energy rate, the XSPH correction and (Heat) the heat flow. Tool particles carry
+// no deviatoric stress.
 template <bool Corr, bool Heat, class View>
 inline void finish_particle(const View& v, std::size_t i, PairSums s) {
   const bool tool_i = v.B[i] == kTool;
@@ -948,45 +949,31 @@ void Solver::predictor() {
   }
 }
 
+// Tool particles are rigid (Body::Tool, moved by their tool): the pairs between them, and every factor of
+// their conduction term but the temperatures, are fixed. Found once, at the initial positions, by the same
+// cell-grid search as the Verlet list (tool-tool pairs j > i within 2h), in its deterministic order.
 void Solver::build_tool_heat_pairs() {
   thi_.clear();
   thj_.clear();
   thg_.clear();
   if (!conduct_) return;
-  // Tool particles are rigid (Body::Tool, moved by their tool): the pairs between them, and every factor of
-  // their conduction term but the temperatures, are fixed. Found once by a sweep over x-sorted tool particles.
-  std::vector<std::uint32_t> idx;
+  const std::uint8_t* B = p_.body.data();
+  NeighbourList pairs;
+  pairs.build(grid_, p_.x.data(), p_.y.data(), p_.size(), 2.0 * h_,
+              [B](std::size_t i, std::size_t j) { return !(B[i] == kTool && B[j] == kTool && j > i); });
+  const double eta2 = cfg_.heat.eta * cfg_.heat.eta * h_ * h_, k2 = 2.0 * cfg_.heat.k_tool;
   for (std::size_t i = 0; i < p_.size(); ++i)
-    if (p_.body[i] == kTool) idx.push_back(static_cast<std::uint32_t>(i));
-  std::sort(idx.begin(), idx.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return p_.x[a] < p_.x[b] || (p_.x[a] == p_.x[b] && a < b);
-  });
-  const double supp = 2.0 * h_, supp2 = supp * supp, eta2 = cfg_.heat.eta * cfg_.heat.eta * h_ * h_;
-  const double k2 = 2.0 * cfg_.heat.k_tool;
-  for (std::size_t a = 0; a < idx.size(); ++a)
-    for (std::size_t b = a + 1; b < idx.size() && p_.x[idx[b]] - p_.x[idx[a]] < supp; ++b) {
-      const std::uint32_t i = std::min(idx[a], idx[b]), j = std::max(idx[a], idx[b]);
+    for (std::uint32_t k = 0; k < pairs.count(i); ++k) {
+      const std::uint32_t j = pairs.list(i)[k];
       const double dx = p_.x[i] - p_.x[j], dy = p_.y[i] - p_.y[j], r2 = dx * dx + dy * dy;
-      if (!(r2 < supp2) || r2 <= 1e-24 * supp2) continue;
+      if (r2 <= 1e-24 * 4.0 * h_ * h_) continue;  // coincident: no direction (as the pair loops' mask)
       const double r = std::sqrt(r2);
       const double F = kernel_dWdr(cfg_.kernel, h_, r) / r;
       const double vi = p_.m[i] / mat_.rho0, vj = p_.m[j] / mat_.rho0;  // the tool's fixed volumes
-      thi_.push_back(i);
+      thi_.push_back(static_cast<std::uint32_t>(i));
       thj_.push_back(j);
       thg_.push_back(pair::conduction_heat_flow(vi, vj, k2, 1.0, 0.0, F, r2, eta2));  // Q_ij per kelvin
     }
-  // a fixed order (by i, then j) that does not depend on the sort's ties
-  std::vector<std::size_t> ord(thi_.size());
-  for (std::size_t k = 0; k < ord.size(); ++k) ord[k] = k;
-  std::sort(ord.begin(), ord.end(), [&](std::size_t a, std::size_t b) {
-    return thi_[a] < thi_[b] || (thi_[a] == thi_[b] && thj_[a] < thj_[b]);
-  });
-  std::vector<std::uint32_t> i2(ord.size()), j2(ord.size());
-  std::vector<double> g2(ord.size());
-  for (std::size_t k = 0; k < ord.size(); ++k) i2[k] = thi_[ord[k]], j2[k] = thj_[ord[k]], g2[k] = thg_[ord[k]];
-  thi_.swap(i2);
-  thj_.swap(j2);
-  thg_.swap(g2);
 }
 
 // Conduction between the rigid tool's own particles (the pair loop's lists leave tool-tool pairs out):
@@ -1001,8 +988,22 @@ void Solver::tool_heat_pairs() {
   }
 }
 
-// Conduction integrates T like density and stress: T^{n+1/2} = T^n + dt/2 qdot^{n-1/2} / (m c) in step(),
-// T^{n+1} = T^n + dt qdot^{n+1/2} / (m c) here (before the step's plastic heat is added).
+// Conduction integrates T like density and stress: T^{n+1/2} = T^n + dt/2 qdot^{n-1/2} / (m c) (keeping T^n),
+// then T^{n+1} = T^n + dt qdot^{n+1/2} / (m c) in the corrector, before the step's plastic heat is added.
+void Solver::conduct_half_step() {
+  const long n = static_cast<long>(p_.size());
+  const double half = 0.5 * dt_;
+  double* __restrict T = p_.T.data();
+  double* __restrict T0 = T0_.data();
+  const double* __restrict Q = p_.qdot.data();
+  const double* __restrict IMC = inv_mc_.data();
+#pragma omp parallel for simd schedule(static)
+  for (long i = 0; i < n; ++i) {
+    T0[i] = T[i];
+    T[i] = T[i] + half * Q[i] * IMC[i];
+  }
+}
+
 void Solver::conduct_full_step() {
   const long n = static_cast<long>(p_.size());
   const double dt = dt_;
@@ -1025,18 +1026,7 @@ void Solver::step() {
   };
   // 1. save y^n and predict y^{n+1/2} = y^n + dt/2 f^{n-1/2}
   predictor();
-  if (conduct_) {
-    const long n = static_cast<long>(p_.size());
-    double* __restrict T = p_.T.data();
-    double* __restrict T0 = T0_.data();
-    const double* __restrict Q = p_.qdot.data();
-    const double* __restrict IMC = inv_mc_.data();
-#pragma omp parallel for simd schedule(static)
-    for (long i = 0; i < n; ++i) {
-      T0[i] = T[i];
-      T[i] = T[i] + half * Q[i] * IMC[i];
-    }
-  }
+  if (conduct_) conduct_half_step();
   // 2. tools to t + dt/2; 3. Verlet list (rebuilt only when a particle moved more than skin/2)
   const double t_half = t_ + half;
   for (auto* tool : tools_) tool->move_to(t_half, p_);

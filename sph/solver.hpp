@@ -221,6 +221,7 @@ class Solver {
   void predictor();
   void build_tool_heat_pairs();
   void tool_heat_pairs();
+  void conduct_half_step();
   void conduct_full_step();
   void apply_tools_and_supports(double t_half);
   void budget_block_sum(long block, long n);

@@ -110,15 +110,17 @@ void SphTool::add_contribution(Particles& p, double t, double /*dt*/) {
   fy_ = fy;
   mz_ = mz;
   power_ = pw;
+  // heat (thermal modes): the flow into the tool particles, summed in index order (any thread count), and
+  // the hottest of them; NaN without a temperature
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  double q = 0, tmax = nan;
+  double q = 0, tmax = -std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < X_.size(); ++k) {
-    if (p.has_heat_flow()) q += p.qdot[first_ + k];  // index order: independent of the thread count
-    if (p.has_temperature()) tmax = std::isnan(tmax) ? p.T[first_ + k] : std::max(tmax, p.T[first_ + k]);
+    if (p.has_heat_flow()) q += p.qdot[first_ + k];
+    if (p.has_temperature()) tmax = std::max(tmax, p.T[first_ + k]);
   }
   q_in_ = q;
-  T_tool_ = tmax;
-  double t_iface = nan;
+  T_tool_ = p.has_temperature() ? tmax : nan;
+  double t_iface = -std::numeric_limits<double>::infinity();
   // Diagnostics over workpiece particles inside the tool's AABB inflated by the support.
   const double s = 2.0 * h_;
   ToolDiagnostics d;
@@ -131,7 +133,7 @@ void SphTool::add_contribution(Particles& p, double t, double /*dt*/) {
     const double dist = nearest_tool_distance(X, Y);
     if (dist < s) {
       ++d.contacts;
-      if (p.has_temperature()) t_iface = std::isnan(t_iface) ? p.T[i] : std::max(t_iface, p.T[i]);
+      if (p.has_temperature()) t_iface = std::max(t_iface, p.T[i]);
     }
     d.min_distance_m = std::min(d.min_distance_m, dist);
   }
@@ -139,7 +141,7 @@ void SphTool::add_contribution(Particles& p, double t, double /*dt*/) {
   d.min_distance_m = std::min(d.min_distance_m, s);
   d.max_penetration_m = std::max(0.0, 0.5 * dx_ - d.min_distance_m);
   diag_ = d;
-  T_iface_ = t_iface;
+  T_iface_ = std::isfinite(t_iface) ? t_iface : nan;  // none within 2h, or no temperature
 }
 
 }  // namespace cc::sph

@@ -10,7 +10,7 @@ the tool-chip interface temperatures from each conduction run's own forces and c
 
     build/drivers/cutcompare --material jc --thermal adiabatic --tool all --resolution 10 --out runs/thermal/adiabatic
     build/drivers/cutcompare --material jc --thermal conduction --tool all --resolution 10 --out runs/thermal/conduction
-    /usr/bin/python3 validation/thermal_report.py --from runs/thermal
+    /usr/bin/python3 validation/thermal_report.py --from runs/thermal --findings validation/report/thermal_findings.md
 
 Analytical estimate (labelled so in the report; the formulas are recalled from Boothroyd & Knight,
 "Fundamentals of Machining and Machine Tools", after Boothroyd 1963, Proc. Inst. Mech. Eng. 177:789, and were
@@ -69,6 +69,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--from", dest="src", action="append", required=True, help="directory of run files (repeatable)")
     ap.add_argument("--out", default=os.path.join(HERE, "report"), help="report directory")
+    ap.add_argument("--findings", help="Markdown file with the engineer's reading of the numbers, appended to the "
+                    "report (e.g. validation/report/thermal_findings.md)")
     args = ap.parse_args(argv)
     runs = []
     for d in args.src:
@@ -89,7 +91,9 @@ def main(argv=None):
     res = sorted({int(r.resolution) for r in table.values()})
     lines = ["# Heat in the orthogonal cut: conduction against adiabatic heating (Johnson-Cook workpiece)", "",
              "Generated %s by `validation/thermal_report.py %s` (analysis git %s) from %d run files at resolution %s."
-             % (datetime.datetime.now().strftime("%Y-%m-%d %H:%M"), " ".join("--from " + s for s in args.src),
+             % (datetime.datetime.now().strftime("%Y-%m-%d %H:%M"), " ".join(["--from " + s for s in args.src]
+                                                                         + (["--findings " + args.findings]
+                                                                            if args.findings else [])),
                 cclib.git_head() or "unknown", len(table), ", ".join(map(str, res))), "",
              "Runs: `build/drivers/cutcompare --material jc --thermal <mode> --tool all --resolution %s` (defaults "
              "otherwise; 0.2 ms). Temperatures in K; forces for the 4 mm width. Method: docs/numerics.md §2.7, §2.8, "
@@ -154,6 +158,9 @@ def main(argv=None):
         lines += ["## Temperature fields (last frame, --thermal conduction)", "",
                   "![temperature fields](%s)" % os.path.basename(fig), "",
                   "Made by `validation/thermal_report.py %s`." % " ".join("--from " + s for s in args.src), ""]
+    if args.findings:
+        with open(args.findings) as f:
+            lines += ["", f.read().rstrip("\n"), ""]
     os.makedirs(args.out, exist_ok=True)
     path = os.path.join(args.out, "THERMAL.md")
     with open(path, "w") as f:

@@ -643,6 +643,8 @@ TEST(FeToolHeat, InterfaceConductanceGivesHADeltaT) {
   EXPECT_NEAR(r.q_tool, r.q_expected, 0.02 * r.q_expected);
   // C (T_tool - T0) of a 2e-6 K rise on 300 K: round-off 300 eps / 2e-6 ~ 1e-8 relative
   EXPECT_NEAR(r.into_tool, r.tool_gain, 1e-6 * std::abs(r.tool_gain));
+  // block heat sum m c (T - 400 K) of a ~0.5 K loss per particle: round-off ~400 eps / 0.5 per particle, far
+  // below 1e-6; the solver's heat budget is a sum of exact transfers, round-off only (1e-9 leaves 10^6 ulp)
   EXPECT_NEAR(-r.heat_block, r.into_tool, 1e-6 * r.into_tool);
   EXPECT_LT(r.heat_error, 1e-9);
 }
@@ -662,5 +664,5 @@ TEST(FeToolHeat, FrictionHeatsBlockAndToolByThePartition) {
   EXPECT_GT(r.friction_work, 0.0);
   EXPECT_NEAR(r.heat_block, (1 - beta) * r.friction_work, 0.01 * (1 - beta) * r.friction_work);
   EXPECT_NEAR(r.into_tool, beta * r.friction_work, 0.01 * beta * r.friction_work);
-  EXPECT_LT(r.heat_error, 1e-9);
+  EXPECT_LT(r.heat_error, 1e-9);  // the particles gain exactly what the tool hands them: round-off only
 }
