@@ -15,8 +15,30 @@ SAME_TIME_FRAC = 0.10
 EARLIER_MIN_FRAC = 0.02
     a peak is "earlier" when it precedes the other by more than 2 % of the engagement duration
     (so that a round-off difference does not count as "earlier").
-Orderings ("lower", "higher", "grows", "longest", "between") are strict inequalities of the stated means;
-no margin is added, the numbers are printed next to every verdict.
+Orderings ("lower", "higher", "grows", "longest", "between") are strict inequalities; the numbers are printed
+next to every verdict.
+
+Significance: PASS / FAIL / NOT RESOLVED (claims 2 and 4; docs/numerics.md §5.4)
+-------------------------------------------------------------------------------
+Every mean force of claims 2 and 4 carries a 95 % half-width h (an Estimate), and each comparison is judged
+on the interval, three-way:
+    "A > B (+ margin)":    d = A - B, h_d = sqrt(h_A^2 + h_B^2) (independent runs);
+                           PASS if d - h_d > margin, FAIL if d + h_d <= margin, else NOT RESOLVED.
+    "A ~ B within tol":    |d| lies in [max(|d| - h_d, 0), |d| + h_d]; PASS if that lies <= tol * ref,
+                           FAIL if it lies > tol * ref, else NOT RESOLVED (ref = the scale of the check, taken
+                           at its value).
+    "x inside [lo, hi]":   PASS if [x - h, x + h] is inside, FAIL if wholly outside, else NOT RESOLVED.
+No interval (NaN) -> NOT RESOLVED ("no interval" in the detail); a bare number is never taken as exact.
+Where the intervals come from:
+  * orthogonal window means (claim 2): the driver's block averaging (drivers/block_stats.hpp, ported here:
+    block_mean_interval) over the same window samples; where it has fewer than 4 blocks, the FALLBACK
+    1.96 s / sqrt(max(n_b, 1)) (fallback_mean_interval), named in the verdict's detail;
+  * means of fitted curves over sub-windows and the fitted peak times (claim 4): from each fit's own
+    residuals with an autocorrelation-corrected number of independent samples (ls_interval), the peak times
+    by the delta method (peak_time_estimate).
+Claims 1 and 3 (chip shape, chip speed at one frame) have no interval and stay two-way (PASS / FAIL).
+A part that checks several comparisons, and a claim of several parts, is all_of them: any FAIL -> FAIL,
+else any NOT RESOLVED -> NOT RESOLVED, else any NOT CHECKED -> NOT CHECKED, else PASS.
 
 Steady window (orthogonal forces)
 ---------------------------------
@@ -68,6 +90,19 @@ CHIP_BIN_DX = 2.0
 STANDOFF_REACH_DX = 6.0
 
 PASS, FAIL, NOT_CHECKED = "PASS", "FAIL", "NOT CHECKED"
+# A comparison whose outcome flips inside the 95 % intervals of the numbers compared (see "Significance"
+# above and docs/numerics.md §5.4).
+NOT_RESOLVED = "NOT RESOLVED"
+SIGNIFICANCE_RULE = ("Significance (claims 2, 4): each comparison is judged on 95 % intervals (difference of two runs: "
+                     "sqrt(h_a^2 + h_b^2)); PASS if the whole interval satisfies it, FAIL if none of it does, else "
+                     "NOT RESOLVED; no interval -> NOT RESOLVED (docs/numerics.md 5.4).")
+# Block averaging as the driver's (drivers/block_stats.hpp): blocks of ceil(CI_BLOCK_TAUS tau_int) samples,
+# an interval only with at least CI_MIN_BLOCKS blocks.
+CI_BLOCK_TAUS = 5.0
+CI_MIN_BLOCKS = 4
+# ls_interval: the residuals' estimated tau_int is multiplied by this (the estimate is biased low by about
+# 10 tau^2 / N on a series of N samples; docs/numerics.md §5.4).
+FIT_TAU_SAFETY = 2.0
 
 
 # ---------------------------------------------------------------- windows and statistics
@@ -137,6 +172,165 @@ def window_stats(t, f, window):
     if n == 0:
         return {"mean": float("nan"), "std": float("nan"), "n": 0}
     return {"mean": float(np.mean(f[m])), "std": float(np.std(f[m])), "n": n}
+
+
+# ---------------------------------------------------------------- 95 % intervals of autocorrelated signals
+def integrated_autocorrelation_time(y):
+    """tau_int = 1 + 2 sum_{k=1}^{K} rho_k of the series y [samples], with the biased autocovariance
+    C(k) = sum_i (y_i - ybar)(y_{i+k} - ybar) / n and Sokal's window: the first K with K >= 5 tau_int(K).
+    The driver's estimator (drivers/block_stats.cpp), line for line; >= 1; 1 for a constant series."""
+    y = np.asarray(y, dtype=float)
+    n = y.size
+    if n < 2:
+        return 1.0
+    d = y - y.mean()
+    c0 = float(np.dot(d, d))
+    if not c0 > 0:
+        return 1.0
+    tau = 1.0
+    for k in range(1, n):
+        tau += 2.0 * float(np.dot(d[:-k], d[k:])) / c0
+        if k >= 5.0 * tau:
+            break
+    return max(tau, 1.0)
+
+
+_T975 = (float("nan"), 12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
+         2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048,
+         2.045, 2.042)
+
+
+def student_t975(dof):
+    """97.5 % quantile of Student's t with dof >= 1 degrees of freedom (table to 30, then the Cornish-Fisher
+    expansion about the normal quantile; Abramowitz & Stegun 26.7.5), as the driver's."""
+    dof = int(dof)
+    if dof < 1:
+        raise ValueError("student_t975: dof must be >= 1 (got %d)" % dof)
+    if dof <= 30:
+        return _T975[dof]
+    z, v = 1.959963985, float(dof)
+    g1 = (z ** 3 + z) / 4.0
+    g2 = (5 * z ** 5 + 16 * z ** 3 + 3 * z) / 96.0
+    g3 = (3 * z ** 7 + 19 * z ** 5 + 17 * z ** 3 - 15 * z) / 384.0
+    return z + g1 / v + g2 / v ** 2 + g3 / v ** 3
+
+
+def block_mean_interval(y):
+    """The driver's block-averaged 95 % interval of the mean of y (drivers/block_stats.hpp): blocks of
+    b = ceil(5 tau_int) samples, the trailing N - n_b b samples dropped, half-width = t_{0.975, n_b-1}
+    s(block means) / sqrt(n_b); NaN with fewer than CI_MIN_BLOCKS blocks or a non-finite sample.
+    Returns dict(mean, half_width, tau_int, block_length, n_blocks, n)."""
+    y = np.asarray(y, dtype=float).reshape(-1)
+    nan = float("nan")
+    out = {"mean": nan, "half_width": nan, "tau_int": nan, "block_length": 0, "n_blocks": 0, "n": int(y.size)}
+    if y.size == 0 or not np.all(np.isfinite(y)):
+        return out
+    out["mean"] = float(np.mean(y))
+    tau = integrated_autocorrelation_time(y)
+    b = int(math.ceil(CI_BLOCK_TAUS * tau))
+    nb = y.size // b
+    out.update({"tau_int": tau, "block_length": b, "n_blocks": int(nb)})
+    if nb < CI_MIN_BLOCKS:
+        return out
+    bm = y[:nb * b].reshape(nb, b).mean(axis=1)
+    out["half_width"] = float(student_t975(nb - 1) * np.std(bm, ddof=1) / math.sqrt(nb))
+    return out
+
+
+def ls_interval(X, y, g):
+    """95 % half-width of the linear functional g . beta of the least-squares fit y ~ X beta whose residuals
+    are autocorrelated (equally spaced samples), or NaN when the series is too short for one.
+
+    tau = FIT_TAU_SAFETY x tau_int of the residuals r (integrated_autocorrelation_time; the factor makes up
+    for that estimate's low bias, about 10 tau^2 / N); n_c = floor(N / tau) whole correlation times in the
+    series (nearly independent pieces); k = columns of X.
+      sigma^2 = r.r / (N - k tau)                 (correlated residuals lose about tau samples per parameter)
+      var(g.beta) = sigma^2 (N / n_c) g^T (X^T X)^-1 g      (the white-noise variance with N -> n_c)
+      half-width = t_{0.975, n_c - k} sqrt(var)
+    N / n_c >= tau, so the floor only widens the interval. No interval (NaN) when n_c - k < 1.
+    g may be one vector (returns a float) or a list of vectors (returns a list). Valid when g X^T varies
+    slowly over a correlation time (true for means and fits over windows much longer than tau). Coverage
+    on a quadratic plus AR(1) noise, 400 samples (validation/tests/test_significance.py): >= 0.93 for
+    tau_int <= 15 samples.
+    """
+    X = np.asarray(X, dtype=float)
+    y = np.asarray(y, dtype=float)
+    gs = [np.asarray(g, dtype=float)] if np.ndim(g) == 1 else [np.asarray(x, dtype=float) for x in g]
+    nan = [float("nan")] * len(gs)
+    n, k = X.shape
+    if y.size != n or n <= k or not np.all(np.isfinite(y)):
+        return nan[0] if np.ndim(g) == 1 else nan
+    beta, *_ = np.linalg.lstsq(X, y, rcond=None)
+    r = y - X @ beta
+    tau = FIT_TAU_SAFETY * integrated_autocorrelation_time(r)
+    n_c = int(math.floor(n / tau))
+    if n_c - k < 1 or n - k * tau <= 0:
+        return nan[0] if np.ndim(g) == 1 else nan
+    s2 = float(np.dot(r, r)) / (n - k * tau)
+    inv = np.linalg.inv(X.T @ X)
+    t = student_t975(n_c - k)
+    hw = [float(t * math.sqrt(max(s2 * (n / n_c) * float(x @ inv @ x), 0.0))) for x in gs]
+    return hw[0] if np.ndim(g) == 1 else hw
+
+
+def fallback_mean_interval(y):
+    """The conservative 95 % half-width of the mean of y where block averaging has fewer than CI_MIN_BLOCKS
+    blocks (the driver then writes none): each of the driver's blocks (b = ceil(5 tau_int) samples, long
+    enough for its mean to be nearly independent of the next) counts as ONE independent sample, and the
+    spread of a sample stands for the spread of a block mean:
+        half-width = 1.96 s / sqrt(max(n_b, 1)),   s = sample standard deviation of y, n_b = floor(N / b).
+    Conservative twice over: a block mean varies less than a sample (var ~ s^2 tau_int / b = s^2 / 5), and
+    n_b counts blocks, not correlation times (N / tau_int >= 5 n_b). On AR(1) series of 200 samples with
+    tau_int = 28 (the SPH.NO.F forces at resolution 10) it covers the true mean in >= 95 % of cases
+    (validation/tests/test_significance.py). NaN for fewer than 2 samples or a non-finite one."""
+    y = np.asarray(y, dtype=float).reshape(-1)
+    if y.size < 2 or not np.all(np.isfinite(y)):
+        return float("nan")
+    bi = block_mean_interval(y)
+    return float(1.96 * np.std(y, ddof=1) / math.sqrt(max(bi["n_blocks"], 1)))
+
+
+class Estimate:
+    """A number (a mean force [N], a time [s], ...) with its 95 % half-width (same unit; NaN: none) and where
+    the half-width comes from (``source``, printed with the verdicts)."""
+
+    def __init__(self, value, ci95=float("nan"), source=""):
+        self.value, self.ci95, self.source = float(value), float(ci95), source
+
+    @property
+    def has_ci(self):
+        return math.isfinite(self.ci95)
+
+    def __repr__(self):
+        return "Estimate(%.6g +- %.3g, %s)" % (self.value, self.ci95, self.source)
+
+
+def as_estimate(x):
+    """An Estimate from an Estimate, a (value, half-width[, source]) tuple, or a bare number (no interval:
+    a bare number is never taken as exact)."""
+    if x is None or isinstance(x, Estimate):
+        return x
+    if isinstance(x, (tuple, list)):
+        return Estimate(*x)
+    return Estimate(x, float("nan"), "no interval given")
+
+
+def mean_estimate(y, what="mean"):
+    """The window mean of y with its 95 % interval: the driver's block averaging (block_mean_interval) where
+    it has >= CI_MIN_BLOCKS blocks, else the fallback (fallback_mean_interval), else none. ``source`` says
+    which, with the block length / tau_int [samples]."""
+    bi = block_mean_interval(y)
+    if not math.isfinite(bi["mean"]):
+        return Estimate(float("nan"), float("nan"), "no samples")
+    if math.isfinite(bi["half_width"]):
+        return Estimate(bi["mean"], bi["half_width"], "block averaging, b = %d samples, %d blocks"
+                        % (bi["block_length"], bi["n_blocks"]))
+    fb = fallback_mean_interval(y)
+    if math.isfinite(fb):
+        return Estimate(bi["mean"], fb, "FALLBACK 1.96 s/sqrt(n_b): %d block(s) of b = %d samples (< %d for block "
+                        "averaging; tau_int = %.1f samples)" % (bi["n_blocks"], bi["block_length"], CI_MIN_BLOCKS,
+                                                                 bi["tau_int"]))
+    return Estimate(bi["mean"], float("nan"), "no interval (%d samples)" % bi["n"])
 
 
 # ---------------------------------------------------------------- fits
@@ -241,7 +435,7 @@ def fit_polynomial(t, f, degree=2, window=None):
     coef[degree + 1 - poly.coeffs.size:] = poly.coeffs
     r = f - np.polyval(p_scaled, (t - tc) / ts)
     return {"model": "polynomial", "coef": coef, "degree": degree, "t0": float(t[0]), "t1": float(t[-1]),
-            "rms": float(np.sqrt(np.mean(r * r))), "_scaled": (p_scaled, tc, ts)}
+            "rms": float(np.sqrt(np.mean(r * r))), "_scaled": (p_scaled, tc, ts), "_data": (t, f)}
 
 
 def eval_polynomial(fit, t):
@@ -262,6 +456,46 @@ def quadratic_peak(fit):
     f0, f1 = float(eval_polynomial(fit, t0)), float(eval_polynomial(fit, t1))
     return ({"t_peak": t0, "F_peak": f0, "at_boundary": True} if f0 >= f1 else
             {"t_peak": t1, "F_peak": f1, "at_boundary": True})
+
+
+def _fit_vector(fit, t):
+    """Rows [x^d, ..., x, 1] of the scaled design, x = (t - tc)/ts (eval_polynomial(fit, t) = rows . p)."""
+    _, tc, ts = fit["_scaled"]
+    return np.vander((np.atleast_1d(np.asarray(t, dtype=float)) - tc) / ts, fit["degree"] + 1)
+
+
+def fit_mean_vector(fit, t0, t1, n=201):
+    """g with g . p = the mean of the fitted curve over n equally spaced times in [t0, t1] [s] (as _mean_on)."""
+    return _fit_vector(fit, np.linspace(t0, t1, n)).mean(axis=0)
+
+
+def fit_interval(fit, g):
+    """95 % half-width of g . p for a fit_polynomial fit (ls_interval on its own samples and residuals); NaN
+    for a fit without its samples or too few correlation times. g: one vector or a list of them."""
+    if "_data" not in fit:
+        return float("nan") if np.ndim(g) == 1 else [float("nan")] * len(g)
+    t, f = fit["_data"]
+    return ls_interval(_fit_vector(fit, t), f, g)
+
+
+def fit_mean_estimate(fit, t0, t1):
+    """Mean of the fitted curve over [t0, t1] [s] with its 95 % interval (Estimate, unit of the force)."""
+    g = fit_mean_vector(fit, t0, t1)
+    return Estimate(float(g @ fit["_scaled"][0]), fit_interval(fit, g), "fit residuals")
+
+
+def peak_time_estimate(fit):
+    """Peak time [s] of a degree-2 fit (quadratic_peak) with a 95 % interval by the delta method: the vertex
+    t_v = tc - ts p1 / (2 p0) (scaled coefficients p0 x^2 + p1 x + p2) moves by g . dp with
+    g = ts (p1 / (2 p0^2), -1 / (2 p0), 0), and ls_interval gives the half-width of g . p. It counts the
+    noise of the samples only, not whether a quadratic is the right shape. A peak on the window boundary
+    has no interval (NaN; it is set by the engagement threshold, not by the fit)."""
+    pk = quadratic_peak(fit)
+    if pk["at_boundary"]:
+        return Estimate(pk["t_peak"], float("nan"), "peak on the window boundary: no interval")
+    p, _, ts = fit["_scaled"]
+    g = ts * np.array([p[1] / (2.0 * p[0] ** 2), -1.0 / (2.0 * p[0]), 0.0])
+    return Estimate(pk["t_peak"], fit_interval(fit, g), "delta method on the vertex")
 
 
 def engagement_window(t, f, rel=ENGAGE_FRAC):
@@ -465,13 +699,81 @@ def _fmt(v):
     return str(v)
 
 
+def all_of(verdicts):
+    """The verdict of 'all of these hold': any FAIL -> FAIL; else any NOT RESOLVED -> NOT RESOLVED; else any
+    NOT CHECKED -> NOT CHECKED; else PASS (also for no verdicts)."""
+    verdicts = list(verdicts)
+    for v in (FAIL, NOT_RESOLVED, NOT_CHECKED):
+        if v in verdicts:
+            return v
+    return PASS
+
+
 def _combine(cid, text, parts, numbers=None):
-    verdicts = [p.verdict for p in parts]
-    if any(v == NOT_CHECKED for v in verdicts):
-        v = NOT_CHECKED if all(x == NOT_CHECKED for x in verdicts) or FAIL not in verdicts else FAIL
-    else:
-        v = PASS if all(x == PASS for x in verdicts) else FAIL
-    return Check(cid, text, v, numbers, parts)
+    """A claim from its parts; its verdict is all_of(the parts' verdicts)."""
+    return Check(cid, text, all_of(p.verdict for p in parts), numbers, parts)
+
+
+def diff_ci(*half_widths):
+    """95 % half-width of a sum or difference of independent estimates: sqrt(sum h^2) (NaN if any is NaN)."""
+    return float(math.sqrt(sum(h * h for h in half_widths)))
+
+
+def verdict_greater(d, hw, margin=0.0):
+    """Three-way verdict of 'd > margin' for d known to +- hw (95 %): PASS if d - hw > margin (the whole
+    interval above), FAIL if d + hw <= margin (none of it above), else NOT RESOLVED; NOT RESOLVED without an
+    interval (hw NaN). hw = 0 gives the bare comparison."""
+    if not math.isfinite(hw):
+        return NOT_RESOLVED
+    if d - hw > margin:
+        return PASS
+    if d + hw <= margin:
+        return FAIL
+    return NOT_RESOLVED
+
+
+def verdict_within(d, hw, limit):
+    """Three-way verdict of '|d| <= limit' for d known to +- hw (95 %): |d| then lies in
+    [max(|d| - hw, 0), |d| + hw]; PASS if all of it is <= limit, FAIL if all of it is > limit, else NOT
+    RESOLVED; NOT RESOLVED without an interval."""
+    if not math.isfinite(hw):
+        return NOT_RESOLVED
+    if abs(d) + hw <= limit:
+        return PASS
+    if max(abs(d) - hw, 0.0) > limit:
+        return FAIL
+    return NOT_RESOLVED
+
+
+def verdict_inside(x, hw, lo, hi):
+    """Three-way verdict of 'lo <= x <= hi' for x known to +- hw (95 %): PASS if [x - hw, x + hw] lies inside
+    [lo, hi], FAIL if it lies wholly outside (x + hw < lo or x - hw > hi), else NOT RESOLVED (the interval
+    straddles a bound); NOT RESOLVED without an interval."""
+    if not math.isfinite(hw):
+        return NOT_RESOLVED
+    if lo <= x - hw and x + hw <= hi:
+        return PASS
+    if x + hw < lo or x - hw > hi:
+        return FAIL
+    return NOT_RESOLVED
+
+
+def _ci_detail(named):
+    """'95 % intervals: label +- hw N (source); ...' for [(label, Estimate, unit scale, unit)]."""
+    out = []
+    for label, e, scale, unit in named:
+        if e.has_ci:
+            out.append("%s +- %.3g %s (%s)" % (label, e.ci95 * scale, unit, e.source))
+        else:
+            out.append("%s: no interval (%s)" % (label, e.source))
+    return "95 % intervals: " + "; ".join(out)
+
+
+def _lo_hi(d, hw, scale=1.0):
+    """The interval [max(|d| - hw, 0), |d| + hw] / scale of |d| (NaN without an interval)."""
+    if not math.isfinite(hw):
+        return float("nan"), float("nan")
+    return max(abs(d) - hw, 0.0) / scale, (abs(d) + hw) / scale
 
 
 def rel_diff(a, b, ref=None):
@@ -514,43 +816,57 @@ def check_claim1(chip_sph, chip_cf0, chip_cf017, tol=APPROX_EQUAL_REL):
 def check_claim2(fc_sph, fc_cf0, fc_cf017, reference=None, tol=APPROX_EQUAL_REL):
     """Claim 2 (Fig. 6): Fc grows from CF=0 to CF=0.17; CF=0 ~ SPH.NO.F; both ~ the reference.
 
-    fc_* are averaged cutting forces [N] (or None). ``reference`` = dict(kind='experiment', value=N) for a
-    measured mean, or dict(kind='band', cf0=(low, high), sph=(low, high), what=...) for the analytical band
-    (a band per model: the SPH.NO.F tool's friction is not imposed, so its band may be wider), or None.
+    fc_* are averaged cutting forces [N] with their 95 % intervals: Estimate, (mean, half-width[, source]) or
+    None; a bare number has no interval (never taken as exact). ``reference`` = dict(kind='experiment',
+    value=N) for a measured mean (taken as exact: the reference table has no uncertainty for it), or
+    dict(kind='band', cf0=(low, high), sph=(low, high), what=...) for the analytical band (a band per model:
+    the SPH.NO.F tool's friction is not imposed, so its band may be wider), or None.
     With an experiment, "agree" = within tol of the measured mean; with the band, "agree" = inside it.
+    Every comparison is three-way (verdict_greater / verdict_within / verdict_inside) on the runs' independent
+    intervals: the difference of two means has the half-width sqrt(h_a^2 + h_b^2) (diff_ci).
     """
     text = "orthogonal averaged cutting force (Fig. 6)"
+    s, z, y = as_estimate(fc_sph), as_estimate(fc_cf0), as_estimate(fc_cf017)
     parts = []
-    if fc_cf0 is None or fc_cf017 is None:
+    if z is None or y is None:
         parts.append(_missing("2a", "Fc grows from CF=0 to CF=0.17", "CF=0 or CF=0.17 force"))
     else:
-        parts.append(Check("2a", "Fc grows from CF=0 to CF=0.17", PASS if fc_cf017 > fc_cf0 else FAIL,
-                           {"Fc_cf0_N": fc_cf0, "Fc_cf017_N": fc_cf017, "ratio": fc_cf017 / fc_cf0 if fc_cf0 else float("nan")}))
-    if fc_cf0 is None or fc_sph is None:
+        d, h = y.value - z.value, diff_ci(y.ci95, z.ci95)
+        parts.append(Check("2a", "Fc grows from CF=0 to CF=0.17", verdict_greater(d, h),
+                           {"Fc_cf0_N": z.value, "Fc_cf017_N": y.value,
+                            "ratio": y.value / z.value if z.value else float("nan"), "diff_N": d, "diff_ci95_N": h},
+                           detail=_ci_detail([("CF=0", z, 1, "N"), ("CF=0.17", y, 1, "N")])))
+    if z is None or s is None:
         parts.append(_missing("2b", "CF=0 and SPH.NO.F agree", "CF=0 or SPH.NO.F force"))
     else:
-        r = rel_diff(fc_sph, fc_cf0)
-        parts.append(Check("2b", "CF=0 and SPH.NO.F agree (within %g %%)" % (tol * 100), PASS if r <= tol else FAIL,
-                           {"Fc_sph_N": fc_sph, "Fc_cf0_N": fc_cf0, "rel_diff": r}))
+        d, h = s.value - z.value, diff_ci(s.ci95, z.ci95)
+        ref = max(abs(s.value), abs(z.value))
+        lo, hi = _lo_hi(d, h, ref) if ref else (float("nan"), float("nan"))
+        parts.append(Check("2b", "CF=0 and SPH.NO.F agree (within %g %%)" % (tol * 100),
+                           verdict_within(d, h, tol * ref),
+                           {"Fc_sph_N": s.value, "Fc_cf0_N": z.value, "rel_diff": rel_diff(s.value, z.value),
+                            "rel_diff_ci95": "%.3g-%.3g" % (lo, hi)},
+                           detail=_ci_detail([("SPH.NO.F", s, 1, "N"), ("CF=0", z, 1, "N")])))
     if reference is None:
         parts.append(_missing("2c", "CF=0 and SPH.NO.F agree with the experiment", "experimental value and band"))
-    elif fc_cf0 is None or fc_sph is None:
+    elif z is None or s is None:
         parts.append(_missing("2c", "CF=0 and SPH.NO.F agree with the reference", "CF=0 or SPH.NO.F force"))
     elif reference["kind"] == "experiment":
         e = reference["value"]
-        r0, rs = rel_diff(fc_cf0, e, e), rel_diff(fc_sph, e, e)
+        r0, rs = rel_diff(z.value, e, e), rel_diff(s.value, e, e)
+        v = all_of([verdict_within(z.value - e, z.ci95, tol * abs(e)), verdict_within(s.value - e, s.ci95, tol * abs(e))])
         parts.append(Check("2c", "CF=0 and SPH.NO.F agree with the EXPERIMENT (within %g %% of %.4g N)"
-                           % (tol * 100, e), PASS if (r0 <= tol and rs <= tol) else FAIL,
-                           {"Fc_exp_N": e, "rel_diff_cf0": r0, "rel_diff_sph": rs},
-                           detail="source: " + reference.get("source", "experiment")))
+                           % (tol * 100, e), v, {"Fc_exp_N": e, "rel_diff_cf0": r0, "rel_diff_sph": rs},
+                           detail="source: " + reference.get("source", "experiment") + "; experiment taken as "
+                           "exact; " + _ci_detail([("CF=0", z, 1, "N"), ("SPH.NO.F", s, 1, "N")])))
     else:
         (l0, h0), (ls, hs) = reference["cf0"], reference["sph"]
-        ins0, inss = l0 <= fc_cf0 <= h0, ls <= fc_sph <= hs
+        v = all_of([verdict_inside(z.value, z.ci95, l0, h0), verdict_inside(s.value, s.ci95, ls, hs)])
+        what = reference.get("what", "")
         parts.append(Check("2c", "no experimental value: CF=0 in [%.4g, %.4g] N and SPH.NO.F in [%.4g, %.4g] N, "
-                           "the ANALYTICAL band (not experimental)" % (l0, h0, ls, hs),
-                           PASS if (ins0 and inss) else FAIL,
-                           {"Fc_cf0_N": fc_cf0, "Fc_sph_N": fc_sph},
-                           detail=reference.get("what", "")))
+                           "the ANALYTICAL band (not experimental)" % (l0, h0, ls, hs), v,
+                           {"Fc_cf0_N": z.value, "ci95_cf0_N": z.ci95, "Fc_sph_N": s.value, "ci95_sph_N": s.ci95},
+                           detail=(what + "; " if what else "") + _ci_detail([("CF=0", z, 1, "N"), ("SPH.NO.F", s, 1, "N")])))
     return _combine("claim2", text, parts)
 
 
@@ -598,6 +914,11 @@ def check_claim4(fit_sph, fit_cf0, fit_cf017, tol=APPROX_EQUAL_REL, same_time=SA
       4e CF=0 and CF=0.17 close at the start (|mean diff over first quarter| <= tol * CF=0.17 peak);
       4f CF=0.17 larger than CF=0 later: mean(F017 - F0) over the second half > 0 and > that over the
          first quarter.
+    Each comparison is three-way (PASS / FAIL / NOT RESOLVED) on 95 % intervals: the sub-window means of a
+    fitted curve and the difference of two of them (4f) from the fit's autocorrelated residuals
+    (fit_interval), the peak times by the delta method (peak_time_estimate); runs independent (diff_ci).
+    The duration and the reference peak of 4e are taken as exact scales. A fit without its samples (or with
+    too few correlation times) has no interval: NOT RESOLVED.
     """
     text = "rotational horizontal force, quadratic fits (Figs 8-9)"
     if fit_sph is None or fit_cf0 is None or fit_cf017 is None:
@@ -607,34 +928,63 @@ def check_claim4(fit_sph, fit_cf0, fit_cf017, tol=APPROX_EQUAL_REL, same_time=SA
     if b <= a:
         return Check("claim4", text, NOT_CHECKED, detail="the engagement windows do not overlap")
     dur, mid, q1 = b - a, 0.5 * (a + b), a + 0.25 * (b - a)
-    s1, z1, y1 = _mean_on(fit_sph, a, mid), _mean_on(fit_cf0, a, mid), _mean_on(fit_cf017, a, mid)
-    s2, z2 = _mean_on(fit_sph, mid, b), _mean_on(fit_cf0, mid, b)
+    s1, z1, y1 = fit_mean_estimate(fit_sph, a, mid), fit_mean_estimate(fit_cf0, a, mid), fit_mean_estimate(fit_cf017, a, mid)
+    s2, z2 = fit_mean_estimate(fit_sph, mid, b), fit_mean_estimate(fit_cf0, mid, b)
     ps, p0, p1 = quadratic_peak(fit_sph), quadratic_peak(fit_cf0), quadratic_peak(fit_cf017)
+    ts, t0, t1 = peak_time_estimate(fit_sph), peak_time_estimate(fit_cf0), peak_time_estimate(fit_cf017)
     ms = 1e3
+    fits_note = "(intervals from each fit's residuals, tau_int x %g; docs/numerics.md §5.4)" % FIT_TAU_SAFETY
+    d_sz, h_sz = z1.value - s1.value, diff_ci(z1.ci95, s1.ci95)
+    d_sy, h_sy = y1.value - s1.value, diff_ci(y1.ci95, s1.ci95)
     parts = [
-        Check("4a", "first half: SPH.NO.F lower than CF=0 and CF=0.17", PASS if (s1 < z1 and s1 < y1) else FAIL,
-              {"mean_sph_N": s1, "mean_cf0_N": z1, "mean_cf017_N": y1}),
-        Check("4b", "second half: SPH.NO.F higher than CF=0", PASS if s2 > z2 else FAIL,
-              {"mean_sph_N": s2, "mean_cf0_N": z2}),
+        Check("4a", "first half: SPH.NO.F lower than CF=0 and CF=0.17",
+              all_of([verdict_greater(d_sz, h_sz), verdict_greater(d_sy, h_sy)]),
+              {"mean_sph_N": s1.value, "mean_cf0_N": z1.value, "mean_cf017_N": y1.value,
+               "cf0_minus_sph_N": "%.3g +- %.3g" % (d_sz, h_sz), "cf017_minus_sph_N": "%.3g +- %.3g" % (d_sy, h_sy)},
+              detail=_ci_detail([("SPH.NO.F", s1, 1, "N"), ("CF=0", z1, 1, "N"), ("CF=0.17", y1, 1, "N")]) + " " + fits_note),
     ]
-    dts = abs(ps["t_peak"] - p1["t_peak"])
+    d, h = s2.value - z2.value, diff_ci(s2.ci95, z2.ci95)
+    parts.append(Check("4b", "second half: SPH.NO.F higher than CF=0", verdict_greater(d, h),
+                       {"mean_sph_N": s2.value, "mean_cf0_N": z2.value, "sph_minus_cf0_N": "%.3g +- %.3g" % (d, h)},
+                       detail=_ci_detail([("SPH.NO.F", s2, 1, "N"), ("CF=0", z2, 1, "N")]) + " " + fits_note))
+    peak_note = ("; peak times by the delta method on each fit's vertex: the noise of the samples only, not "
+                 "the choice of a quadratic")
+    dts, hts = ps["t_peak"] - p1["t_peak"], diff_ci(ts.ci95, t1.ci95)
     parts.append(Check("4c", "SPH.NO.F and CF=0.17 peak at the same time (within %g %% of the engagement)"
-                       % (same_time * 100), PASS if dts <= same_time * dur else FAIL,
+                       % (same_time * 100), verdict_within(dts, hts, same_time * dur),
                        {"t_peak_sph_ms": ps["t_peak"] * ms, "t_peak_cf017_ms": p1["t_peak"] * ms,
-                        "dt_over_duration": dts / dur}))
+                        "dt_over_duration": abs(dts) / dur, "dt_ms": "%.3g +- %.3g" % (dts * ms, hts * ms)},
+                       detail=_ci_detail([("t_peak SPH.NO.F", ts, ms, "ms"), ("t_peak CF=0.17", t1, ms, "ms")]) + peak_note))
     e_s, e_1 = ps["t_peak"] - p0["t_peak"], p1["t_peak"] - p0["t_peak"]
+    h_s, h_1 = diff_ci(ts.ci95, t0.ci95), diff_ci(t1.ci95, t0.ci95)
     parts.append(Check("4d", "CF=0 peaks earlier than SPH.NO.F and CF=0.17 (by > %g %% of the engagement)"
-                       % (earlier_min * 100), PASS if (e_s > earlier_min * dur and e_1 > earlier_min * dur) else FAIL,
+                       % (earlier_min * 100),
+                       all_of([verdict_greater(e_s, h_s, earlier_min * dur), verdict_greater(e_1, h_1, earlier_min * dur)]),
                        {"t_peak_cf0_ms": p0["t_peak"] * ms, "lead_vs_sph_ms": e_s * ms, "lead_vs_cf017_ms": e_1 * ms,
-                        "peak_at_boundary": any(p["at_boundary"] for p in (ps, p0, p1))}))
-    d_early = _mean_on(fit_cf017, a, q1) - _mean_on(fit_cf0, a, q1)
-    d_late = _mean_on(fit_cf017, mid, b) - _mean_on(fit_cf0, mid, b)
+                        "lead_ci95_ms": "%.3g / %.3g" % (h_s * ms, h_1 * ms), "margin_ms": earlier_min * dur * ms,
+                        "peak_at_boundary": any(p["at_boundary"] for p in (ps, p0, p1))},
+                       detail=_ci_detail([("t_peak CF=0", t0, ms, "ms"), ("t_peak SPH.NO.F", ts, ms, "ms"),
+                                          ("t_peak CF=0.17", t1, ms, "ms")]) + peak_note))
+    y_q, z_q = fit_mean_estimate(fit_cf017, a, q1), fit_mean_estimate(fit_cf0, a, q1)
+    d_early, h_early = y_q.value - z_q.value, diff_ci(y_q.ci95, z_q.ci95)
+    y2 = fit_mean_estimate(fit_cf017, mid, b)
+    d_late, h_late = y2.value - z2.value, diff_ci(y2.ci95, z2.ci95)
     ref = abs(p1["F_peak"])
+    lo, hi = _lo_hi(d_early, h_early, ref) if ref else (float("nan"), float("nan"))
     parts.append(Check("4e", "start (first quarter): CF=0 and CF=0.17 close (within %g %% of the CF=0.17 peak)"
-                       % (tol * 100), PASS if (ref > 0 and abs(d_early) <= tol * ref) else FAIL,
+                       % (tol * 100), verdict_within(d_early, h_early, tol * ref) if ref > 0 else FAIL,
                        {"mean_diff_N": d_early, "F_peak_cf017_N": p1["F_peak"],
-                        "rel": abs(d_early) / ref if ref else float("nan")}))
+                        "rel": abs(d_early) / ref if ref else float("nan"), "rel_ci95": "%.3g-%.3g" % (lo, hi)},
+                       detail=_ci_detail([("CF=0.17", y_q, 1, "N"), ("CF=0", z_q, 1, "N")]) + " " + fits_note))
+    # the growth of the gap, (late - early) of CF=0.17 minus that of CF=0: one functional per fit, so the
+    # correlation of a fit's early and late means is kept
+    g017 = fit_mean_vector(fit_cf017, mid, b) - fit_mean_vector(fit_cf017, a, q1)
+    g0 = fit_mean_vector(fit_cf0, mid, b) - fit_mean_vector(fit_cf0, a, q1)
+    h_grow = diff_ci(fit_interval(fit_cf017, g017), fit_interval(fit_cf0, g0))
     parts.append(Check("4f", "later (second half): CF=0.17 larger than CF=0, and the gap grows",
-                       PASS if (d_late > 0 and d_late > d_early) else FAIL,
-                       {"mean_diff_late_N": d_late, "mean_diff_start_N": d_early}))
+                       all_of([verdict_greater(d_late, h_late), verdict_greater(d_late - d_early, h_grow)]),
+                       {"mean_diff_late_N": d_late, "mean_diff_start_N": d_early,
+                        "late_ci95_N": h_late, "growth_N": "%.3g +- %.3g" % (d_late - d_early, h_grow)},
+                       detail="95 % intervals from each fit's residuals (tau_int x " + "%g" % FIT_TAU_SAFETY
+                              + "); the growth's from one functional (late mean - early mean) per fit"))
     return _combine("claim4", text, parts, {"window_ms": "%.4g-%.4g" % (a * ms, b * ms)})

@@ -251,18 +251,40 @@ def analysed(result, model_keys, needed):
     return [m for m in (result["models"].get(k) for k in model_keys) if m is not None and needed in m]
 
 
+VERDICTS = ("PASS", "FAIL", "NOT RESOLVED", "NOT CHECKED")  # cutlib.PASS, FAIL, NOT_RESOLVED, NOT_CHECKED
+
+
+def verdict_counts(claims):
+    """{"claims": {verdict: n}, "parts": {verdict: n}} over the claim checks (cutlib.Check) and their parts."""
+    out = {"claims": {v: 0 for v in VERDICTS}, "parts": {v: 0 for v in VERDICTS}}
+    for c in claims:
+        out["claims"][c.verdict] = out["claims"].get(c.verdict, 0) + 1
+        for p in c.parts:
+            out["parts"][p.verdict] = out["parts"].get(p.verdict, 0) + 1
+    return out
+
+
+def counts_line(claims):
+    """'claims: 1 PASS, 2 FAIL, 1 NOT RESOLVED, 0 NOT CHECKED; parts: ...'"""
+    n = verdict_counts(claims)
+    return "; ".join("%s: %s" % (k, ", ".join("%d %s" % (n[k][v], v) for v in n[k])) for k in ("claims", "parts"))
+
+
 def print_verdicts(result):
-    """Print every claim check of ``result`` with its parts and numbers, then the pipeline problems if any."""
+    """Print every claim check of ``result`` with its parts and numbers, the verdict counts, then the
+    pipeline problems if any."""
     for c in result["claims"]:
         print("\n".join(c.lines()))
+    print("Verdicts: " + counts_line(result["claims"]))
     if result["problems"]:
         print("\nPipeline problems:\n  " + "\n  ".join(result["problems"]))
 
 
 def claims_json(claims):
-    """The claim checks (cutlib.Check) as JSON-ready dicts: id, verdict, numbers and the parts."""
-    return [{"id": c.id, "verdict": c.verdict, "numbers": c.numbers,
-             "parts": [{"id": p.id, "text": p.text, "verdict": p.verdict, "numbers": p.numbers} for p in c.parts]}
+    """The claim checks (cutlib.Check) as JSON-ready dicts: id, verdict, numbers, detail and the parts."""
+    return [{"id": c.id, "verdict": c.verdict, "numbers": c.numbers, "detail": c.detail,
+             "parts": [{"id": p.id, "text": p.text, "verdict": p.verdict, "numbers": p.numbers, "detail": p.detail}
+                       for p in c.parts]}
             for c in claims]
 
 

@@ -86,6 +86,11 @@ def analyse_model(run, opts):
     res["window"] = w
     res["Fc"] = cutlib.window_stats(t, fc, w)
     res["Ff"] = cutlib.window_stats(t, ff, w)
+    # 95 % intervals of the window means, on the samples the means use (cutlib.mean_estimate: the driver's
+    # block averaging, else the stated fallback); the block averaging alone, for the cross-check
+    inside = w.mask(t)
+    res["Fc_est"], res["Ff_est"] = cutlib.mean_estimate(fc[inside]), cutlib.mean_estimate(ff[inside])
+    res["Fc_block"], res["Ff_block"] = cutlib.block_mean_interval(fc[inside]), cutlib.block_mean_interval(ff[inside])
     try:
         res["fit"] = cutlib.fit_saturating_exp(t, fc)
     except ValueError as e:
@@ -139,7 +144,8 @@ def analyse_model(run, opts):
 
 
 # the driver's own summary numbers (optional attributes), cross-checked against this independent analysis
-DRIVER_NUMBERS = ("Fc_mean_N", "Ff_mean_N", "chip_thickness_m", "chip_length_m", "steady_window_start_s",
+DRIVER_NUMBERS = ("Fc_mean_N", "Ff_mean_N", "Fc_ci95_N", "Ff_ci95_N", "Fc_ci95_block_samples",
+                  "Ff_ci95_block_samples", "chip_thickness_m", "chip_length_m", "steady_window_start_s",
                   "steady_window_end_s")
 
 
@@ -149,6 +155,10 @@ def crosscheck_rows(result):
     for m in pipeline.analysed(result, MODEL_KEYS, "driver"):
         d = m["driver"]
         mine = {"Fc_mean_N": (m.get("Fc") or {}).get("mean"), "Ff_mean_N": (m.get("Ff") or {}).get("mean"),
+                "Fc_ci95_N": (m.get("Fc_block") or {}).get("half_width"),
+                "Ff_ci95_N": (m.get("Ff_block") or {}).get("half_width"),
+                "Fc_ci95_block_samples": (m.get("Fc_block") or {}).get("block_length"),
+                "Ff_ci95_block_samples": (m.get("Ff_block") or {}).get("block_length"),
                 "chip_thickness_m": (m.get("chip") or {}).get("thickness_m"),
                 "chip_length_m": (m.get("chip") or {}).get("length_m"),
                 "steady_window_start_s": m["window"].t0 if m.get("window") else None,
@@ -220,7 +230,7 @@ def analyse(models, opts):
     else:
         out["comparison"] = "nothing to compare (no CF=0 or SPH.NO.F run); " + why
     out["experiment"] = exp
-    claims.append(cutlib.check_claim2(get(sph, "Fc", "mean"), get(z, "Fc", "mean"), get(s17, "Fc", "mean"), ref))
+    claims.append(cutlib.check_claim2(get(sph, "Fc_est"), get(z, "Fc_est"), get(s17, "Fc_est"), ref))
     snaps = [{"t_req": s["t_req"], "t_s": s["t_s"], "chip_vc_median": s["chip_vc_median"]}
              for s in (get(sph, "snapshots") or [])]
     vc = M[sph]["params"]["speed_m_s"] if sph in M else SCENE_PARAMS["speed_m_s"][1] / 60.0
@@ -238,7 +248,7 @@ def model_rows(result):
         b = m["band"]
         rows.append((m["label"], m["run"].resolution, m["run"].attr("n_particles", "?"),
                      "%.4g-%.4g" % (m["window"].t0 * 1e3, m["window"].t1 * 1e3) + (" (fallback)" if m["window"].fallback else ""),
-                     "%.1f +- %.1f" % (fc, m["Fc"]["std"]), "%.1f" % fit.get("F_inf", float("nan")),
+                     "%.1f +- %.1f" % (fc, m["Fc"]["std"]), ci_cell(m["Fc_est"]), "%.1f" % fit.get("F_inf", float("nan")),
                      "%.4g" % (fit.get("tau", float("nan")) * 1e3) + (" (at bound)" if fit.get("at_bound") else ""),
                      "%.1f +- %.1f" % (m["Ff"]["mean"], m["Ff"]["std"]),
                      "%.0f / %.0f" % (b["merchant"]["Fc_N"], b["lee_shaffer"]["Fc_N"]),
@@ -252,7 +262,15 @@ def model_rows(result):
     return rows
 
 
-MODEL_HEADER = ("model", "res", "particles", "window [ms]", "Fc mean+-std [N]", "fit F_inf [N]", "fit tau [ms]",
+def ci_cell(e):
+    """'+- half-width' of an Estimate's 95 % interval, '(fallback)' when it is the fallback, 'none' without one."""
+    if e is None or not e.has_ci:
+        return "none"
+    return "+- %.3g%s" % (e.ci95, " (fallback)" if e.source.startswith("FALLBACK") else "")
+
+
+MODEL_HEADER = ("model", "res", "particles", "window [ms]", "Fc mean+-std [N]", "Fc mean 95 % CI [N]", "fit F_inf [N]",
+                "fit tau [ms]",
                 "Ff mean+-std [N]", "Merchant/L-S Fc [N]", "band (analytical) [N]", "chip t / L [mm]", "contact (driver) [mm]", "rake standoff [dx]",
                 "corner dy [mm]", "wall [s]")
 
@@ -293,6 +311,10 @@ def _model_json(m):
     return {"file": m["run"].path, "resolution": m["run"].resolution, "status": m["run"].status,
             "Fc_mean_N": (m.get("Fc") or {}).get("mean"), "Fc_std_N": (m.get("Fc") or {}).get("std"),
             "Ff_mean_N": (m.get("Ff") or {}).get("mean"),
+            "Fc_ci95_N": m["Fc_est"].ci95 if m.get("Fc_est") else None,
+            "Fc_ci95_source": m["Fc_est"].source if m.get("Fc_est") else None,
+            "Ff_ci95_N": m["Ff_est"].ci95 if m.get("Ff_est") else None,
+            "Ff_ci95_source": m["Ff_est"].source if m.get("Ff_est") else None,
             "fit": {kk: vv for kk, vv in (m.get("fit") or {}).items()},
             "chip": m.get("chip") and {kk: m["chip"][kk] for kk in ("length_m", "thickness_m", "area_m2", "n")},
             "contact_length_m": m["run"].attr("contact_length_m"), "rake_standoff": m.get("standoff"),
@@ -303,7 +325,7 @@ def summary_json(result):
     """The --json summary: the comparison basis, problems, per model its numbers, the claims."""
     return {"comparison": result.get("comparison"), "problems": result["problems"],
             "models": {m["label"]: _model_json(m) for m in result["models"].values()},
-            "claims": pipeline.claims_json(result["claims"])}
+            "claims": pipeline.claims_json(result["claims"]), "verdict_counts": pipeline.verdict_counts(result["claims"])}
 
 
 def build_parser():
@@ -355,6 +377,7 @@ def print_report(result, directory):
     print("Thresholds: approximately equal = within %g %%; orderings strict; bands 0.9-1.4 x Merchant "
           "(analytical, not experimental)" % (cutlib.APPROX_EQUAL_REL * 100))
     print("Averaged curve: F(t) = F_inf (1 - exp(-(t - t0)/tau)), least squares; claim 2 uses the steady-window mean.")
+    print(cutlib.SIGNIFICANCE_RULE)
     print()
     pipeline.print_verdicts(result)
 

@@ -103,6 +103,7 @@ def print_report(result, directory):
     print("Thresholds: close = within %g %% of the CF=0.17 fitted peak; same time = within %g %% of the "
           "engagement; earlier = by > %g %%; orderings strict (means of the fitted curves)."
           % (cutlib.APPROX_EQUAL_REL * 100, cutlib.SAME_TIME_FRAC * 100, cutlib.EARLIER_MIN_FRAC * 100))
+    print(cutlib.SIGNIFICANCE_RULE)
     pipeline.print_verdicts(result)
 
 
@@ -111,7 +112,8 @@ def summary_json(result):
     models = {m["label"]: {"file": m["run"].path, "status": m["run"].status, "sign": m["sign"],
                            "fit_coef": list(m["fit"]["coef"]) if "fit" in m else None, "peak": m.get("peak")}
               for m in result["models"].values()}
-    return {"problems": result["problems"], "models": models, "claims": pipeline.claims_json(result["claims"])}
+    return {"problems": result["problems"], "models": models, "claims": pipeline.claims_json(result["claims"]),
+            "verdict_counts": pipeline.verdict_counts(result["claims"])}
 
 
 def build_parser():

@@ -262,21 +262,30 @@ class ClaimTest(unittest.TestCase):
         self.assertEqual(cutlib.check_claim1(chip(1.0, 0.89), chip(1.2, 1.0), chip(0.8, 1.0)).parts[0].verdict, cutlib.FAIL)
 
     def test_claim2_band_and_experiment(self):
+        # exact numbers (half-width 0): the three-way rules reduce to the bare comparisons
+        def x(v):
+            return (v, 0.0, "exact (test)")
         band = {"kind": "band", "cf0": (536, 834), "sph": (536, 992)}
-        self.assertEqual(cutlib.check_claim2(620, 600, 720, band).verdict, cutlib.PASS)
-        c = cutlib.check_claim2(620, 600, 580, band)
+        self.assertEqual(cutlib.check_claim2(x(620), x(600), x(720), band).verdict, cutlib.PASS)
+        c = cutlib.check_claim2(x(620), x(600), x(580), band)
         self.assertEqual(c.parts[0].verdict, cutlib.FAIL)
         self.assertIn("ANALYTICAL", c.parts[2].text)
-        c = cutlib.check_claim2(700, 600, 720, band)  # SPH 15 % above CF=0
+        c = cutlib.check_claim2(x(700), x(600), x(720), band)  # SPH 15 % above CF=0
         self.assertEqual(c.parts[1].verdict, cutlib.FAIL)
         exp = {"kind": "experiment", "value": 1000.0, "source": "test"}
-        c = cutlib.check_claim2(620, 600, 720, exp)
+        c = cutlib.check_claim2(x(620), x(600), x(720), exp)
         self.assertEqual(c.parts[2].verdict, cutlib.FAIL)
         self.assertIn("EXPERIMENT", c.parts[2].text)
-        self.assertEqual(cutlib.check_claim2(990, 1010, 1100, exp).verdict, cutlib.PASS)
+        self.assertEqual(cutlib.check_claim2(x(990), x(1010), x(1100), exp).verdict, cutlib.PASS)
+
+    def test_claim2_bare_numbers_have_no_interval(self):
+        # a bare number is never taken as exact: every comparison is NOT RESOLVED, "no interval" said
+        c = cutlib.check_claim2(620, 600, 720, {"kind": "band", "cf0": (536, 834), "sph": (536, 992)})
+        self.assertEqual([p.verdict for p in c.parts], [cutlib.NOT_RESOLVED] * 3)
+        self.assertIn("no interval", c.parts[0].detail)
 
     def test_claim2_missing_reference(self):
-        c = cutlib.check_claim2(620, 600, 720, None)
+        c = cutlib.check_claim2((620, 0.0), (600, 0.0), (720, 0.0), None)
         self.assertEqual(c.parts[2].verdict, cutlib.NOT_CHECKED)
         self.assertEqual(c.verdict, cutlib.NOT_CHECKED)
 
@@ -299,7 +308,7 @@ class ClaimTest(unittest.TestCase):
             "4c": (qfit(1.5, 0.80, 28.5), base[1], base[2]),          # SPH peaks much later than CF=0.17
             "4d": (base[0], qfit(6.0, 0.70, 27.0), base[2]),          # CF=0 peaks last
             "4e": (base[0], qfit(0.0, 0.425, 27.0), qfit(10.0, 0.55, 33.0)),  # far apart at the start
-            "4f": (base[0], base[1], qfit(6.0, 0.425, 27.0)),         # CF=0.17 identical to CF=0
+            "4f": (base[0], base[1], qfit(6.0, 0.425, 25.0)),         # CF=0.17 below CF=0 later
         }
         for part, fits in cases.items():
             c = cutlib.check_claim4(*fits)
