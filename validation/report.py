@@ -212,7 +212,8 @@ def _ortho_model_numbers(m):
     b = m["band"]["merchant"]["Fc_N"]
     lo, hi, _ = m["own_band"]
     d = {
-        "Fc window mean [N]": m["Fc"]["mean"], "Fc window std [N]": m["Fc"]["std"],
+        "Fc window mean [N]": m["Fc"]["mean"], "Fc window mean 95 % CI [N]": vo.ci_cell(m.get("Fc_est")),
+        "Fc window std [N]": m["Fc"]["std"],
         "Fc fit F_inf [N]": (m.get("fit") or {}).get("F_inf"),
         "Fc / Merchant (run CF; 0 for SPH.NO.F)": m["Fc"]["mean"] / b,
         "Fc inside own band": "yes" if lo <= m["Fc"]["mean"] <= hi else "NO",
@@ -395,11 +396,23 @@ def _summary_lines(summary, missing=()):
             else:
                 row.append(d[i].verdict if i in d else "-")
         rows.append(row)
+    count = ["claims PASS / FAIL / NOT RESOLVED / NOT CHECKED"]
+    for sr in cols:
+        d = summary[sr]
+        if d is None:
+            count.append("-")
+            continue
+        n = pipeline.verdict_counts([c for i, c in d.items() if i.startswith("claim")])["claims"]
+        count.append(" / ".join(str(n[v]) for v in pipeline.VERDICTS))
+    rows.append(count)
     tags = sorted({c[1] for c in cols})
     return ["## Summary: does each claim reproduce, and does it hold as the particles get finer?", "",
             "Columns: scene, resolution, set-up (%s)." % "; ".join("**%s** = %s" % (t, setup_title(t)) for t in tags),
             "", cclib.md_table(hdr, rows), "",
-            "A claim PASSes only if every part PASSes; each part's numbers are in the per-resolution sections below.",
+            "A claim PASSes only if every part PASSes; a part of claim 2 or 4 is NOT RESOLVED where its outcome flips "
+            "inside the 95 % intervals (Definitions, *Significance*); a claim with a FAIL part FAILs, else one with "
+            "a NOT RESOLVED part is NOT RESOLVED. Each part's numbers and intervals are in the per-resolution "
+            "sections below.",
             ""]
 
 
@@ -451,7 +464,8 @@ def _setups_lines(found, numbers):
          "touching lattices); both are the driver's root attributes, as are the forces and the driver's chip "
          "thickness (`chip_thickness_m`, the definition of README *Chip metrics* and of EQUIVALENT_CF.md); 'chip "
          "thickness [mm]' is this report's own measurement (Definitions). CI: the driver's block-averaged 95 % "
-         "interval (README, *Significance*; '(no CI)' where the window holds fewer than 4 blocks).", ""]
+         "interval (README, *Significance*; '(no CI)' where the window holds fewer than 4 blocks: the claims then use "
+         "the fallback of *Definitions*).", ""]
     for r in rs:
         labs = []
         for (ss, tt, rr, lab) in numbers:
@@ -526,7 +540,22 @@ def _definition_lines():
             "- Thresholds: approximately equal / agree / close = within %g %%; same time = within %g %% of the "
             "engagement; earlier = by more than %g %% of the engagement; orderings strict; claim 3 = median chip speed "
             "along the cutting direction in (0, Vc] (plausibility, the paper gives no numbers)."
-            % (cutlib.APPROX_EQUAL_REL * 100, cutlib.SAME_TIME_FRAC * 100, cutlib.EARLIER_MIN_FRAC * 100), ""]
+            % (cutlib.APPROX_EQUAL_REL * 100, cutlib.SAME_TIME_FRAC * 100, cutlib.EARLIER_MIN_FRAC * 100),
+            "- *Significance* (claims 2 and 4; docs/numerics.md §5.4): every mean carries a 95 %% interval and each "
+            "comparison is three-way. 'A > B (+ margin)': d = A - B with half-width h = sqrt(h_A^2 + h_B^2) "
+            "(independent runs); PASS if d - h > margin, FAIL if d + h <= margin, else NOT RESOLVED. 'A ~ B within "
+            "tol': PASS if |d| + h <= tol x ref, FAIL if max(|d| - h, 0) > tol x ref, else NOT RESOLVED (ref at its "
+            "value). 'Inside the band': PASS if the whole interval is inside, FAIL if wholly outside, else NOT "
+            "RESOLVED. No interval: NOT RESOLVED. Orthogonal means: the driver's block averaging (blocks of "
+            "ceil(5 tau_int) samples, recomputed over this report's window; the cross-check tables show it equals "
+            "the driver's `Fc_ci95_N`), and where that has fewer than %d blocks the **fallback** 1.96 s / "
+            "sqrt(max(n_b, 1)) (s the samples' standard deviation, n_b whole blocks: each block counts as one "
+            "independent sample), named FALLBACK in the verdict's detail. Rotational: the means of a fitted curve "
+            "over the halves / first quarter and the fitted peak times get intervals from the fit's own "
+            "residuals, with the correlation counted (tau_int of the residuals x %g, whole correlation times as "
+            "independent samples; peak times by the delta method, which counts the noise of the samples, not "
+            "the choice of a quadratic). Claims 1 and 3 (one frame's chip shape and speed) have no interval and "
+            "stay PASS / FAIL." % (cutlib.CI_MIN_BLOCKS, cutlib.FIT_TAU_SAFETY), ""]
 
 
 def _runs_lines(found, rcs):
@@ -582,9 +611,9 @@ NOT_COVERED = ["## Not covered", "",
                "- The FE tool mesh is not in the output contract; Fig. 5 draws the SPH.NO.F tool's particles at the "
                "same time in light grey in the FE panels (same profile and prescribed motion).",
                "- Fig. 7 has no numbers in the paper: claim 3 is a plausibility check of the figure.",
-               "- The claim checks use the fixed thresholds of *Definitions* on this report's window means; the "
-               "driver's block-averaged 95 % intervals are shown beside them (set-up table, numbers tables) but do "
-               "not yet decide a verdict.", ""]
+               "- Claims 1 and 3 (chip shape and chip speed at one frame) carry no interval: their verdicts are "
+               "bare comparisons. The intervals of claims 2 and 4 count the sampling noise of each run, not the "
+               "discretisation error (the resolution columns show that).", ""]
 
 
 def build_report(a, found, rcs, out_dir, opts):
