@@ -83,9 +83,15 @@ SceneSetup build_orthogonal(const Options& o) {
   s.motion = cc::sph::RigidMotion::translation(V, 0.0, o.ramp_us * 1e-6);
   const double travel = V * s.motion.ramp_integral(s.t_end_s);
   const double m = 6.0 * s.h_m;
+  // Neighbour-grid box: a particle outside it stops the run, so it holds everything the cut can reach.
+  // The chip is never longer than the cut that made it (compression ratio >= 1), so its far end stays
+  // within `travel` of the tool ahead (the chip curls forward past the workpiece's right end at fine
+  // resolutions: r28 reached 0.16 mm beyond a 3.3 mm piece) and above the surface; with the paper's
+  // right-end clamp the free end may swing down by about a feed (issue 14: r14 left the old box by 0.5 um).
+  const double tip_end = s.tool_x0_m + travel;
   s.xmin_m = s.tool_x0_m - s.flank_length_m - s.rake_length_m - m;
-  s.xmax_m = nx * s.dx_m + m;
-  s.ymin_m = -m;
+  s.xmax_m = std::max(nx * s.dx_m, tip_end + travel) + m;
+  s.ymin_m = -m - f;
   s.ymax_m = H + std::max(s.rake_length_m, travel) + f + m;
   s.t_window0_s = 0.5 * s.t_end_s;
   s.t_window1_s = s.t_end_s;
