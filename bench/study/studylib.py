@@ -65,10 +65,11 @@ RESULT_ATTRS = (("Fc_N", "Fc_mean_N", "mean cutting force over the steady window
                 ("chip_thickness_mm", "chip_thickness_m", "chip thickness, final state [mm]"),
                 ("chip_length_mm", "chip_length_m", "chip length, final state [mm]"),
                 ("contact_length_mm", "contact_length_m", "tool-chip contact length, final state [mm]"),
+                ("rake_standoff_mm", "rake_standoff_m", "median gap chip - rake face, final state [mm]"),
                 ("n_particles", "n_particles", "particles [count]"),
                 ("n_steps", "n_steps", "time steps [count]"),
                 ("force_sha256", None, "sha256 of the force series t_s, Fc_N, Ff_N (bit identity)"))
-MM_COLUMNS = {"chip_thickness_mm", "chip_length_mm", "contact_length_mm"}
+MM_COLUMNS = {"chip_thickness_mm", "chip_length_mm", "contact_length_mm", "rake_standoff_mm"}
 COST_COLUMNS = ("wall_s", "cpu_s", "max_rss_mib")
 CI_PATTERN = re.compile(r"ci95", re.IGNORECASE)
 
