@@ -13,18 +13,11 @@
 #include <vector>
 
 #include "drivers/options.hpp"
+#include "run_options.hpp"
 #include "drivers/scene.hpp"
 
 namespace {
 using namespace cc::drivers;
-
-Options parse(const std::vector<std::string>& args) {
-  std::vector<const char*> argv{"cutcompare"};
-  for (const auto& a : args) argv.push_back(a.c_str());
-  const ParseResult r = parse_options(static_cast<int>(argv.size()), argv.data());
-  EXPECT_EQ(r.action, ParseResult::Action::Run) << r.message;
-  return r.options;
-}
 
 struct BoxCase {
   std::vector<std::string> args;
@@ -40,7 +33,7 @@ TEST_P(SceneBox, HoldsAChipAsLongAsTheCutAndTheSwing) {
   std::vector<std::string> args{"--scene", "orthogonal", "--tool", "fem", "--overwrite", "--out",
                                 std::string(CC_BINARY_DIR) + "/test-output/scene_box/not_written.h5"};
   for (const auto& a : GetParam().args) args.push_back(a);
-  const Options o = parse(args);
+  const Options o = cc::test::run_options(args);
   const SceneSetup s = build_scene(o);
   const double travel = s.v_ref_m_s * s.motion.ramp_integral(s.t_end_s);
   const double f = o.feed_mm * 1e-3, H = o.height_mm * 1e-3;

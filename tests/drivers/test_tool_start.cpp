@@ -13,6 +13,7 @@
 #include "contact/distance2d.hpp"
 #include "contact/tool_profile.hpp"
 #include "drivers/options.hpp"
+#include "run_options.hpp"
 #include "drivers/run.hpp"
 #include "drivers/scene.hpp"
 #include "drivers/tool_model.hpp"
@@ -29,14 +30,6 @@ struct Case {
 };
 void PrintTo(const Case& c, std::ostream* os) { *os << c.tool << " rake " << c.rake_deg; }
 
-Options parse(const std::vector<std::string>& args) {
-  std::vector<const char*> argv{"cutcompare"};
-  for (const auto& a : args) argv.push_back(a.c_str());
-  const ParseResult r = parse_options(static_cast<int>(argv.size()), argv.data());
-  EXPECT_EQ(r.action, ParseResult::Action::Run) << r.message;
-  return r.options;
-}
-
 class ToolStart : public ::testing::TestWithParam<Case> {};
 
 TEST_P(ToolStart, ProfileClearOfTheWorkpieceAndRunCompletes) {
@@ -45,9 +38,9 @@ TEST_P(ToolStart, ProfileClearOfTheWorkpieceAndRunCompletes) {
   fs::create_directories(dir);
   const std::string out = (dir / (c.tool + "_" + std::to_string(static_cast<int>(c.rake_deg * 10)) + ".h5")).string();
   // coarse and short: resolution 4, 0.02 ms (the failure it guards against came at step 10)
-  const Options o = parse({"--tool", c.tool, "--rake-deg", std::to_string(c.rake_deg), "--resolution", "4",
-                           "--t-end-ms", "0.02", "--frames", "0", "--threads", "1", "--quiet", "--overwrite",
-                           "--out", out});
+  const Options o = cc::test::run_options({"--tool", c.tool, "--rake-deg", std::to_string(c.rake_deg),
+                                           "--resolution", "4", "--t-end-ms", "0.02", "--frames", "0", "--threads",
+                                           "1", "--quiet", "--overwrite", "--out", out});
   const SceneSetup s = build_scene(o);
   const cc::contact::ToolProfile prof(tool_profile_params(o));
   // the tool as make_tool places it: its lowest point at the depth of cut
@@ -115,8 +108,9 @@ class RotationalToolStart : public ::testing::TestWithParam<Case> {};
 
 TEST_P(RotationalToolStart, ProfileClearOfTheWorkpiece) {
   const Case c = GetParam();
-  const Options o = parse({"--scene", "rotational", "--tool", c.tool, "--rake-deg", std::to_string(c.rake_deg),
-                           "--resolution", "4", "--frames", "0", "--quiet", "--out", "/tmp/unused.h5"});
+  const Options o = cc::test::run_options({"--scene", "rotational", "--tool", c.tool, "--rake-deg",
+                                           std::to_string(c.rake_deg), "--resolution", "4", "--frames", "0", "--quiet",
+                                           "--out", "/tmp/unused.h5"});
   const SceneSetup s = build_scene(o);
   cc::sph::Particles p;
   const cc::sph::ElasticPlastic mat;
