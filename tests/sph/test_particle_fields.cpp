@@ -29,7 +29,9 @@ TEST(ParticleFields, NamesAndFrameNamesAreUniqueAndEveryFieldHasAUnit) {
   std::set<std::string> names, frames;
   for (const ParticleField& f : kParticleFields) {
     EXPECT_TRUE(names.insert(f.name).second) << "duplicate field " << f.name;
-    if (f.frame_name) EXPECT_TRUE(frames.insert(f.frame_name).second) << "duplicate frame name " << f.frame_name;
+    if (f.frame_name) {
+      EXPECT_TRUE(frames.insert(f.frame_name).second) << "duplicate frame name " << f.frame_name;
+    }
     EXPECT_GT(std::string(f.unit).size(), 0u) << f.name;
   }
 }
