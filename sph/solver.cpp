@@ -222,8 +222,18 @@ void Solver::update_budgets() {
   add_budget_blocks(false);
 }
 
-void Solver::per_particle_prepare() {
+bool Solver::per_particle_prepare() {
   const long n = static_cast<long>(p_.size());
+  // moved-particle check against the positions of the last list build (no build yet: nothing to check,
+  // the list is rebuilt anyway); a NaN coordinate counts as moved
+  const bool check = cfg_.neighbour_skin > 0.0 && xb_.size() == p_.size();
+  const double lim = 0.5 * cfg_.neighbour_skin * h_;
+  const double lim2 = check ? lim * lim : std::numeric_limits<double>::infinity();
+  const double* __restrict X = p_.x.data();
+  const double* __restrict Y = p_.y.data();
+  const double* __restrict XB = check ? xb_.data() : p_.x.data();
+  const double* __restrict YB = check ? yb_.data() : p_.y.data();
+  int moved = 0;
   const double K = mat_.K(), rho0 = mat_.rho0;
   const double as = cfg_.artificial_stress ? 1.0 : 0.0;
   const double eps = cfg_.as_eps;
@@ -245,8 +255,10 @@ void Solver::per_particle_prepare() {
   double* __restrict SEXX = sexx_.data();
   double* __restrict SEYY = seyy_.data();
   double* __restrict WP = wp_.data();
-#pragma omp parallel for simd schedule(static)
+#pragma omp parallel for simd schedule(static) reduction(| : moved)
   for (long i = 0; i < n; ++i) {
+    const double ddx = X[i] - XB[i], ddy = Y[i] - YB[i];
+    moved |= !(ddx * ddx + ddy * ddy <= lim2) ? 1 : 0;
     const double rho = RHO[i];
     const bool tool = B[i] == kTool;
     // Tool particle state, rule A1 (docs/numerics.md §5.2): no tension (no adhesion), no deviatoric stress.
@@ -272,6 +284,7 @@ void Solver::per_particle_prepare() {
     RYY[i] = on * ryy;
     RXY[i] = on * rxy;
   }
+  return moved != 0;
 }
 
 // Everything the two pair loops read and write, gathered once per call (docs/numerics.md §9).
@@ -691,6 +704,13 @@ void Solver::update_neighbour_list(bool force) {
   build_neighbour_list_at_saved_positions();
 }
 
+void Solver::rebuild_neighbour_list_if(bool moved) {
+  if (!(moved || !(cfg_.neighbour_skin > 0.0) || xb_.size() != p_.size())) return;
+  xb_ = p_.x;
+  yb_ = p_.y;
+  build_neighbour_list_at_saved_positions();
+}
+
 void Solver::build_neighbour_list_at_saved_positions() {
   try {
     grid_.build(xb_, yb_);
@@ -1027,14 +1047,15 @@ void Solver::step() {
   // 1. save y^n and predict y^{n+1/2} = y^n + dt/2 f^{n-1/2}
   predictor();
   if (conduct_) conduct_half_step();
-  // 2. tools to t + dt/2; 3. Verlet list (rebuilt only when a particle moved more than skin/2)
+  // 2. tools to t + dt/2 (3. the Verlet list: checked in 4., rebuilt only when a particle moved more than skin/2)
   const double t_half = t_ + half;
   for (auto* tool : tools_) tool->move_to(t_half, p_);
   lap(phase_.predictor);
-  update_neighbour_list(false);
+  // 4. EOS + artificial stress, with the moved-particle check of the list (the list is not read there)
+  const bool moved = per_particle_prepare();
+  lap(phase_.prepare);
+  rebuild_neighbour_list_if(moved);
   lap(phase_.neighbours);
-  // 4. EOS + artificial stress
-  per_particle_prepare();
   // particle tools set their own particles' state by their wall-state rule (Tool::update_particle_state)
   const ParticleStateContext wall{p_, wall_neighbours(), cfg_.kernel, h_, mat_.K(), mat_.rho0,
                                   c_.data(), vol_.data(), sexx_.data(), seyy_.data()};

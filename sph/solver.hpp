@@ -215,8 +215,14 @@ class Solver {
   // Rebuilds the grid and the Verlet list at the current positions if a particle moved more than
   // skin/2 since the last build (or `force`). Throws UnstableError for a particle off the grid.
   void update_neighbour_list(bool force);
+  // The same rebuild in a step: `moved` is per_particle_prepare()'s finding (some particle moved more
+  // than skin/2 since the last build); also rebuilds if the list is out of date or the skin is 0.
+  void rebuild_neighbour_list_if(bool moved);
   void build_neighbour_list_at_saved_positions();
-  void per_particle_prepare();
+  // EOS + artificial stress tensor per particle; returns whether some particle moved more than skin/2
+  // since the last list build (the check of update_neighbour_list, in the same pass: one parallel
+  // region fewer per step). Reads no list and writes nothing the list build reads.
+  bool per_particle_prepare();
   const NeighbourList& wall_neighbours();
   void predictor();
   void build_tool_heat_pairs();
