@@ -222,7 +222,7 @@ void Solver::update_budgets() {
   add_budget_blocks(false);
 }
 
-bool Solver::per_particle_prepare() {
+void Solver::prepare_pass(int& moved) {
   const long n = static_cast<long>(p_.size());
   // moved-particle check against the positions of the last list build (no build yet: nothing to check,
   // the list is rebuilt anyway); a NaN coordinate counts as moved
@@ -233,7 +233,6 @@ bool Solver::per_particle_prepare() {
   const double* __restrict Y = p_.y.data();
   const double* __restrict XB = check ? xb_.data() : p_.x.data();
   const double* __restrict YB = check ? yb_.data() : p_.y.data();
-  int moved = 0;
   const double K = mat_.K(), rho0 = mat_.rho0;
   const double as = cfg_.artificial_stress ? 1.0 : 0.0;
   const double eps = cfg_.as_eps;
@@ -255,7 +254,7 @@ bool Solver::per_particle_prepare() {
   double* __restrict SEXX = sexx_.data();
   double* __restrict SEYY = seyy_.data();
   double* __restrict WP = wp_.data();
-#pragma omp parallel for simd schedule(static) reduction(| : moved)
+#pragma omp for simd schedule(static) reduction(| : moved) nowait
   for (long i = 0; i < n; ++i) {
     const double ddx = X[i] - XB[i], ddy = Y[i] - YB[i];
     moved |= !(ddx * ddx + ddy * ddy <= lim2) ? 1 : 0;
@@ -284,7 +283,6 @@ bool Solver::per_particle_prepare() {
     RYY[i] = on * ryy;
     RXY[i] = on * rxy;
   }
-  return moved != 0;
 }
 
 // Everything the two pair loops read and write, gathered once per call (docs/numerics.md §9).
@@ -903,8 +901,23 @@ void Solver::corrector_impl(const Return& plastic_return) {
   add_budget_blocks(true);
 }
 
+// One parallel region for the predictor and the EOS/artificial-stress pass (with the list check): the two
+// orphaned loops have the same static schedule over the same n, so particle i is predicted and then
+// prepared by the same thread and the second loop needs no barrier after the first (OpenMP's rule for
+// two static worksharing loops of equal iteration count in one region); the region's end is the only
+// synchronisation. The tools are moved before (predictor_pass leaves tool positions alone).
+bool Solver::predict_and_prepare() {
+  int moved = 0;
+#pragma omp parallel
+  {
+    predictor_pass();
+    prepare_pass(moved);
+  }
+  return moved != 0;
+}
+
 // Saves y^n and predicts y^{n+1/2} = y^n + dt/2 f^{n-1/2}: one vectorised pass, selects by body.
-void Solver::predictor() {
+void Solver::predictor_pass() {
   const long n = static_cast<long>(p_.size());
   const double half = 0.5 * dt_;
   const std::uint8_t* __restrict B = p_.body.data();
@@ -938,7 +951,7 @@ void Solver::predictor() {
   const double* __restrict DE = p_.de.data();
   const double* __restrict XSX = dxdt_.data();
   const double* __restrict XSY = dydt_.data();
-#pragma omp parallel for simd schedule(static)
+#pragma omp for simd schedule(static) nowait
   for (long ii = 0; ii < n; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     const std::uint8_t b = B[i];
@@ -1044,16 +1057,15 @@ void Solver::step() {
     acc += std::chrono::duration<double>(now - mark).count();
     mark = now;
   };
-  // 1. save y^n and predict y^{n+1/2} = y^n + dt/2 f^{n-1/2}
-  predictor();
-  if (conduct_) conduct_half_step();
-  // 2. tools to t + dt/2 (3. the Verlet list: checked in 4., rebuilt only when a particle moved more than skin/2)
+  // 1. tools to t + dt/2 (the predictor does not move tool particles, and a tool reads no workpiece state)
   const double t_half = t_ + half;
   for (auto* tool : tools_) tool->move_to(t_half, p_);
+  // 2. save y^n and predict y^{n+1/2} = y^n + dt/2 f^{n-1/2}; EOS + artificial stress, with the
+  // moved-particle check of the Verlet list (which neither reads): one parallel region
+  const bool moved = predict_and_prepare();
+  if (conduct_) conduct_half_step();
   lap(phase_.predictor);
-  // 4. EOS + artificial stress, with the moved-particle check of the list (the list is not read there)
-  const bool moved = per_particle_prepare();
-  lap(phase_.prepare);
+  // 3. Verlet list, rebuilt only when a particle moved more than skin/2
   rebuild_neighbour_list_if(moved);
   lap(phase_.neighbours);
   // particle tools set their own particles' state by their wall-state rule (Tool::update_particle_state)

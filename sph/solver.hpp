@@ -135,7 +135,9 @@ struct DensityExtremes {
 };
 
 struct PhaseTimes {
-  // corrector includes the energy/momentum budget sums (fused, issue 18)
+  // corrector includes the energy/momentum budget sums (fused, issue 18); predictor includes the tools'
+  // move to t + dt/2 and the EOS/artificial-stress pass with the list check (one region, issue 18);
+  // neighbours is the list rebuild only; prepare is the tools' wall-state update
   double predictor = 0, neighbours = 0, prepare = 0, pair_loop = 0, tools = 0, corrector = 0,
          budgets_health = 0;
   double total() const {
@@ -215,16 +217,19 @@ class Solver {
   // Rebuilds the grid and the Verlet list at the current positions if a particle moved more than
   // skin/2 since the last build (or `force`). Throws UnstableError for a particle off the grid.
   void update_neighbour_list(bool force);
-  // The same rebuild in a step: `moved` is per_particle_prepare()'s finding (some particle moved more
+  // The same rebuild in a step: `moved` is predict_and_prepare()'s finding (some particle moved more
   // than skin/2 since the last build); also rebuilds if the list is out of date or the skin is 0.
   void rebuild_neighbour_list_if(bool moved);
   void build_neighbour_list_at_saved_positions();
-  // EOS + artificial stress tensor per particle; returns whether some particle moved more than skin/2
-  // since the last list build (the check of update_neighbour_list, in the same pass: one parallel
-  // region fewer per step). Reads no list and writes nothing the list build reads.
-  bool per_particle_prepare();
+  // The predictor and the EOS/artificial-stress pass in one parallel region; returns whether some
+  // particle moved more than skin/2 since the last list build (the check of update_neighbour_list).
+  bool predict_and_prepare();
+  // Orphaned worksharing loops (called inside predict_and_prepare's region; serial outside one):
+  // save y^n and predict y^{n+1/2}; EOS + artificial stress tensor per particle, ORing into `moved`
+  // whether the particle moved more than skin/2 since the list build. Neither reads the list.
+  void predictor_pass();
+  void prepare_pass(int& moved);
   const NeighbourList& wall_neighbours();
-  void predictor();
   void build_tool_heat_pairs();
   void tool_heat_pairs();
   void conduct_half_step();
