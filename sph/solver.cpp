@@ -222,8 +222,7 @@ void Solver::update_budgets() {
   add_budget_blocks(false);
 }
 
-void Solver::prepare_pass(int& moved) {
-  const long n = static_cast<long>(p_.size());
+bool Solver::prepare_pass(long i0, long i1) {
   // moved-particle check against the positions of the last list build (no build yet: nothing to check,
   // the list is rebuilt anyway); a NaN coordinate counts as moved
   const bool check = cfg_.neighbour_skin > 0.0 && xb_.size() == p_.size();
@@ -254,8 +253,9 @@ void Solver::prepare_pass(int& moved) {
   double* __restrict SEXX = sexx_.data();
   double* __restrict SEYY = seyy_.data();
   double* __restrict WP = wp_.data();
-#pragma omp for simd schedule(static) reduction(| : moved) nowait
-  for (long i = 0; i < n; ++i) {
+  int moved = 0;
+#pragma omp simd reduction(| : moved)
+  for (long i = i0; i < i1; ++i) {
     const double ddx = X[i] - XB[i], ddy = Y[i] - YB[i];
     moved |= !(ddx * ddx + ddy * ddy <= lim2) ? 1 : 0;
     const double rho = RHO[i];
@@ -283,6 +283,7 @@ void Solver::prepare_pass(int& moved) {
     RYY[i] = on * ryy;
     RXY[i] = on * rxy;
   }
+  return moved != 0;
 }
 
 // Everything the two pair loops read and write, gathered once per call (docs/numerics.md §9).
@@ -901,24 +902,27 @@ void Solver::corrector_impl(const Return& plastic_return) {
   add_budget_blocks(true);
 }
 
-// One parallel region for the predictor and the EOS/artificial-stress pass (with the list check): the two
-// orphaned loops have the same static schedule over the same n, so particle i is predicted and then
-// prepared by the same thread and the second loop needs no barrier after the first (OpenMP's rule for
-// two static worksharing loops of equal iteration count in one region); the region's end is the only
-// synchronisation. The tools are moved before (predictor_pass leaves tool positions alone).
+// One parallel region for the predictor and the EOS/artificial-stress pass (with the list check): each
+// thread takes one contiguous index range (a multiple of 8 long, but for the last) and runs both passes
+// over it, so particle i is predicted and then prepared by the same thread and no barrier is needed
+// between the passes; the region's end is the only synchronisation. The tools are moved before
+// (predictor_pass leaves tool positions alone). Per-particle work only, so any split gives the same bits.
 bool Solver::predict_and_prepare() {
+  const long n = static_cast<long>(p_.size());
   int moved = 0;
-#pragma omp parallel
+#pragma omp parallel reduction(| : moved)
   {
-    predictor_pass();
-    prepare_pass(moved);
+    const long parts = omp_get_num_threads(), part = omp_get_thread_num();
+    const auto cut = [n, parts](long k) { return k >= parts ? n : std::min(n, n * k / parts / 8 * 8); };
+    const long i0 = cut(part), i1 = cut(part + 1);
+    predictor_pass(i0, i1);
+    moved |= prepare_pass(i0, i1) ? 1 : 0;
   }
   return moved != 0;
 }
 
 // Saves y^n and predicts y^{n+1/2} = y^n + dt/2 f^{n-1/2}: one vectorised pass, selects by body.
-void Solver::predictor_pass() {
-  const long n = static_cast<long>(p_.size());
+void Solver::predictor_pass(long i0, long i1) {
   const double half = 0.5 * dt_;
   const std::uint8_t* __restrict B = p_.body.data();
   double* __restrict X = p_.x.data();
@@ -951,8 +955,8 @@ void Solver::predictor_pass() {
   const double* __restrict DE = p_.de.data();
   const double* __restrict XSX = dxdt_.data();
   const double* __restrict XSY = dydt_.data();
-#pragma omp for simd schedule(static) nowait
-  for (long ii = 0; ii < n; ++ii) {
+#pragma omp simd
+  for (long ii = i0; ii < i1; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     const std::uint8_t b = B[i];
     const bool tool = b == kTool, wp = b == kWp;

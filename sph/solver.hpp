@@ -224,11 +224,11 @@ class Solver {
   // The predictor and the EOS/artificial-stress pass in one parallel region; returns whether some
   // particle moved more than skin/2 since the last list build (the check of update_neighbour_list).
   bool predict_and_prepare();
-  // Orphaned worksharing loops (called inside predict_and_prepare's region; serial outside one):
-  // save y^n and predict y^{n+1/2}; EOS + artificial stress tensor per particle, ORing into `moved`
-  // whether the particle moved more than skin/2 since the list build. Neither reads the list.
-  void predictor_pass();
-  void prepare_pass(int& moved);
+  // The two passes over particles [i0, i1) (one thread's range in predict_and_prepare): save y^n and
+  // predict y^{n+1/2}; EOS + artificial stress tensor per particle, returning whether a particle of the
+  // range moved more than skin/2 since the list build. Neither reads the list.
+  void predictor_pass(long i0, long i1);
+  bool prepare_pass(long i0, long i1);
   const NeighbourList& wall_neighbours();
   void build_tool_heat_pairs();
   void tool_heat_pairs();
