@@ -141,7 +141,7 @@ void Solver::initialize() {
   step_ = 0;
   for (auto* tool : tools_) tool->move_to(0.0, p_);
   xb_.clear();
-  update_neighbour_list(true);
+  rebuild_neighbour_list_if(true);
   build_tool_heat_pairs();  // on the grid of the initial list build
   update_budgets();
   budgets_.energy0 = budgets_.kinetic + budgets_.internal + budgets_.interface;
@@ -225,7 +225,7 @@ void Solver::update_budgets() {
 bool Solver::prepare_pass(long i0, long i1) {
   // moved-particle check against the positions of the last list build (no build yet: nothing to check,
   // the list is rebuilt anyway); a NaN coordinate counts as moved
-  const bool check = cfg_.neighbour_skin > 0.0 && xb_.size() == p_.size();
+  const bool check = list_positions_saved();
   const double lim = 0.5 * cfg_.neighbour_skin * h_;
   const double lim2 = check ? lim * lim : std::numeric_limits<double>::infinity();
   const double* __restrict X = p_.x.data();
@@ -679,32 +679,8 @@ void Solver::dispatch_pair_loop() {
   else run(WendlandC2(h_));
 }
 
-void Solver::update_neighbour_list(bool force) {
-  const std::size_t n = p_.size();
-  bool rebuild = force || !(cfg_.neighbour_skin > 0.0) || xb_.size() != n;
-  if (!rebuild) {
-    const double lim = 0.5 * cfg_.neighbour_skin * h_, lim2 = lim * lim;
-    const double* __restrict X = p_.x.data();
-    const double* __restrict Y = p_.y.data();
-    const double* __restrict XB = xb_.data();
-    const double* __restrict YB = yb_.data();
-    int moved = 0;
-    const long nl = static_cast<long>(n);
-#pragma omp parallel for schedule(static) reduction(| : moved)
-    for (long i = 0; i < nl; ++i) {
-      const double dx = X[i] - XB[i], dy = Y[i] - YB[i];
-      moved |= !(dx * dx + dy * dy <= lim2) ? 1 : 0;  // a NaN coordinate also forces a rebuild
-    }
-    rebuild = moved != 0;
-  }
-  if (!rebuild) return;
-  xb_ = p_.x;
-  yb_ = p_.y;
-  build_neighbour_list_at_saved_positions();
-}
-
 void Solver::rebuild_neighbour_list_if(bool moved) {
-  if (!(moved || !(cfg_.neighbour_skin > 0.0) || xb_.size() != p_.size())) return;
+  if (!moved && list_positions_saved()) return;
   xb_ = p_.x;
   yb_ = p_.y;
   build_neighbour_list_at_saved_positions();

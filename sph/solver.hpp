@@ -170,7 +170,7 @@ class Solver {
   double h() const { return h_; }
   const SolverConfig& config() const { return cfg_; }
   const ElasticPlastic& material() const { return mat_; }
-  // Cell grid of the last neighbour-list build (not rebuilt every step; see update_neighbour_list).
+  // Cell grid of the last neighbour-list build (not rebuilt every step; see rebuild_neighbour_list_if).
   const NeighbourGrid& grid() const { return grid_; }
   // CFL time step for the current state [s].
   double cfl_dt() const;
@@ -214,15 +214,15 @@ class Solver {
   template <class K, bool AsN4, bool Corr, bool Heat> void pair_loop(const K& kern);
   template <class K, bool AsN4, bool Corr, bool Heat> void pair_loop_half(const K& kern);
   void dispatch_pair_loop();
-  // Rebuilds the grid and the Verlet list at the current positions if a particle moved more than
-  // skin/2 since the last build (or `force`). Throws UnstableError for a particle off the grid.
-  void update_neighbour_list(bool force);
-  // The same rebuild in a step: `moved` is predict_and_prepare()'s finding (some particle moved more
-  // than skin/2 since the last build); also rebuilds if the list is out of date or the skin is 0.
+  // Rebuilds the grid and the Verlet list at the current positions if `moved` (predict_and_prepare()'s
+  // finding: some particle moved more than skin/2 since the last build; true forces it) or the check
+  // has no saved positions to compare with. Throws UnstableError for a particle off the grid.
   void rebuild_neighbour_list_if(bool moved);
+  // True when the moved-particle check applies: a skin > 0 and the positions of the last build saved.
+  bool list_positions_saved() const { return cfg_.neighbour_skin > 0.0 && xb_.size() == p_.size(); }
   void build_neighbour_list_at_saved_positions();
   // The predictor and the EOS/artificial-stress pass in one parallel region; returns whether some
-  // particle moved more than skin/2 since the last list build (the check of update_neighbour_list).
+  // particle moved more than skin/2 since the last list build.
   bool predict_and_prepare();
   // The two passes over particles [i0, i1) (one thread's range in predict_and_prepare): save y^n and
   // predict y^{n+1/2}; EOS + artificial stress tensor per particle, returning whether a particle of the
