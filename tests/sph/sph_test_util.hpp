@@ -44,4 +44,15 @@ inline void workpiece_momentum(const Particles& p, double& px, double& py) {
 // Aluminium of the paper (docs/numerics.md §0).
 inline ElasticPlastic aluminium() { return ElasticPlastic{}; }
 
+// A 10 x 10 aluminium block of spacing dx at rest, stress-free, filling [0, 10 dx]^2 inside a grid with a
+// margin of 10 dx; initialize() already called.
+struct RestingBlock {
+  ElasticPlastic mat;
+  Solver s;
+  RestingBlock(SolverConfig cfg, double dx) : s(cfg, mat, dx, -10 * dx, 20 * dx, -10 * dx, 20 * dx) {
+    add_block(s.particles(), 10, 10, dx, 0, 0, mat.rho0, Body::Workpiece);
+    s.initialize();
+  }
+};
+
 }  // namespace cc::sph::testutil

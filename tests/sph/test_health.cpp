@@ -14,14 +14,9 @@ using namespace cc::sph;
 namespace {
 constexpr double kDx = 1e-4;
 
-// 10 x 10 aluminium block at rest inside a grid with a margin of 10 dx.
-struct Block {
-  ElasticPlastic mat;
-  Solver s;
-  explicit Block(SolverConfig cfg) : s(cfg, mat, kDx, -10 * kDx, 20 * kDx, -10 * kDx, 20 * kDx) {
-    testutil::add_block(s.particles(), 10, 10, kDx, 0, 0, mat.rho0, Body::Workpiece);
-    s.initialize();
-  }
+// 10 x 10 aluminium block at rest inside a grid with a margin of 10 dx (tests/sph/sph_test_util.hpp).
+struct Block : testutil::RestingBlock {
+  explicit Block(SolverConfig cfg) : RestingBlock(cfg, kDx) {}
 };
 
 void expect_names(const UnstableError& e, const std::string& check) {

@@ -3,8 +3,8 @@
 // check that always fires gives the same forces (only slower) and one that never fires loses pairs
 // slowly, so neither shows in a force test: this counts the builds.
 #include <gtest/gtest.h>
-#include <omp.h>
 
+#include "one_thread.hpp"
 #include "sph/solver.hpp"
 #include "sph_test_util.hpp"
 
@@ -13,34 +13,16 @@ using namespace cc::sph;
 namespace {
 constexpr double kDx = 1e-4;
 
-// Runs the scope with `n` OpenMP threads and restores the previous count (the check is an OR over the
-// threads' ranges of predict_and_prepare: a range left out or a lost flag shows with 2 threads).
-class Threads {
- public:
-  explicit Threads(int n) : prev_(omp_get_max_threads()) { omp_set_num_threads(n); }
-  ~Threads() { omp_set_num_threads(prev_); }
-  Threads(const Threads&) = delete;
-  Threads& operator=(const Threads&) = delete;
-
- private:
-  int prev_;
-};
-
-// 10 x 10 aluminium block at rest, stress-free, inside a grid with a margin of 10 dx.
-struct Block {
-  ElasticPlastic mat;
-  Solver s;
-  explicit Block(SolverConfig cfg) : s(cfg, mat, kDx, -10 * kDx, 20 * kDx, -10 * kDx, 20 * kDx) {
-    testutil::add_block(s.particles(), 10, 10, kDx, 0, 0, mat.rho0, Body::Workpiece);
-    s.initialize();
-  }
+// 10 x 10 aluminium block at rest inside a grid with a margin of 10 dx (tests/sph/sph_test_util.hpp).
+struct Block : testutil::RestingBlock {
+  explicit Block(SolverConfig cfg) : RestingBlock(cfg, kDx) {}
 };
 }  // namespace
 
 // At rest nothing moves: the list of initialize() (build 1) serves every step.
 TEST(VerletRebuild, BlockAtRestKeepsItsList) {
   for (int threads : {1, 2}) {
-    const Threads use(threads);
+    const cc::test::Threads use(threads);  // the check ORs over the threads' ranges
     SolverConfig cfg;
     Block b(cfg);
     ASSERT_EQ(b.s.neighbour_builds(), 1);
@@ -57,7 +39,7 @@ TEST(VerletRebuild, BlockAtRestKeepsItsList) {
 // >= 5.9 % of skin/2 from the threshold, far beyond the round-off of the positions, so the count is exact.
 TEST(VerletRebuild, TranslatingBlockRebuildsWhenItHasMovedHalfTheSkin) {
   for (int threads : {1, 2}) {
-    const Threads use(threads);
+    const cc::test::Threads use(threads);  // the check ORs over the threads' ranges
     SolverConfig cfg;
     Block b(cfg);
     const double half_skin = 0.5 * cfg.neighbour_skin * b.s.h();
