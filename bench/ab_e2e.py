@@ -12,7 +12,8 @@ apart, so the host's slow drift cancels in the ratio) with its range, and of the
 cost per particle-step [ns] from the driver's `time_*_s` attributes. On a shared or drifting host, compare
 only the two builds of one invocation.
 
-A and B may be the same executable with different environments (--a-env, --b-env: VAR=VALUE,...; e.g.
+A and B may be the same executable with different driver options (--a-args, --b-args: e.g. --b-args
+"--pair-list half") or environments (--a-env, --b-env: VAR=VALUE,...; e.g.
 --a-env GOMP_SPINCOUNT=300000 gives libgomp's default spin with the driver's own wait policy off, see
 drivers/wait_policy.hpp). --load runs everything with one competing CPU-bound process (bench/e2e.py).
 """
@@ -32,12 +33,12 @@ import h5py  # noqa: E402
 from e2e import competing_load  # noqa: E402
 
 
-def run(binary, res, model, t_end_ms, threads, out, env=None):
+def run(binary, res, model, t_end_ms, threads, out, env=None, extra=()):
     """One orthogonal run; returns its particle-steps/s [M/s] and the pair-loop, tool and total cost per
     particle-step [ns] from the driver's attributes. Exits with the command and its output if it fails."""
     tool = ["--tool", "fem", "--cf", "0.17"] if model == "fem" else ["--tool", "sph"]
     args = ["--scene", "orthogonal", *tool, "--resolution", str(res), "--t-end-ms", str(t_end_ms),
-            "--frames", "0", "--threads", str(threads)] + (["--length-mm", "3.2"] if res < 10 else [])
+            "--frames", "0", "--threads", str(threads)] + (["--length-mm", "3.2"] if res < 10 else []) + list(extra)
     rc, _, text, argv = cclib.run_driver(binary, args, out, env=env)
     if rc != 0:
         sys.exit(f"{' '.join(argv)} failed ({rc}):\n{text}")
@@ -67,6 +68,8 @@ def main(argv=None):
                     help="RESOLUTION:fem|sph:T_END_MS,... (default 10:fem:0.02,20:fem:0.01)")
     ap.add_argument("--a-env", default="", help="VAR=VALUE,... added to A's environment")
     ap.add_argument("--b-env", default="", help="VAR=VALUE,... added to B's environment")
+    ap.add_argument("--a-args", default="", help="driver options added to A's command line (split at spaces)")
+    ap.add_argument("--b-args", default="", help="driver options added to B's command line (split at spaces)")
     ap.add_argument("--load", action="store_true", help="one competing CPU-bound process throughout")
     a = ap.parse_args(argv)
     if a.rounds < 1:
@@ -83,6 +86,7 @@ def main(argv=None):
             env[k] = v
         envs[name] = env
     bins = [("A", a.a), ("B", a.b)]
+    extras = {"A": a.a_args.split(), "B": a.b_args.split()}
     samples = {}
     with tempfile.TemporaryDirectory() as tmp, competing_load(a.load):
         out = os.path.join(tmp, "run.h5")
@@ -91,10 +95,10 @@ def main(argv=None):
                 for name, binary in (bins if r % 2 == 0 else bins[::-1]):
                     for th in ((1, 2) if r % 2 == 0 else (2, 1)):
                         samples.setdefault((res, model, name, th), []).append(
-                            run(binary, res, model, t_end, th, out, envs[name]))
+                            run(binary, res, model, t_end, th, out, envs[name], extras[name]))
             print(f"# round {r + 1} of {a.rounds} done", file=sys.stderr, flush=True)
     for name, binary in bins:
-        print(f"# {name} = {binary} {getattr(a, name.lower() + '_env')}")
+        print(f"# {name} = {binary} {' '.join(extras[name])} {getattr(a, name.lower() + '_env')}")
     if a.load:
         print("# with one competing CPU-bound process (yes > /dev/null)")
     rows = []

@@ -5,7 +5,8 @@
 // step); Arg 3: particle order in memory (0 = row by row as generated, like the scenes; 1 = shuffled
 // with a fixed seed, the worst case; 2 = Morton (Z) order of the cells of side 2h, what sorting by cell
 // gives); Arg 4: pair list (0 = full list, gather, the default: each particle sums over all its neighbours;
-// 1 = half list, each pair once with Newton's third law, SolverConfig::pair_list). Counters: particle_steps/s (all particles x steps / wall time), the share of the step in
+// 1 = half list, each pair once with Newton's third law; 2 = cluster list, the gather over clusters of 8
+// consecutive particles; SolverConfig::pair_list). Counters: particle_steps/s (all particles x steps / wall time), the share of the step in
 // each solver phase (Solver::phase_times), list builds per step, solver bytes per particle.
 // VmHWM is the peak RSS of the whole benchmark process so far (largest case run before it).
 #include <benchmark/benchmark.h>
@@ -42,7 +43,7 @@ void BM_SolverStep(benchmark::State& state) {
   SolverConfig cfg;
   cfg.health_every = 10;
   cfg.neighbour_skin = static_cast<double>(state.range(2)) / 100.0;
-  cfg.pair_list = state.range(4) == 1 ? PairList::Half : PairList::Full;
+  cfg.pair_list = state.range(4) == 1 ? PairList::Half : state.range(4) == 2 ? PairList::Cluster : PairList::Full;
   const double dx = 1e-5, h = cfg.h_over_dx * dx, L = n * dx;
   Solver s(cfg, mat, dx, -10 * dx, L + 10 * dx, -10 * dx, L + 10 * dx);
   auto& p = s.particles();
@@ -104,7 +105,7 @@ BENCHMARK(BM_SolverStep)
     ->Args({100, 1, 0, 0, 0})
     ->Args({100, 2, 0, 0, 0})
     ->ArgsProduct({{100, 447}, {1, 2}, {20}, {1, 2}, {0}})  // memory order: shuffled, Morton
-    ->ArgsProduct({{100, 316}, {1, 2}, {20}, {0}, {1}})     // half list
+    ->ArgsProduct({{100, 316}, {1, 2}, {20}, {0}, {1, 2}})  // half list, cluster list
     ->ArgNames({"side", "threads", "skin_pct", "order", "pairs"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

@@ -269,6 +269,12 @@ void solver_rows(TableBuilder& t) {
          "force sample interval: each sample is the mean per-step force over this much simulated time", "0.5",
          open_lo(0, 1000));
   t.flag("gradient-correction", &Options::gradient_correction, "Randles-Libersky correction of the velocity gradient");
+  using cc::sph::PairList;
+  t.named<PairList>("pair-list", {{"cluster", PairList::Cluster}, {"half", PairList::Half}, {"full", PairList::Full}},
+                    "how the pair loop visits the pairs (the same sums in another order: forces agree to round-off): "
+                    "cluster = each particle over clusters of 8 consecutive particles (fastest, docs/performance.md), "
+                    "half = each pair once (Newton's third law), full = each pair from both sides",
+                    "cluster", &Options::pair_list);
   t.integer("health-every", &Options::health_every, "time steps between health checks (NaN, density bounds)", "10",
             closed(1, 1000000));
   t.real("rho-ratio-min", &Options::rho_ratio_min, "-",

@@ -114,6 +114,7 @@ struct Options {
   double ramp_us = 2.0;                   // --ramp-us tool start ramp (velocity 0 -> full) [us], [0, 1000]
   cc::sph::ContinuityForm continuity = cc::sph::ContinuityForm::Volume;  // --continuity volume|mass
   bool gradient_correction = false;
+  cc::sph::PairList pair_list = cc::sph::PairList::Cluster;  // --pair-list cluster|half|full (same physics)
   bool contact_fcl = true;                // --contact-query fcl|exact (FE tool proximity)
   double sample_us = 0.5;                 // --sample-us force sample interval [us], (0, 1000]       // --gradient-correction Randles-Libersky correction of grad v
   int health_every = 10;                  // --health-every steps between health checks [count], 1..1000000

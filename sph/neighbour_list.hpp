@@ -5,10 +5,12 @@
 // valid until some particle has moved more than skin/2 since the build (then two particles can
 // have closed the gap by at most skin); the solver checks that every step and rebuilds.
 // Storage is 64-byte aligned so that the vectorised pair loop sees the same alignment in every run.
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
 #include <new>
+#include <stdexcept>
 #include <vector>
 
 #include "sph/neighbour_grid.hpp"
@@ -42,6 +44,21 @@ class NeighbourList {
   template <class Wanted>
   void build_full_rows(const NeighbourList& half, Wanted row_wanted);
 
+  // Cluster rows (PairList::Cluster, docs/numerics.md §9): the particles are grouped into clusters of
+  // kClusterLanes consecutive indices (cluster c = particles kClusterLanes c, ..., kClusterLanes c + 7,
+  // the last one possibly shorter); row i lists, ascending, the ids of the clusters that hold some
+  // j != i with |x_i - x_j| < radius and !skip(i, j). A pair loop visits all lanes of a listed cluster
+  // (contiguous loads, no gather) and masks the rest. Same two parallel passes as build(); the rows
+  // are sets, so their content and order do not depend on the thread count.
+  static constexpr std::uint32_t kClusterLanes = 8;
+  template <class Skip>
+  void build_clusters(const NeighbourGrid& grid, const double* x, const double* y, std::size_t n,
+                      double radius, Skip skip);
+  // As build(), but only the rows with row_wanted(i) true are filled (the others stay empty).
+  template <class Wanted, class Skip>
+  void build_rows(const NeighbourGrid& grid, const double* x, const double* y, std::size_t n,
+                  double radius, Wanted row_wanted, Skip skip);
+
   std::size_t size() const { return n_; }
   void invalidate() { n_ = 0; }  // size 0 until the next build; keeps the storage
   std::uint32_t count(std::size_t i) const { return offset_[i + 1] - offset_[i]; }
@@ -67,6 +84,15 @@ class NeighbourList {
 template <class Skip>
 void NeighbourList::build(const NeighbourGrid& grid, const double* x, const double* y,
                           std::size_t n, double radius, Skip skip) {
+  build_rows(grid, x, y, n, radius, [](std::size_t) { return true; }, skip);
+}
+
+template <class Wanted, class Skip>
+void NeighbourList::build_rows(const NeighbourGrid& grid, const double* x, const double* y,
+                               std::size_t n, double radius, Wanted row_wanted, Skip skip) {
+  // the grid's 3 x 3 cells around a particle hold every j within one cell size, and only those
+  if (!(radius <= grid.cell_size()))
+    throw std::invalid_argument("neighbour list: radius exceeds the grid cell size (pairs would be missed)");
   const double r2max = radius * radius;
   n_ = n;
   offset_.resize(n + 1);
@@ -76,7 +102,7 @@ void NeighbourList::build(const NeighbourGrid& grid, const double* x, const doub
     const std::size_t i = static_cast<std::size_t>(ii);
     std::uint32_t c = 0;
     const double xi = x[i], yi = y[i];
-    grid.for_each_candidate(i, [&](std::size_t j) {
+    if (row_wanted(i)) grid.for_each_candidate(i, [&](std::size_t j) {
       const double dx = xi - x[j], dy = yi - y[j];
       c += (j != i && dx * dx + dy * dy < r2max && !skip(i, j)) ? 1u : 0u;
     });
@@ -90,10 +116,58 @@ void NeighbourList::build(const NeighbourGrid& grid, const double* x, const doub
     const std::size_t i = static_cast<std::size_t>(ii);
     std::uint32_t* out = nbr_.data() + offset_[i];
     const double xi = x[i], yi = y[i];
-    grid.for_each_candidate(i, [&](std::size_t j) {
+    if (row_wanted(i)) grid.for_each_candidate(i, [&](std::size_t j) {
       const double dx = xi - x[j], dy = yi - y[j];
       if (j != i && dx * dx + dy * dy < r2max && !skip(i, j)) *out++ = static_cast<std::uint32_t>(j);
     });
+  }
+  ++builds_;
+}
+
+template <class Skip>
+void NeighbourList::build_clusters(const NeighbourGrid& grid, const double* x, const double* y,
+                                   std::size_t n, double radius, Skip skip) {
+  if (!(radius <= grid.cell_size()))
+    throw std::invalid_argument("neighbour list: radius exceeds the grid cell size (pairs would be missed)");
+  const double r2max = radius * radius;
+  n_ = n;
+  offset_.resize(n + 1);
+  const long nl = static_cast<long>(n);
+  // row i into buf: the clusters of its neighbours, sorted, each once
+  const auto row = [&](std::size_t i, std::vector<std::uint32_t>& buf) {
+    buf.clear();
+    const double xi = x[i], yi = y[i];
+    grid.for_each_candidate(i, [&](std::size_t j) {
+      const double dx = xi - x[j], dy = yi - y[j];
+      if (j != i && dx * dx + dy * dy < r2max && !skip(i, j))
+        buf.push_back(static_cast<std::uint32_t>(j / kClusterLanes));
+    });
+    std::sort(buf.begin(), buf.end());
+    buf.erase(std::unique(buf.begin(), buf.end()), buf.end());
+  };
+#pragma omp parallel
+  {
+    std::vector<std::uint32_t> buf;  // one per thread and build, reused for every row
+    buf.reserve(256);
+#pragma omp for schedule(static)
+    for (long ii = 0; ii < nl; ++ii) {
+      row(static_cast<std::size_t>(ii), buf);
+      offset_[static_cast<std::size_t>(ii) + 1] = static_cast<std::uint32_t>(buf.size());
+    }
+  }
+  offset_[0] = 0;
+  for (std::size_t i = 0; i < n; ++i) offset_[i + 1] += offset_[i];
+  if (nbr_.size() < offset_[n]) nbr_.resize(offset_[n] + offset_[n] / 8);
+#pragma omp parallel
+  {
+    std::vector<std::uint32_t> buf;
+    buf.reserve(256);
+#pragma omp for schedule(static)
+    for (long ii = 0; ii < nl; ++ii) {
+      const std::size_t i = static_cast<std::size_t>(ii);
+      row(i, buf);
+      std::copy(buf.begin(), buf.end(), nbr_.begin() + offset_[i]);
+    }
   }
   ++builds_;
 }

@@ -54,7 +54,9 @@ double Budgets::momentum_residual() const {
 Solver::Solver(SolverConfig cfg, ElasticPlastic mat, double dx, double xmin, double xmax,
                double ymin, double ymax)
     : cfg_(cfg), mat_(mat), dx_(dx), h_(cfg.h_over_dx * dx),
-      grid_(xmin, xmax, ymin, ymax, 2.0 * cfg.h_over_dx * dx) {
+      // cell = the Verlet list's radius, so that every pair of the list lies in adjacent cells (h_ is
+      // initialised before grid_)
+      grid_(xmin, xmax, ymin, ymax, list_radius()) {
   if (!(dx > 0)) throw std::invalid_argument("solver: dx must be > 0");
   if (!(cfg.cfl > 0)) throw std::invalid_argument("solver: cfl must be > 0");
   if (!(cfg.h_over_dx >= 1.0)) throw std::invalid_argument("solver: h/dx must be >= 1");
@@ -93,7 +95,7 @@ void Solver::initialize() {
   const std::size_t n = p_.size();
   for (auto* v : {&x0_, &y0_, &vx0_, &vy0_, &rho0_, &sxx0_, &syy0_, &sxy0_, &szz0_, &e0_, &dxdt_,
                   &dydt_, &dsxx_, &dsyy_, &dsxy_, &dszz_, &c_, &rxx_, &ryy_, &rxy_, &vol_, &sexx_,
-                  &seyy_, &wp_})
+                  &seyy_, &wp_, &tl_})
     v->assign(n, 0.0);
   nnb_.assign(n, 0);
   // Optional material state: allocated only for the model that uses it (EPP, thermal off: none at all).
@@ -253,6 +255,7 @@ bool Solver::prepare_pass(long i0, long i1) {
   double* __restrict SEXX = sexx_.data();
   double* __restrict SEYY = seyy_.data();
   double* __restrict WP = wp_.data();
+  double* __restrict TL = tl_.data();
   int moved = 0;
 #pragma omp simd reduction(| : moved)
   for (long i = i0; i < i1; ++i) {
@@ -276,6 +279,7 @@ bool Solver::prepare_pass(long i0, long i1) {
     SEXX[i] = sxx - pr;
     SEYY[i] = syy - pr;
     WP[i] = B[i] == kWp ? 1.0 : 0.0;
+    TL[i] = tool ? 1.0 : 0.0;
     double rxx, ryy, rxy;
     pair::artificial_stress_tensor(eps, rho, sxx - pr, syy - pr, sxy, rxx, ryy, rxy);
     const double on = tool ? 0.0 : as;
@@ -295,7 +299,7 @@ struct Solver::PairView {
   double k2_wp, k2_tool, k_mix, eta2;       // conduction: pair conductivities 2k (same body), Cleary-Monaghan
                                             //   value across workpiece-tool, (eta h)^2 [W/(m K)], [m^2]
   bool mass_form;
-  const double *X, *Y, *VX, *VY, *RHO, *M, *VOL, *SEXX, *SEYY, *SXX, *SYY, *SXY, *C, *RXX, *RYY, *RXY, *WP;
+  const double *X, *Y, *VX, *VY, *RHO, *M, *VOL, *SEXX, *SEYY, *SXX, *SYY, *SXY, *C, *RXX, *RYY, *RXY, *WP, *TL;
   const std::uint8_t* B;
   const double* T;  // temperature [K] (conduction only, else nullptr)
   double *DRHO, *AX, *AY, *DE, *XSX, *XSY, *DSXX, *DSYY, *DSXY, *DSZZ;
@@ -315,7 +319,7 @@ Solver::PairView Solver::pair_view() {
                   cfg_.continuity == ContinuityForm::Mass,
                   p_.x.data(), p_.y.data(), p_.vx.data(), p_.vy.data(), p_.rho.data(), p_.m.data(), vol_.data(),
                   sexx_.data(), seyy_.data(), p_.sxx.data(), p_.syy.data(), p_.sxy.data(), c_.data(), rxx_.data(),
-                  ryy_.data(), rxy_.data(), wp_.data(),
+                  ryy_.data(), rxy_.data(), wp_.data(), tl_.data(),
                   p_.body.data(), conduct_ ? p_.T.data() : nullptr,
                   p_.drho.data(), p_.ax.data(), p_.ay.data(), p_.de.data(), dxdt_.data(), dydt_.data(),
                   dsxx_.data(), dsyy_.data(), dsxy_.data(), dszz_.data(), conduct_ ? p_.qdot.data() : nullptr,
@@ -349,14 +353,19 @@ struct PairCore {
   pair::Vec2 f;     // A_ij grad_i W_ij
 };
 
-template <class K, bool AsN4, class View>
-inline PairCore pair_core(const K& kern, const View& v, const PairI& pi, std::uint32_t j) {
+// Always inlined (as the other per-pair functions below): an out-of-line call in a simd loop runs it lane
+// by lane (GCC 12 stopped inlining it into the cluster loop's many instantiations).
+// MaskToolPairs: i is a tool particle and the caller's candidates include tool particles (the cluster
+// lanes), whose pairs with i get mask 0 (the lists leave tool-tool pairs out).
+template <class K, bool AsN4, bool MaskToolPairs = false, class View>
+[[gnu::always_inline]] inline PairCore pair_core(const K& kern, const View& v, const PairI& pi, std::size_t j) {
   PairCore q;
   q.dx = pi.x - v.X[j];
   q.dy = pi.y - v.Y[j];
   const double r2 = q.dx * q.dx + q.dy * q.dy;
   // inside the support and not coincident (coincident particles have no defined direction)
   q.mk = (r2 < v.supp2 && r2 > v.tiny2) ? 1.0 : 0.0;
+  if constexpr (MaskToolPairs) q.mk *= 1.0 - v.TL[j];  // i is a tool particle (TL: 1 or 0, so exact)
   const double r = std::sqrt(r2 > v.tiny2 ? r2 : v.tiny2);
   const double dw = pair::kernel_gradient_factor(kern, r, q.mk);
   q.F = dw;
@@ -372,7 +381,7 @@ inline PairCore pair_core(const K& kern, const View& v, const PairI& pi, std::ui
   const double inv_rr = pair::inverse_density_product(q.volj, pi.inv_rho, q.mj);
   const double f_as = pair::artificial_stress_weight<AsN4>(q.w * v.inv_wdx, v.as_n) * v.as;
   const double vr = -(q.dvx * q.dx + q.dvy * q.dy);  // v_ij . r_ij
-  const double avij = (pi.tool || v.B[j] == kTool) ? v.tool_av : 1.0;  // --sph-tool-viscosity
+  const double avij = (pi.tool || v.TL[j] != 0.0) ? v.tool_av : 1.0;  // --sph-tool-viscosity
   const double visc = v.av * avij *
                       pair::artificial_viscosity(vr, r2, v.h, v.eta2h2, v.alpha, v.beta, 0.5 * (pi.c + v.C[j]),
                                                  0.5 * (pi.rho + q.rhoj));
@@ -392,10 +401,44 @@ struct PairSums {
 
 // Heat flow from j into i [W/m] (sph/thermal.hpp): the pair conductivity by the bodies of i and j.
 template <class View>
-inline double pair_heat(const View& v, const PairI& pi, double vol_i, double T_i, std::uint32_t j, const PairCore& q) {
-  const bool tool_j = v.B[j] == kTool;
+[[gnu::always_inline]] inline double pair_heat(const View& v, const PairI& pi, double vol_i, double T_i, std::size_t j, const PairCore& q) {
+  const bool tool_j = v.TL[j] != 0.0;
   const double kij = pi.tool != tool_j ? v.k_mix : (pi.tool ? v.k2_tool : v.k2_wp);
   return pair::conduction_heat_flow(vol_i, q.volj, kij, T_i, v.T[j], q.F, q.r2, v.eta2);
+}
+
+// What pair (i, j) adds to the sums of i in a gather (the full list and the cluster lanes): each
+// PairSums member's term, with the sign it is summed with.
+template <class K, bool AsN4, bool Corr, bool Heat, bool MaskToolPairs, class View>
+[[gnu::always_inline]] inline PairSums gather_terms(const K& kern, const View& v, const PairI& pi, double voli, double Ti, std::size_t j) {
+  const PairCore q = pair_core<K, AsN4, MaskToolPairs>(kern, v, pi, j);
+  PairSums t;
+  const pair::Tensor2 l = pair::weighted_outer(q.volj, q.dvx, q.dvy, q.gx, q.gy);  // paper Eq. (16)
+  t.lxx = l.xx;
+  t.lxy = l.xy;
+  t.lyx = l.yx;
+  t.lyy = l.yy;
+  if constexpr (Corr) {  // N_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij, docs/numerics.md §2.1
+    const pair::Tensor2 c = pair::weighted_outer(q.volj, q.dx, q.dy, q.gx, q.gy);
+    t.nxx = -c.xx;
+    t.nxy = -c.xy;
+    t.nyx = -c.yx;
+    t.nyy = -c.yy;
+  } else {
+    t.nxx = t.nxy = t.nyx = t.nyy = 0.0;
+  }
+  t.drho_mass = -pair::continuity_mass_term(q.mj, q.dvx, q.dvy, q.gx, q.gy);  // used if mass form
+  t.ax = q.mj * q.f.x;
+  t.ay = q.mj * q.f.y;
+  const double wpj = v.WP[j];
+  t.de = pair::conjugate_energy_share(pi.wp, wpj) * q.mj * pair::pair_work(q.dvx, q.dvy, q.f);
+  // XSPH over workpiece neighbours of workpiece particles only, docs/numerics.md §3.3
+  const double wk = pair::xsph_weight(q.mk * wpj * q.w * q.mj, pi.rho, q.rhoj);
+  t.xsx = wk * q.dvx;
+  t.xsy = wk * q.dvy;
+  t.cnt = q.mk;
+  t.qd = Heat ? pair_heat(v, pi, voli, Ti, j, q) : 0.0;  // conduction, Cleary & Monaghan (1999)
+  return t;
 }
 
 // The per-particle rates from the pair sums: corrected L, Jaumann stress rate (docs/numerics.md §2.5),
@@ -460,34 +503,116 @@ void Solver::pair_loop(const K& kern) {
       const int nc = static_cast<int>(nl.count(i));
   #pragma omp simd reduction(+ : lxx, lxy, lyx, lyy, nxx, nxy, nyx, nyy, ax, ay, de, xsx, xsy, drho_mass, cnt, qd)
       for (int k = 0; k < nc; ++k) {
-        const std::uint32_t j = nb[k];
-        const PairCore q = pair_core<K, AsN4>(kern, v, pi, j);
-        const pair::Tensor2 l = pair::weighted_outer(q.volj, q.dvx, q.dvy, q.gx, q.gy);  // paper Eq. (16)
-        lxx += l.xx;
-        lxy += l.xy;
-        lyx += l.yx;
-        lyy += l.yy;
-        if constexpr (Corr) {  // N_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij, docs/numerics.md §2.1
-          const pair::Tensor2 c = pair::weighted_outer(q.volj, q.dx, q.dy, q.gx, q.gy);
-          nxx -= c.xx;
-          nxy -= c.xy;
-          nyx -= c.yx;
-          nyy -= c.yy;
+        const PairSums t = gather_terms<K, AsN4, Corr, Heat, false>(kern, v, pi, voli, Ti, nb[k]);
+        lxx += t.lxx;
+        lxy += t.lxy;
+        lyx += t.lyx;
+        lyy += t.lyy;
+        if constexpr (Corr) {
+          nxx += t.nxx;
+          nxy += t.nxy;
+          nyx += t.nyx;
+          nyy += t.nyy;
         }
-        drho_mass -= pair::continuity_mass_term(q.mj, q.dvx, q.dvy, q.gx, q.gy);  // used if mass form
-        ax += q.mj * q.f.x;
-        ay += q.mj * q.f.y;
-        const double wpj = v.WP[j];
-        de += pair::conjugate_energy_share(pi.wp, wpj) * q.mj * pair::pair_work(q.dvx, q.dvy, q.f);
-        // XSPH over workpiece neighbours of workpiece particles only, docs/numerics.md §3.3
-        const double wk = pair::xsph_weight(q.mk * wpj * q.w * q.mj, pi.rho, q.rhoj);
-        xsx += wk * q.dvx;
-        xsy += wk * q.dvy;
-        cnt += q.mk;
-        if constexpr (Heat) qd += pair_heat(v, pi, voli, Ti, j, q);  // conduction, Cleary & Monaghan (1999)
+        drho_mass += t.drho_mass;
+        ax += t.ax;
+        ay += t.ay;
+        de += t.de;
+        xsx += t.xsx;
+        xsy += t.xsy;
+        cnt += t.cnt;
+        if constexpr (Heat) qd += t.qd;
       }
       finish_particle<Corr, Heat>(v, i, PairSums{lxx, lxy, lyx, lyy, nxx, nxy, nyx, nyy, ax, ay, de, xsx, xsy,
                                                  drho_mass, cnt, qd});
+    }
+  }
+}
+
+namespace {
+constexpr std::size_t kLanes = NeighbourList::kClusterLanes;
+constexpr int kSums = 16;  // the PairSums members, in declaration order
+
+// One cluster's lanes j0, ..., j0 + m - 1 of particle i's gather: lane l adds pair (i, j0 + l) to its own
+// running sums acc[.][l]. m = kLanes (a full cluster: a constant trip count, one vector per quantity) or,
+// for the last and shorter cluster, Tail = true and m = nlanes.
+template <class K, bool AsN4, bool Corr, bool Heat, bool MaskTool, bool Tail, class View>
+[[gnu::always_inline]] inline void cluster_lanes(const K& kern, const View& v, const PairI& pi, double voli, double Ti, std::size_t j0,
+                          std::size_t nlanes, double (&acc)[kSums][kLanes]) {
+  const std::size_t m = Tail ? nlanes : kLanes;
+#pragma omp simd
+  for (std::size_t l = 0; l < m; ++l) {
+    const PairSums t = gather_terms<K, AsN4, Corr, Heat, MaskTool>(kern, v, pi, voli, Ti, j0 + l);
+    acc[0][l] += t.lxx;
+    acc[1][l] += t.lxy;
+    acc[2][l] += t.lyx;
+    acc[3][l] += t.lyy;
+    if constexpr (Corr) {
+      acc[4][l] += t.nxx;
+      acc[5][l] += t.nxy;
+      acc[6][l] += t.nyx;
+      acc[7][l] += t.nyy;
+    }
+    acc[8][l] += t.ax;
+    acc[9][l] += t.ay;
+    acc[10][l] += t.de;
+    acc[11][l] += t.xsx;
+    acc[12][l] += t.xsy;
+    acc[13][l] += t.drho_mass;
+    acc[14][l] += t.cnt;
+    if constexpr (Heat) acc[15][l] += t.qd;
+  }
+}
+
+// Particle i's row of clusters (MaskTool: i is a tool particle, so tool lanes are masked).
+template <class K, bool AsN4, bool Corr, bool Heat, bool MaskTool, class View>
+inline void cluster_row(const K& kern, const View& v, const PairI& pi, double voli, double Ti,
+                        const std::uint32_t* __restrict row, std::uint32_t nc, std::size_t n,
+                        double (&acc)[kSums][kLanes]) {
+  for (std::uint32_t k = 0; k < nc; ++k) {
+    const std::size_t j0 = static_cast<std::size_t>(row[k]) * kLanes;
+    if (j0 + kLanes <= n) cluster_lanes<K, AsN4, Corr, Heat, MaskTool, false>(kern, v, pi, voli, Ti, j0, kLanes, acc);
+    else cluster_lanes<K, AsN4, Corr, Heat, MaskTool, true>(kern, v, pi, voli, Ti, j0, n - j0, acc);
+  }
+}
+}  // namespace
+
+// The gather over clusters (PairList::Cluster): particle i visits every lane of each cluster of its row
+// (NeighbourList::build_clusters: kClusterLanes consecutive particles), so the neighbour values are
+// contiguous vector loads instead of the list's indexed ones; lanes outside the support, i itself and
+// tool-tool lanes get mask 0 (exact zeros). Each lane keeps its own running sums over the row, and the
+// lanes are added in lane order at the end: every sum is formed in one order, whatever the thread count
+// (i is gathered by one thread). The last cluster may be shorter than kClusterLanes.
+template <class K, bool AsN4, bool Corr, bool Heat>
+void Solver::pair_loop_cluster(const K& kern) {
+  if (nlist_.size() != p_.size()) throw std::logic_error("Solver::pair_loop: neighbour list out of date");
+  const PairView v = pair_view();
+  const NeighbourList& nl = nlist_;
+  const std::size_t n = p_.size();
+  constexpr std::size_t L = kLanes;
+#pragma omp parallel
+  {
+    const std::size_t parts = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t part = static_cast<std::size_t>(omp_get_thread_num());
+    const std::size_t i_end = nl.balanced_split(part + 1, parts, 1);  // work: clusters (+ 1 per particle)
+    const PairView vt = v;  // the thread's own copy: the lane loop stores to acc, which must not look aliased
+    alignas(64) double acc[kSums][L];
+    for (std::size_t i = nl.balanced_split(part, parts, 1); i < i_end; ++i) {
+      const PairI pi = load_pair_i(v, i);
+      const double voli = v.VOL[i], Ti = Heat ? v.T[i] : 0.0;
+      for (int q = 0; q < kSums; ++q)
+        for (std::size_t l = 0; l < L; ++l) acc[q][l] = 0.0;
+      if (pi.tool) cluster_row<K, AsN4, Corr, Heat, true>(kern, vt, pi, voli, Ti, nl.list(i), nl.count(i), n, acc);
+      else cluster_row<K, AsN4, Corr, Heat, false>(kern, vt, pi, voli, Ti, nl.list(i), nl.count(i), n, acc);
+      double sum[kSums];
+      for (int q = 0; q < kSums; ++q) {
+        double a = acc[q][0];
+        for (std::size_t l = 1; l < L; ++l) a += acc[q][l];
+        sum[q] = a;
+      }
+      finish_particle<Corr, Heat>(v, i, PairSums{sum[0], sum[1], sum[2], sum[3], sum[4], sum[5], sum[6], sum[7],
+                                                 sum[8], sum[9], sum[10], sum[11], sum[12], sum[13], sum[14],
+                                                 sum[15]});
     }
   }
 }
@@ -659,6 +784,13 @@ void Solver::dispatch_pair_loop() {
   auto run_heat = [&](const auto& kern, auto heat) {
     using Kern = std::decay_t<decltype(kern)>;
     constexpr bool H = decltype(heat)::value;
+    if (cfg_.pair_list == PairList::Cluster) {
+      if (n4 && !corr) pair_loop_cluster<Kern, true, false, H>(kern);
+      else if (n4 && corr) pair_loop_cluster<Kern, true, true, H>(kern);
+      else if (!n4 && !corr) pair_loop_cluster<Kern, false, false, H>(kern);
+      else pair_loop_cluster<Kern, false, true, H>(kern);
+      return;
+    }
     if (cfg_.pair_list == PairList::Half) {
       if (n4 && !corr) pair_loop_half<Kern, true, false, H>(kern);
       else if (n4 && corr) pair_loop_half<Kern, true, true, H>(kern);
@@ -697,7 +829,7 @@ void Solver::build_neighbour_list_at_saved_positions() {
                             ": particle " + std::to_string(e.particle()) + ": " + e.what());
   }
   const std::uint8_t* B = p_.body.data();
-  const double radius = (2.0 + std::max(0.0, cfg_.neighbour_skin)) * h_;
+  const double radius = list_radius();
   if (cfg_.pair_list == PairList::Half) {
     nlist_.build(grid_, xb_.data(), yb_.data(), p_.size(), radius,
                  [B](std::size_t i, std::size_t j) { return j < i || (B[i] == kTool && B[j] == kTool); });
@@ -705,6 +837,10 @@ void Solver::build_neighbour_list_at_saved_positions() {
     const std::size_t nq = (cfg_.gradient_correction ? 15 : 11) + (conduct_ ? 1 : 0);
     pair_acc_.assign(nq * pair_blocks_.stride(), 0.0);  // slots must start at 0 (the merge clears them)
     tool_rows_.invalidate();  // out of date: wall_neighbours() builds them when a tool asks
+  } else if (cfg_.pair_list == PairList::Cluster) {
+    nlist_.build_clusters(grid_, xb_.data(), yb_.data(), p_.size(), radius,
+                          [B](std::size_t i, std::size_t j) { return B[i] == kTool && B[j] == kTool; });
+    tool_rows_.invalidate();
   } else {
     nlist_.build(grid_, xb_.data(), yb_.data(), p_.size(), radius,
                  [B](std::size_t i, std::size_t j) { return B[i] == kTool && B[j] == kTool; });
@@ -713,12 +849,21 @@ void Solver::build_neighbour_list_at_saved_positions() {
 
 // The list a tool's wall-state rule reads (Tool::reads_neighbours): the Verlet list itself, or with the
 // half list the full rows of the tool particles, built once per list build and only if a tool asks.
+// With the cluster list (whose entries are clusters, not particles) the tool rows are found on the grid of
+// the list build, at its positions, in the grid's order (as the full list's rows).
 const NeighbourList& Solver::wall_neighbours() {
-  if (cfg_.pair_list != PairList::Half) return nlist_;
+  if (cfg_.pair_list == PairList::Full) return nlist_;
   if (tool_rows_.size() != p_.size() &&
       std::any_of(tools_.begin(), tools_.end(), [](const Tool* t) { return t->reads_neighbours(); })) {
     const std::uint8_t* B = p_.body.data();
-    tool_rows_.build_full_rows(nlist_, [B](std::size_t i) { return B[i] == kTool; });
+    if (cfg_.pair_list == PairList::Half) {
+      tool_rows_.build_full_rows(nlist_, [B](std::size_t i) { return B[i] == kTool; });
+    } else {
+      const double radius = list_radius();
+      tool_rows_.build_rows(grid_, xb_.data(), yb_.data(), p_.size(), radius,
+                            [B](std::size_t i) { return B[i] == kTool; },
+                            [B](std::size_t i, std::size_t j) { return B[i] == kTool && B[j] == kTool; });
+    }
   }
   return tool_rows_.size() == p_.size() ? tool_rows_ : nlist_;
 }
@@ -1173,7 +1318,7 @@ std::size_t Solver::memory_bytes() const {
   std::size_t b = 0;
   for (const ParticleField& f : kParticleFields) b += (p_.*f.member).capacity() * sizeof(double);
   for (const auto* v : {&x0_, &y0_, &vx0_, &vy0_, &rho0_, &sxx0_, &syy0_, &sxy0_, &szz0_, &e0_, &dxdt_, &dydt_,
-                        &dsxx_, &dsyy_, &dsxy_, &dszz_, &c_, &rxx_, &ryy_, &rxy_, &vol_, &sexx_, &seyy_, &wp_,
+                        &dsxx_, &dsyy_, &dsxy_, &dszz_, &c_, &rxx_, &ryy_, &rxy_, &vol_, &sexx_, &seyy_, &wp_, &tl_,
                         &xb_, &yb_, &inv_mc_, &dq_plastic_, &T0_, &thg_})
     b += v->capacity() * sizeof(double);
   b += p_.body.capacity() + nnb_.capacity() * sizeof(int) + grid_.bytes() + nlist_.bytes() + tool_rows_.bytes();

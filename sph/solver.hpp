@@ -14,6 +14,7 @@
 // Per step: tool to t+dt/2 -> grid -> EOS + artificial stress -> pair loop (with the Jaumann rate and, with
 // --thermal conduction, the heat flow) -> tool contribution -> tool-tool conduction -> corrector (T first) ->
 // radial return (+ plastic heat) -> tool to t+dt. Temperature: docs/numerics.md §2.7-§2.8.
+#include <algorithm>
 #include <cstddef>
 #include <limits>
 #include <memory>
@@ -39,8 +40,9 @@ enum class ContinuityForm {
 };
 
 // How the pair loop visits the pairs (issue 18): Half = each pair once from a list of j > i, applied to
-// both particles (Newton's third law); Full = every pair from both sides (the gather loop).
-enum class PairList { Half, Full };  // default Half (SolverConfig::pair_list); Full = the reference gather
+// both particles (Newton's third law); Full = every pair from both sides (the gather loop); Cluster = the
+// gather over clusters of 8 consecutive particles (contiguous vector loads, docs/numerics.md §9).
+enum class PairList { Half, Full, Cluster };  // default: SolverConfig::pair_list; Full = the reference gather
 
 struct SolverConfig {
   KernelType kernel = KernelType::CubicSpline;
@@ -57,7 +59,7 @@ struct SolverConfig {
   // Verlet-list skin as a fraction of h [-]: the list holds pairs closer than 2h + skin h and is
   // rebuilt once a particle has moved more than skin h / 2 since the last build; 0 = every step.
   double neighbour_skin = 0.2;
-  PairList pair_list = PairList::Half;  // Half measured 1.3x faster (docs/performance.md, issue 18)
+  PairList pair_list = PairList::Cluster;  // fastest measured (docs/performance.md, issue 18)
   int health_every = 10;           // steps between health checks
   double rho_ratio_min = 0.9;      // density ratio bounds of the health check [-]
   double rho_ratio_max = 1.1;
@@ -213,6 +215,7 @@ class Solver {
   PairView pair_view();
   template <class K, bool AsN4, bool Corr, bool Heat> void pair_loop(const K& kern);
   template <class K, bool AsN4, bool Corr, bool Heat> void pair_loop_half(const K& kern);
+  template <class K, bool AsN4, bool Corr, bool Heat> void pair_loop_cluster(const K& kern);
   void dispatch_pair_loop();
   // Rebuilds the grid and the Verlet list at the current positions if `moved` (predict_and_prepare()'s
   // finding: some particle moved more than skin/2 since the last build; true forces it) or the check
@@ -220,6 +223,8 @@ class Solver {
   void rebuild_neighbour_list_if(bool moved);
   // True when the moved-particle check applies: a skin > 0 and the positions of the last build saved.
   bool list_positions_saved() const { return cfg_.neighbour_skin > 0.0 && xb_.size() == p_.size(); }
+  // Radius of the Verlet list, 2h + skin h [m] (also the grid's cell size).
+  double list_radius() const { return (2.0 + std::max(0.0, cfg_.neighbour_skin)) * h_; }
   void build_neighbour_list_at_saved_positions();
   // The predictor and the EOS/artificial-stress pass in one parallel region; returns whether some
   // particle moved more than skin/2 since the last list build.
@@ -247,7 +252,7 @@ class Solver {
   Particles p_;
   NeighbourGrid grid_;
   NeighbourList nlist_;
-  NeighbourList tool_rows_;          // half list: full rows of the tool particles (Tool::reads_neighbours)
+  NeighbourList tool_rows_;          // half and cluster lists: full rows of the tool particles (Tool::reads_neighbours)
   PairBlocks pair_blocks_;           // fixed blocks and scatter slots of the half list
   std::vector<double> pair_acc_;     // per-quantity accumulators of the half-list pair loop (+ slots)
   std::vector<double> xb_, yb_;  // positions at the last list build (restart state)
@@ -259,7 +264,8 @@ class Solver {
   std::vector<double> dxdt_, dydt_, dsxx_, dsyy_, dsxy_, dszz_;
   // per-particle work arrays
   std::vector<double> c_, rxx_, ryy_, rxy_;            // sound speed, artificial stress tensor
-  std::vector<double> vol_, sexx_, seyy_, wp_;         // m/rho, S - p I (xx, yy), 1 for workpiece
+  std::vector<double> vol_, sexx_, seyy_, wp_, tl_;    // m/rho, S - p I (xx, yy), 1 for workpiece, 1 for tool
+                                                       //   (double, so the pair loops load no bytes)
   std::vector<int> nnb_;
   // heat (thermal modes only, else empty): 1/(m c) per particle, plastic heat of the step [J/m], T^n
   // (conduction), and the fixed conduction pairs between rigid tool particles (i, j, V_i V_j k_ij F r^2/(r^2+eta^2))

@@ -56,10 +56,10 @@ TEST(Conduction, PairTermIsAntisymmetric) {
 // An isolated block with a hot spot: conduction only moves heat, so sum m c T stays constant. The update
 // T^{n+1} = T^n + dt qdot / (m c) conserves it exactly up to round-off when sum qdot = 0 pair by pair;
 // 1e-10 relative over 10^4 steps allows ~1e-14 per step. The hot spot must also have spread (its peak rise
-// halved), so that a Laplacian that moves no heat fails. Both pair loops.
+// halved), so that a Laplacian that moves no heat fails. All three pair loops.
 TEST(Conduction, IsolatedBlockConservesHeat) {
   OneThread one;
-  for (const PairList pl : {PairList::Half, PairList::Full}) {
+  for (const PairList pl : {PairList::Half, PairList::Full, PairList::Cluster}) {
     const double dx = 1e-5;
     const ElasticPlastic mat;
     Solver s(conduction_config(pl), mat, dx, -5 * dx, 25 * dx, -5 * dx, 25 * dx);
@@ -76,7 +76,7 @@ TEST(Conduction, IsolatedBlockConservesHeat) {
     const double H1 = heat_content(s);
     const double peak = *std::max_element(p.T.begin(), p.T.end());
     std::printf("%s list: H drift %.3e relative, peak rise %.1f K (was 500 K), t = %.3g s\n",
-                pl == PairList::Half ? "half" : "full", std::abs(H1 - H0) / H0, peak - 300.0, s.time());
+                pl == PairList::Half ? "half" : pl == PairList::Full ? "full" : "cluster", std::abs(H1 - H0) / H0, peak - 300.0, s.time());
     EXPECT_LT(std::abs(H1 - H0) / H0, 1e-10);
     EXPECT_LT(peak - 300.0, 250.0);
     EXPECT_LT(s.budgets().heat_error(), 1e-10);  // the solver's own budget (nothing made: relative to H0)

@@ -170,36 +170,42 @@ TEST(Conservation, ThreadCountDeterminism) {
   EXPECT_NE(a.fx.back(), 0.0);
 }
 
-// Each pair once (half list, Newton's third law) and every pair from both sides (gather) are the same
-// sums in another order: the tool force series agree to round-off. 1e-9 relative: the two orders differ
-// by a few ulp per step, amplified over 200 steps of an elastic-plastic push to ~1e-12 here (measured);
-// a term missing on one side of the pair (e.g. the j-side of the energy or XSPH sum) gives > 1e-3.
+// Each pair once (half list, Newton's third law), the gather over clusters of 8 lanes (cluster list) and
+// every pair from both sides (gather) are the same sums in other orders: the tool force series agree to
+// round-off. 1e-9 relative: the orders differ by a few ulp per step, amplified over 200 steps of an
+// elastic-plastic push to ~1e-12 here (measured); a term missing on one side of the pair (e.g. the j-side
+// of the energy or XSPH sum) gives > 1e-3, a lane left unmasked (i itself, a tool-tool pair) more.
 // With XSPH and the gradient correction on, so that every scattered quantity is used.
-TEST(Conservation, HalfListEqualsGather) {
-  for (const bool corr : {false, true}) {
-    const PushRun a = run_push(200, PairList::Half, 0.5, corr);
-    const PushRun b = run_push(200, PairList::Full, 0.5, corr);
-    ASSERT_EQ(a.fx.size(), b.fx.size());
-    double scale = 0, worst = 0;
-    for (std::size_t k = 0; k < a.fx.size(); ++k) scale = std::max({scale, std::abs(b.fx[k]), std::abs(b.fy[k])});
-    for (std::size_t k = 0; k < a.fx.size(); ++k)
-      worst = std::max({worst, std::abs(a.fx[k] - b.fx[k]), std::abs(a.fy[k] - b.fy[k])});
-    std::printf("half vs gather (correction %d): max |dF| / max |F| = %.3g, momentum residual %.3g / %.3g\n",
-                int(corr), worst / scale, a.worst_momentum, b.worst_momentum);
-    EXPECT_GT(scale, 0.0);
-    EXPECT_LT(worst, 1e-9 * scale);
-    EXPECT_LT(a.worst_momentum, 1e-10);
-  }
-  // and the half list is bit-identical for 1 and 2 threads (fixed blocks, slots merged in slot order)
-  const int saved = omp_get_max_threads();
-  omp_set_num_threads(1);
-  const PushRun one = run_push(200, PairList::Half, 0.5, false);
-  omp_set_num_threads(2);
-  const PushRun two = run_push(200, PairList::Half, 0.5, false);
-  omp_set_num_threads(saved);
-  ASSERT_EQ(one.fx.size(), two.fx.size());
-  for (std::size_t k = 0; k < one.fx.size(); ++k) {
-    ASSERT_EQ(one.fx[k], two.fx[k]) << "step " << k;
-    ASSERT_EQ(one.fy[k], two.fy[k]) << "step " << k;
+TEST(Conservation, HalfAndClusterListsEqualGather) {
+  for (const PairList pl : {PairList::Half, PairList::Cluster})
+    for (const bool corr : {false, true}) {
+      const PushRun a = run_push(200, pl, 0.5, corr);
+      const PushRun b = run_push(200, PairList::Full, 0.5, corr);
+      ASSERT_EQ(a.fx.size(), b.fx.size());
+      double scale = 0, worst = 0;
+      for (std::size_t k = 0; k < a.fx.size(); ++k) scale = std::max({scale, std::abs(b.fx[k]), std::abs(b.fy[k])});
+      for (std::size_t k = 0; k < a.fx.size(); ++k)
+        worst = std::max({worst, std::abs(a.fx[k] - b.fx[k]), std::abs(a.fy[k] - b.fy[k])});
+      std::printf("%s vs gather (correction %d): max |dF| / max |F| = %.3g, momentum residual %.3g / %.3g\n",
+                  pl == PairList::Half ? "half" : "cluster", int(corr), worst / scale, a.worst_momentum,
+                  b.worst_momentum);
+      EXPECT_GT(scale, 0.0);
+      EXPECT_LT(worst, 1e-9 * scale);
+      EXPECT_LT(a.worst_momentum, 1e-10);
+    }
+  // and both are bit-identical for 1 and 2 threads (half: fixed blocks, slots merged in slot order;
+  // cluster: a gather, lanes added in lane order)
+  for (const PairList pl : {PairList::Half, PairList::Cluster}) {
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(1);
+    const PushRun one = run_push(200, pl, 0.5, false);
+    omp_set_num_threads(2);
+    const PushRun two = run_push(200, pl, 0.5, false);
+    omp_set_num_threads(saved);
+    ASSERT_EQ(one.fx.size(), two.fx.size());
+    for (std::size_t k = 0; k < one.fx.size(); ++k) {
+      ASSERT_EQ(one.fx[k], two.fx[k]) << "step " << k;
+      ASSERT_EQ(one.fy[k], two.fy[k]) << "step " << k;
+    }
   }
 }

@@ -158,3 +158,17 @@ TEST(NeighbourList, BalancedSplitCoversAllAndEqualisesWork) {
   // the dense half holds more entries per particle, so two equal-work parts do not split at n/2
   EXPECT_GT(nl.balanced_split(1, 2, c), 1500u);
 }
+
+// The 3 x 3 cells around a particle hold its neighbours within one cell size only: a list asked for a
+// larger radius would miss pairs two cells apart, so the build refuses it (the Verlet list's 2h + skin
+// radius once exceeded the solver's 2h cells; tests/sph/test_verlet_rebuild.cpp shows the lost pair).
+TEST(NeighbourList, RefusesARadiusBeyondTheCellSize) {
+  const std::vector<double> x{0.05, 0.24}, y{0.05, 0.05};  // 0.19 apart, cells 0 and 2 of size 0.1
+  NeighbourGrid g(0.0, 1.0, 0.0, 1.0, 0.1);
+  g.build(x, y);
+  NeighbourList nl;
+  const auto none = [](std::size_t, std::size_t) { return false; };
+  EXPECT_THROW(nl.build(g, x.data(), y.data(), 2, 0.2, none), std::invalid_argument);
+  nl.build(g, x.data(), y.data(), 2, 0.1, none);  // radius = cell size: allowed, and the pair is beyond it
+  EXPECT_EQ(nl.total(), 0u);
+}

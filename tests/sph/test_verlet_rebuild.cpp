@@ -53,3 +53,38 @@ TEST(VerletRebuild, TranslatingBlockRebuildsWhenItHasMovedHalfTheSkin) {
     EXPECT_NEAR(p.x[0], 0.5 * kDx + 30 * v * b.s.dt(), 1e-9 * kDx) << "the block translates uniformly";
   }
 }
+
+// The list holds every pair closer than 2h + skin at the build, so a pair that closes the last gap
+// inside the skin interacts without a rebuild. Two particles 2.05 h apart approach at +-v; the first one
+// sits 0.01 h inside the first grid column, so with a grid cell of 2h (instead of the list radius 2.2 h)
+// the second one would lie two cells away and never become a list candidate. Both move < skin/2 = 0.1 h,
+// so the list of initialize() must serve: at a distance of 1.99 h or less (0.01 h inside the support,
+// 0.004 h closed per step, far from round-off) each must count the other as a neighbour.
+TEST(VerletRebuild, PairEnteringTheSupportInsideTheSkinInteracts) {
+  for (int threads : {1, 2}) {
+    const cc::test::Threads use(threads);
+    SolverConfig cfg;
+    ElasticPlastic mat;
+    const double h = cfg.h_over_dx * kDx;
+    Solver s(cfg, mat, kDx, 0.0, 40 * h, 0.0, 40 * h);
+    Particles& p = s.particles();
+    const double xa = 1.99 * h, y = 20 * h;  // grid from x = 0: first column [0, cell)
+    p.add(xa, y, mat.rho0 * kDx * kDx, mat.rho0, Body::Workpiece);
+    p.add(xa + 2.05 * h, y, mat.rho0 * kDx * kDx, mat.rho0, Body::Workpiece);
+    s.initialize();
+    const double v = 0.002 * h / s.dt();  // 0.004 h of the gap per step
+    p.vx[0] = v;
+    p.vx[1] = -v;
+    int inside = 0;
+    for (int k = 0; k < 40; ++k) {
+      s.step();
+      if (p.x[1] - p.x[0] < 1.99 * h) {
+        ++inside;
+        EXPECT_EQ(s.neighbours(0), 1) << threads << " thread(s), step " << k;
+        EXPECT_EQ(s.neighbours(1), 1) << threads << " thread(s), step " << k;
+      }
+    }
+    EXPECT_EQ(s.neighbour_builds(), 1) << "both moved < skin/2";
+    EXPECT_GT(inside, 5) << "the pair must enter the support during the run";
+  }
+}

@@ -130,13 +130,13 @@ TEST(WallState, FullRowsFromTheHalfListHoldEveryNeighbour) {
   }
 }
 
-TEST(WallState, SolverGivesTheRuleEveryNeighbourWithEitherPairList) {
+TEST(WallState, SolverGivesTheRuleEveryNeighbourWithEveryPairList) {
   // a workpiece block compressed uniformly (p0 from the EOS) under three static SPH-tool layers: after one
-  // step the tool particles next to the block carry about p0, with the half list as with the gather
+  // step the tool particles next to the block carry about p0, with the half and cluster lists as with the gather
   const double dx = 1e-5, rho0 = 2700, E = 73e9, nu = 0.33, K = E / (3 * (1 - 2 * nu));
   const double p0 = 1e8, rho = rho0 * (1 + p0 / K);
-  std::vector<double> near_half, near_full;
-  for (const PairList pl : {PairList::Half, PairList::Full}) {
+  std::vector<double> near_half, near_full, near_cluster;
+  for (const PairList pl : {PairList::Half, PairList::Full, PairList::Cluster}) {
     SolverConfig cfg;
     cfg.pair_list = pl;
     cfg.dt_override = 1e-10;
@@ -152,13 +152,15 @@ TEST(WallState, SolverGivesTheRuleEveryNeighbourWithEitherPairList) {
     solver.add_tool(&tool);
     solver.initialize();
     solver.step();
-    auto& out = pl == PairList::Half ? near_half : near_full;
+    auto& out = pl == PairList::Half ? near_half : pl == PairList::Full ? near_full : near_cluster;
     for (std::size_t k = 0; k < 20; ++k) out.push_back(p.p[tool.first_index() + k]);  // the layer next to the block
   }
   ASSERT_EQ(near_half.size(), near_full.size());
+  ASSERT_EQ(near_cluster.size(), near_full.size());
   for (std::size_t k = 0; k < near_half.size(); ++k) {
     EXPECT_GT(near_half[k], 0.5 * p0) << k;  // about p0 (the block's edge is unloading); 0 = rule blind
     // the same sums in another order: equal to round-off (1e-12 relative is 10^4 ulp)
     EXPECT_NEAR(near_half[k], near_full[k], 1e-12 * p0) << k;
+    EXPECT_NEAR(near_cluster[k], near_full[k], 1e-12 * p0) << k;
   }
 }
