@@ -4,7 +4,7 @@
 // threads; Arg 2: Verlet skin in units of h x 100 (20 = the default 0.2 h; 0 = list rebuilt every
 // step); Arg 3: particle order in memory (0 = row by row as generated, like the scenes; 1 = shuffled
 // with a fixed seed, the worst case; 2 = Morton (Z) order of the cells of side 2h, what sorting by cell
-// gives); Arg 4: pair list (0 = full list, gather, the default: each particle sums over all its neighbours;
+// gives; 3 = tiles of 4 x 2 sites, row by row inside a tile, as the scenes are built); Arg 4: pair list (0 = full list, gather, the default: each particle sums over all its neighbours;
 // 1 = half list, each pair once with Newton's third law; 2 = cluster list, the gather over clusters of 8
 // consecutive particles; SolverConfig::pair_list). Counters: particle_steps/s (all particles x steps / wall time), the share of the step in
 // each solver phase (Solver::phase_times), list builds per step, solver bytes per particle.
@@ -19,6 +19,7 @@
 #include <numeric>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "compressed_block.hpp"
@@ -61,6 +62,12 @@ void BM_SolverStep(benchmark::State& state) {
     const double cell = 2.0 * h;
     const auto key = [&](const Site& q) {
       return morton(static_cast<std::uint32_t>((q.x + 10 * dx) / cell), static_cast<std::uint32_t>((q.y + 10 * dx) / cell));
+    };
+    std::stable_sort(sites.begin(), sites.end(), [&](const Site& a, const Site& b) { return key(a) < key(b); });
+  } else if (order == 3) {  // tiles of 4 x 2 sites, as the scenes build their lattice (drivers/scene.hpp)
+    const auto key = [&](const Site& q) {
+      const long i = static_cast<long>(q.x / dx), j = static_cast<long>(q.y / dx);
+      return std::pair<long, long>{j / 2, i / 4};
     };
     std::stable_sort(sites.begin(), sites.end(), [&](const Site& a, const Site& b) { return key(a) < key(b); });
   }
@@ -106,6 +113,7 @@ BENCHMARK(BM_SolverStep)
     ->Args({100, 2, 0, 0, 0})
     ->ArgsProduct({{100, 447}, {1, 2}, {20}, {1, 2}, {0}})  // memory order: shuffled, Morton
     ->ArgsProduct({{100, 316}, {1, 2}, {20}, {0}, {1, 2}})  // half list, cluster list
+    ->ArgsProduct({{100, 316}, {1, 2}, {20}, {3}, {1, 2}})  // tiles (the scenes' order)
     ->ArgNames({"side", "threads", "skin_pct", "order", "pairs"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

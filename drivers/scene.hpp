@@ -17,6 +17,7 @@
 //   m = d = max(a, 10 h); left, bottom and right boundaries 3 layers fixed. The tool starts 3 dx of arc
 //   before entry and the default run ends 3 dx of arc after exit. Fc/Ff at the tip: e_c = e_theta,
 //   e_f = -e_r (docs/numerics.md §5.3); Fx, Fy, torque about O are written too.
+#include <algorithm>
 #include <functional>
 #include <string>
 #include <utility>
@@ -58,15 +59,21 @@ struct SceneSetup {
   // Maps a tool-frame point to world coordinates at t = 0.
   void tool_to_world0(double X, double Y, double& x, double& y) const;
   // Adds a lattice of nx x ny particles with lower-left cell corner (x0, y0) [m]; fixed(i, j) marks
-  // the clamped ones.
+  // the clamped ones. Stored in tiles of kTileX x kTileY sites (tile rows bottom to top, tiles left to
+  // right, row by row inside a tile), so that 8 consecutive particles are a compact 4 x 2 patch: the
+  // solver's cluster of 8 (sph/neighbour_list.hpp) then visits ≈ 65 lanes per particle instead of the
+  // 83 of a row strip (docs/performance.md, session 6). The order changes no physics.
+  static constexpr int kTileX = 4, kTileY = 2;
   template <class Fixed>
   void add_block(double x0, double y0, int nx, int ny, Fixed fixed) {
-    for (int j = 0; j < ny; ++j)
-      for (int i = 0; i < nx; ++i) {
-        x.push_back(x0 + (i + 0.5) * dx_m);
-        y.push_back(y0 + (j + 0.5) * dx_m);
-        body.push_back(fixed(i, j) ? cc::sph::Body::Fixed : cc::sph::Body::Workpiece);
-      }
+    for (int jt = 0; jt < ny; jt += kTileY)
+      for (int it = 0; it < nx; it += kTileX)
+        for (int j = jt; j < std::min(ny, jt + kTileY); ++j)
+          for (int i = it; i < std::min(nx, it + kTileX); ++i) {
+            x.push_back(x0 + (i + 0.5) * dx_m);
+            y.push_back(y0 + (j + 0.5) * dx_m);
+            body.push_back(fixed(i, j) ? cc::sph::Body::Fixed : cc::sph::Body::Workpiece);
+          }
   }
 };
 
