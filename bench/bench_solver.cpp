@@ -2,7 +2,7 @@
 // tool wall against three fixed columns (plasticity active at the wall). Arg 0: particles per side of
 // the square block (70 -> ~5 000, 100 -> ~10 000, 316 -> ~100 000, 447 -> ~200 000); Arg 1: OpenMP
 // threads; Arg 2: Verlet skin in units of h x 100 (20 = the default 0.2 h; 0 = list rebuilt every
-// step); Arg 3: particle order in memory (0 = row by row as generated, like the scenes; 1 = shuffled
+// step); Arg 3: particle order in memory (0 = row by row, the scenes' order before 2026-12-22; 1 = shuffled
 // with a fixed seed, the worst case; 2 = Morton (Z) order of the cells of side 2h, what sorting by cell
 // gives; 3 = tiles of 4 x 2 sites, row by row inside a tile, as the scenes are built); Arg 4: pair list (0 = full list, gather, the default: each particle sums over all its neighbours;
 // 1 = half list, each pair once with Newton's third law; 2 = cluster list, the gather over clusters of 8
