@@ -75,6 +75,15 @@ class NeighbourList {
   long builds() const { return builds_; }
 
  private:
+  // Checks the radius against the grid (its 3 x 3 cells around a particle hold every j within one cell
+  // size, and only those), sizes the offsets for n rows; returns radius^2.
+  double start_build(const NeighbourGrid& grid, std::size_t n, double radius) {
+    if (!(radius <= grid.cell_size()))
+      throw std::invalid_argument("neighbour list: radius exceeds the grid cell size (pairs would be missed)");
+    n_ = n;
+    offset_.resize(n + 1);
+    return radius * radius;
+  }
   std::size_t n_ = 0;
   std::vector<std::uint32_t> offset_;  // size n + 1
   std::vector<std::uint32_t, AlignedAllocator<std::uint32_t>> nbr_;
@@ -90,12 +99,7 @@ void NeighbourList::build(const NeighbourGrid& grid, const double* x, const doub
 template <class Wanted, class Skip>
 void NeighbourList::build_rows(const NeighbourGrid& grid, const double* x, const double* y,
                                std::size_t n, double radius, Wanted row_wanted, Skip skip) {
-  // the grid's 3 x 3 cells around a particle hold every j within one cell size, and only those
-  if (!(radius <= grid.cell_size()))
-    throw std::invalid_argument("neighbour list: radius exceeds the grid cell size (pairs would be missed)");
-  const double r2max = radius * radius;
-  n_ = n;
-  offset_.resize(n + 1);
+  const double r2max = start_build(grid, n, radius);
   const long nl = static_cast<long>(n);
 #pragma omp parallel for schedule(static)
   for (long ii = 0; ii < nl; ++ii) {
@@ -127,11 +131,7 @@ void NeighbourList::build_rows(const NeighbourGrid& grid, const double* x, const
 template <class Skip>
 void NeighbourList::build_clusters(const NeighbourGrid& grid, const double* x, const double* y,
                                    std::size_t n, double radius, Skip skip) {
-  if (!(radius <= grid.cell_size()))
-    throw std::invalid_argument("neighbour list: radius exceeds the grid cell size (pairs would be missed)");
-  const double r2max = radius * radius;
-  n_ = n;
-  offset_.resize(n + 1);
+  const double r2max = start_build(grid, n, radius);
   const long nl = static_cast<long>(n);
   // row i into buf: the clusters of its neighbours, sorted, each once
   const auto row = [&](std::size_t i, std::vector<std::uint32_t>& buf) {
