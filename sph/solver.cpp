@@ -21,7 +21,7 @@ constexpr std::uint32_t kPairLoopParticleCost = 8;
 constexpr std::uint8_t kWp = static_cast<std::uint8_t>(Body::Workpiece);
 constexpr std::uint8_t kFixed = static_cast<std::uint8_t>(Body::Fixed);
 constexpr std::uint8_t kTool = static_cast<std::uint8_t>(Body::Tool);
-constexpr long kBudgetBlock = 2048;  // particles per block of the budget sums
+constexpr long kBudgetBlock = 256;  // particles per block of the budget sums (and of the corrector's split)
 constexpr long kBudgetValues = 6;    // per block: kinetic, internal, px, py, heat content, plastic heat
 
 inline bool finite(double v) { return std::isfinite(v); }
