@@ -44,8 +44,8 @@ class NeighbourList {
   template <class Wanted>
   void build_full_rows(const NeighbourList& half, Wanted row_wanted);
 
-  // Cluster rows (PairList::Cluster, docs/numerics.md §9): the particles are grouped into clusters of
-  // kClusterLanes consecutive indices (cluster c = particles kClusterLanes c, ..., kClusterLanes c + 7,
+  // Cluster rows (PairList::Cluster, docs/numerics.md §1.4): the particles are grouped into clusters of
+  // kClusterLanes consecutive indices (cluster c = particles kClusterLanes c, ..., kClusterLanes (c + 1) - 1,
   // the last one possibly shorter); row i lists, ascending, the ids of the clusters that hold some
   // j != i with |x_i - x_j| < radius and !skip(i, j). A pair loop visits all lanes of a listed cluster
   // (contiguous loads, no gather) and masks the rest. Same two parallel passes as build(); the rows
@@ -84,6 +84,13 @@ class NeighbourList {
     offset_.resize(n + 1);
     return radius * radius;
   }
+  // offset_[1..n] hold the row lengths: make them offsets and size the entries (with headroom, so that
+  // the next builds seldom allocate).
+  void counts_to_offsets() {
+    offset_[0] = 0;
+    for (std::size_t i = 0; i < n_; ++i) offset_[i + 1] += offset_[i];
+    if (nbr_.size() < offset_[n_]) nbr_.resize(offset_[n_] + offset_[n_] / 8);
+  }
   std::size_t n_ = 0;
   std::vector<std::uint32_t> offset_;  // size n + 1
   std::vector<std::uint32_t, AlignedAllocator<std::uint32_t>> nbr_;
@@ -112,9 +119,7 @@ void NeighbourList::build_rows(const NeighbourGrid& grid, const double* x, const
     });
     offset_[i + 1] = c;
   }
-  offset_[0] = 0;
-  for (std::size_t i = 0; i < n; ++i) offset_[i + 1] += offset_[i];
-  if (nbr_.size() < offset_[n]) nbr_.resize(offset_[n] + offset_[n] / 8);  // grow with headroom
+  counts_to_offsets();
 #pragma omp parallel for schedule(static)
   for (long ii = 0; ii < nl; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
@@ -155,9 +160,7 @@ void NeighbourList::build_clusters(const NeighbourGrid& grid, const double* x, c
       offset_[static_cast<std::size_t>(ii) + 1] = static_cast<std::uint32_t>(buf.size());
     }
   }
-  offset_[0] = 0;
-  for (std::size_t i = 0; i < n; ++i) offset_[i + 1] += offset_[i];
-  if (nbr_.size() < offset_[n]) nbr_.resize(offset_[n] + offset_[n] / 8);
+  counts_to_offsets();
 #pragma omp parallel
   {
     std::vector<std::uint32_t> buf;
@@ -183,8 +186,7 @@ void NeighbourList::build_full_rows(const NeighbourList& half, Wanted row_wanted
     for (std::uint32_t k = 0; k < half.count(i); ++k)
       if (row_wanted(nb[k])) ++offset_[nb[k] + 1];
   }
-  for (std::size_t i = 0; i < n; ++i) offset_[i + 1] += offset_[i];
-  if (nbr_.size() < offset_[n]) nbr_.resize(offset_[n] + offset_[n] / 8);
+  counts_to_offsets();
   std::vector<std::uint32_t> fill(offset_.begin(), offset_.end() - 1);
   for (std::size_t i = 0; i < n; ++i) {  // reverse entries, ascending i
     const std::uint32_t* nb = half.list(i);

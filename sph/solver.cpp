@@ -25,6 +25,16 @@ constexpr long kBudgetBlock = 256;  // particles per block of the budget sums (a
 constexpr long kBudgetValues = 6;    // per block: kinetic, internal, px, py, heat content, plastic heat
 
 inline bool finite(double v) { return std::isfinite(v); }
+// The lists' body rules: tool particles are rigid, so tool-tool pairs are never listed; tool rows are the
+// rows a wall-state rule reads.
+struct ToolToolPair {
+  const std::uint8_t* B;
+  bool operator()(std::size_t i, std::size_t j) const { return B[i] == kTool && B[j] == kTool; }
+};
+struct IsTool {
+  const std::uint8_t* B;
+  bool operator()(std::size_t i) const { return B[i] == kTool; }
+};
 }  // namespace
 
 double Budgets::energy_error() const {
@@ -474,6 +484,23 @@ inline void finish_particle(const View& v, std::size_t i, PairSums s) {
 }
 }  // namespace
 
+namespace {
+// Runs gather(i) for every particle, each thread over one contiguous index range of equal work (row
+// entries + per_particle per particle, NeighbourList::balanced_split): the rows differ between the bulk,
+// the free surface and the rigid particles, so equal particle counts (schedule(static)) leave one thread
+// waiting. Each particle is gathered by one thread, so any split gives the same sums.
+template <class Gather>
+void for_each_particle_by_work(const NeighbourList& nl, std::uint32_t per_particle, Gather&& gather) {
+#pragma omp parallel
+  {
+    const std::size_t parts = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t part = static_cast<std::size_t>(omp_get_thread_num());
+    const std::size_t i_end = nl.balanced_split(part + 1, parts, per_particle);
+    for (std::size_t i = nl.balanced_split(part, parts, per_particle); i < i_end; ++i) gather(i);
+  }
+}
+}  // namespace
+
 // The fused gather loop over the Verlet list: every particle i sums over its neighbours j and
 // writes only its own rates, so the result does not depend on the thread count. The inner loop is
 // branch-free (list entries beyond 2h, and coincident particles, get a zero mask) so that it
@@ -483,50 +510,39 @@ void Solver::pair_loop(const K& kern) {
   if (nlist_.size() != p_.size()) throw std::logic_error("Solver::pair_loop: neighbour list out of date");
   const PairView v = pair_view();
   const NeighbourList& nl = nlist_;
-
-  // Each thread takes one contiguous index range of equal work (list entries + a per-particle share):
-  // the list lengths differ between the bulk, the free surface and the rigid particles, so equal
-  // particle counts (schedule(static)) leave one thread waiting. Any split gives the same sums (i is
-  // gathered by one thread).
-#pragma omp parallel
-  {
-    const std::size_t parts = static_cast<std::size_t>(omp_get_num_threads());
-    const std::size_t part = static_cast<std::size_t>(omp_get_thread_num());
-    const std::size_t i_end = nl.balanced_split(part + 1, parts, kPairLoopParticleCost);
-    for (std::size_t i = nl.balanced_split(part, parts, kPairLoopParticleCost); i < i_end; ++i) {
-      const PairI pi = load_pair_i(v, i);
-      const double voli = v.VOL[i], Ti = Heat ? v.T[i] : 0.0;
-      double lxx = 0, lxy = 0, lyx = 0, lyy = 0;
-      double nxx = 0, nxy = 0, nyx = 0, nyy = 0;
-      double ax = 0, ay = 0, de = 0, xsx = 0, xsy = 0, drho_mass = 0, cnt = 0, qd = 0;
-      const std::uint32_t* __restrict nb = nl.list(i);
-      const int nc = static_cast<int>(nl.count(i));
-  #pragma omp simd reduction(+ : lxx, lxy, lyx, lyy, nxx, nxy, nyx, nyy, ax, ay, de, xsx, xsy, drho_mass, cnt, qd)
-      for (int k = 0; k < nc; ++k) {
-        const PairSums t = gather_terms<K, AsN4, Corr, Heat, false>(kern, v, pi, voli, Ti, nb[k]);
-        lxx += t.lxx;
-        lxy += t.lxy;
-        lyx += t.lyx;
-        lyy += t.lyy;
-        if constexpr (Corr) {
-          nxx += t.nxx;
-          nxy += t.nxy;
-          nyx += t.nyx;
-          nyy += t.nyy;
-        }
-        drho_mass += t.drho_mass;
-        ax += t.ax;
-        ay += t.ay;
-        de += t.de;
-        xsx += t.xsx;
-        xsy += t.xsy;
-        cnt += t.cnt;
-        if constexpr (Heat) qd += t.qd;
+  for_each_particle_by_work(nl, kPairLoopParticleCost, [&](std::size_t i) {
+    const PairI pi = load_pair_i(v, i);
+    const double voli = v.VOL[i], Ti = Heat ? v.T[i] : 0.0;
+    double lxx = 0, lxy = 0, lyx = 0, lyy = 0;
+    double nxx = 0, nxy = 0, nyx = 0, nyy = 0;
+    double ax = 0, ay = 0, de = 0, xsx = 0, xsy = 0, drho_mass = 0, cnt = 0, qd = 0;
+    const std::uint32_t* __restrict nb = nl.list(i);
+    const int nc = static_cast<int>(nl.count(i));
+#pragma omp simd reduction(+ : lxx, lxy, lyx, lyy, nxx, nxy, nyx, nyy, ax, ay, de, xsx, xsy, drho_mass, cnt, qd)
+    for (int k = 0; k < nc; ++k) {
+      const PairSums t = gather_terms<K, AsN4, Corr, Heat, false>(kern, v, pi, voli, Ti, nb[k]);
+      lxx += t.lxx;
+      lxy += t.lxy;
+      lyx += t.lyx;
+      lyy += t.lyy;
+      if constexpr (Corr) {
+        nxx += t.nxx;
+        nxy += t.nxy;
+        nyx += t.nyx;
+        nyy += t.nyy;
       }
-      finish_particle<Corr, Heat>(v, i, PairSums{lxx, lxy, lyx, lyy, nxx, nxy, nyx, nyy, ax, ay, de, xsx, xsy,
-                                                 drho_mass, cnt, qd});
+      drho_mass += t.drho_mass;
+      ax += t.ax;
+      ay += t.ay;
+      de += t.de;
+      xsx += t.xsx;
+      xsy += t.xsy;
+      cnt += t.cnt;
+      if constexpr (Heat) qd += t.qd;
     }
-  }
+    finish_particle<Corr, Heat>(v, i, PairSums{lxx, lxy, lyx, lyy, nxx, nxy, nyx, nyy, ax, ay, de, xsx, xsy,
+                                               drho_mass, cnt, qd});
+  });
 }
 
 namespace {
@@ -589,32 +605,21 @@ void Solver::pair_loop_cluster(const K& kern) {
   const PairView v = pair_view();
   const NeighbourList& nl = nlist_;
   const std::size_t n = p_.size();
-  constexpr std::size_t L = kLanes;
-#pragma omp parallel
-  {
-    const std::size_t parts = static_cast<std::size_t>(omp_get_num_threads());
-    const std::size_t part = static_cast<std::size_t>(omp_get_thread_num());
-    const std::size_t i_end = nl.balanced_split(part + 1, parts, 1);  // work: clusters (+ 1 per particle)
-    const PairView vt = v;  // the thread's own copy: the lane loop stores to acc, which must not look aliased
-    alignas(64) double acc[kSums][L];
-    for (std::size_t i = nl.balanced_split(part, parts, 1); i < i_end; ++i) {
-      const PairI pi = load_pair_i(v, i);
-      const double voli = v.VOL[i], Ti = Heat ? v.T[i] : 0.0;
-      for (int q = 0; q < kSums; ++q)
-        for (std::size_t l = 0; l < L; ++l) acc[q][l] = 0.0;
-      if (pi.tool) cluster_row<K, AsN4, Corr, Heat, true>(kern, vt, pi, voli, Ti, nl.list(i), nl.count(i), n, acc);
-      else cluster_row<K, AsN4, Corr, Heat, false>(kern, vt, pi, voli, Ti, nl.list(i), nl.count(i), n, acc);
-      double sum[kSums];
-      for (int q = 0; q < kSums; ++q) {
-        double a = acc[q][0];
-        for (std::size_t l = 1; l < L; ++l) a += acc[q][l];
-        sum[q] = a;
-      }
-      finish_particle<Corr, Heat>(v, i, PairSums{sum[0], sum[1], sum[2], sum[3], sum[4], sum[5], sum[6], sum[7],
-                                                 sum[8], sum[9], sum[10], sum[11], sum[12], sum[13], sum[14],
-                                                 sum[15]});
+  for_each_particle_by_work(nl, 1, [&](std::size_t i) {  // work: clusters (+ 1 per particle)
+    const PairI pi = load_pair_i(v, i);
+    const double voli = v.VOL[i], Ti = Heat ? v.T[i] : 0.0;
+    alignas(64) double acc[kSums][kLanes] = {};
+    if (pi.tool) cluster_row<K, AsN4, Corr, Heat, true>(kern, v, pi, voli, Ti, nl.list(i), nl.count(i), n, acc);
+    else cluster_row<K, AsN4, Corr, Heat, false>(kern, v, pi, voli, Ti, nl.list(i), nl.count(i), n, acc);
+    double sum[kSums];
+    for (int q = 0; q < kSums; ++q) {
+      double a = acc[q][0];
+      for (std::size_t l = 1; l < kLanes; ++l) a += acc[q][l];
+      sum[q] = a;
     }
-  }
+    finish_particle<Corr, Heat>(v, i, PairSums{sum[0], sum[1], sum[2], sum[3], sum[4], sum[5], sum[6], sum[7],
+                                               sum[8], sum[9], sum[10], sum[11], sum[12], sum[13], sum[14], sum[15]});
+  });
 }
 
 // Each pair once (issue 18): the half list holds j > i only; the pair term is evaluated once and
@@ -781,31 +786,23 @@ void Solver::pair_loop_half(const K& kern) {
 
 void Solver::dispatch_pair_loop() {
   const bool n4 = cfg_.as_n == 4.0, corr = cfg_.gradient_correction;
-  auto run_heat = [&](const auto& kern, auto heat) {
-    using Kern = std::decay_t<decltype(kern)>;
-    constexpr bool H = decltype(heat)::value;
-    if (cfg_.pair_list == PairList::Cluster) {
-      if (n4 && !corr) pair_loop_cluster<Kern, true, false, H>(kern);
-      else if (n4 && corr) pair_loop_cluster<Kern, true, true, H>(kern);
-      else if (!n4 && !corr) pair_loop_cluster<Kern, false, false, H>(kern);
-      else pair_loop_cluster<Kern, false, true, H>(kern);
-      return;
+  // the loop of the configured list, instantiated for the kernel and the compile-time switches
+  auto loop = [&]<class Kern, bool N4, bool Corr, bool Heat>(const Kern& kern) {
+    switch (cfg_.pair_list) {
+      case PairList::Cluster: return pair_loop_cluster<Kern, N4, Corr, Heat>(kern);
+      case PairList::Half: return pair_loop_half<Kern, N4, Corr, Heat>(kern);
+      case PairList::Full: return pair_loop<Kern, N4, Corr, Heat>(kern);
     }
-    if (cfg_.pair_list == PairList::Half) {
-      if (n4 && !corr) pair_loop_half<Kern, true, false, H>(kern);
-      else if (n4 && corr) pair_loop_half<Kern, true, true, H>(kern);
-      else if (!n4 && !corr) pair_loop_half<Kern, false, false, H>(kern);
-      else pair_loop_half<Kern, false, true, H>(kern);
-      return;
-    }
-    if (n4 && !corr) pair_loop<Kern, true, false, H>(kern);
-    else if (n4 && corr) pair_loop<Kern, true, true, H>(kern);
-    else if (!n4 && !corr) pair_loop<Kern, false, false, H>(kern);
-    else pair_loop<Kern, false, true, H>(kern);
+  };
+  auto run_heat = [&]<bool Heat, class Kern>(const Kern& kern) {
+    if (n4 && !corr) loop.template operator()<Kern, true, false, Heat>(kern);
+    else if (n4 && corr) loop.template operator()<Kern, true, true, Heat>(kern);
+    else if (!n4 && !corr) loop.template operator()<Kern, false, false, Heat>(kern);
+    else loop.template operator()<Kern, false, true, Heat>(kern);
   };
   auto run = [&](const auto& kern) {
-    if (conduct_) run_heat(kern, std::true_type{});
-    else run_heat(kern, std::false_type{});
+    if (conduct_) run_heat.template operator()<true>(kern);
+    else run_heat.template operator()<false>(kern);
   };
   if (cfg_.kernel == KernelType::CubicSpline) run(CubicSpline(h_));
   else run(WendlandC2(h_));
@@ -828,22 +825,20 @@ void Solver::build_neighbour_list_at_saved_positions() {
                         "health check '" + check + "' failed at step " + std::to_string(step_) +
                             ": particle " + std::to_string(e.particle()) + ": " + e.what());
   }
-  const std::uint8_t* B = p_.body.data();
+  const ToolToolPair tool_pair{p_.body.data()};
   const double radius = list_radius();
   if (cfg_.pair_list == PairList::Half) {
     nlist_.build(grid_, xb_.data(), yb_.data(), p_.size(), radius,
-                 [B](std::size_t i, std::size_t j) { return j < i || (B[i] == kTool && B[j] == kTool); });
+                 [tool_pair](std::size_t i, std::size_t j) { return j < i || tool_pair(i, j); });
     pair_blocks_.build(nlist_, kPairLoopParticleCost);
     const std::size_t nq = (cfg_.gradient_correction ? 15 : 11) + (conduct_ ? 1 : 0);
     pair_acc_.assign(nq * pair_blocks_.stride(), 0.0);  // slots must start at 0 (the merge clears them)
     tool_rows_.invalidate();  // out of date: wall_neighbours() builds them when a tool asks
   } else if (cfg_.pair_list == PairList::Cluster) {
-    nlist_.build_clusters(grid_, xb_.data(), yb_.data(), p_.size(), radius,
-                          [B](std::size_t i, std::size_t j) { return B[i] == kTool && B[j] == kTool; });
+    nlist_.build_clusters(grid_, xb_.data(), yb_.data(), p_.size(), radius, tool_pair);
     tool_rows_.invalidate();
   } else {
-    nlist_.build(grid_, xb_.data(), yb_.data(), p_.size(), radius,
-                 [B](std::size_t i, std::size_t j) { return B[i] == kTool && B[j] == kTool; });
+    nlist_.build(grid_, xb_.data(), yb_.data(), p_.size(), radius, tool_pair);
   }
 }
 
@@ -855,15 +850,12 @@ const NeighbourList& Solver::wall_neighbours() {
   if (cfg_.pair_list == PairList::Full) return nlist_;
   if (tool_rows_.size() != p_.size() &&
       std::any_of(tools_.begin(), tools_.end(), [](const Tool* t) { return t->reads_neighbours(); })) {
-    const std::uint8_t* B = p_.body.data();
-    if (cfg_.pair_list == PairList::Half) {
-      tool_rows_.build_full_rows(nlist_, [B](std::size_t i) { return B[i] == kTool; });
-    } else {
-      const double radius = list_radius();
-      tool_rows_.build_rows(grid_, xb_.data(), yb_.data(), p_.size(), radius,
-                            [B](std::size_t i) { return B[i] == kTool; },
-                            [B](std::size_t i, std::size_t j) { return B[i] == kTool && B[j] == kTool; });
-    }
+    const IsTool is_tool{p_.body.data()};
+    if (cfg_.pair_list == PairList::Half)
+      tool_rows_.build_full_rows(nlist_, is_tool);
+    else
+      tool_rows_.build_rows(grid_, xb_.data(), yb_.data(), p_.size(), list_radius(), is_tool,
+                            ToolToolPair{p_.body.data()});
   }
   return tool_rows_.size() == p_.size() ? tool_rows_ : nlist_;
 }

@@ -4,11 +4,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <random>
 #include <vector>
 
 #include "sph/neighbour_grid.hpp"
+#include "one_thread.hpp"
 #include "sph/neighbour_list.hpp"
 
 using namespace cc::sph;
@@ -171,4 +173,40 @@ TEST(NeighbourList, RefusesARadiusBeyondTheCellSize) {
   EXPECT_THROW(nl.build(g, x.data(), y.data(), 2, 0.2, none), std::invalid_argument);
   nl.build(g, x.data(), y.data(), 2, 0.1, none);  // radius = cell size: allowed, and the pair is beyond it
   EXPECT_EQ(nl.total(), 0u);
+}
+
+// Cluster rows (PairList::Cluster): row i is exactly the sorted set of clusters j / 8 over the brute-force
+// neighbours j != i within the radius that the skip rule keeps, for random points with a short last
+// cluster (403 = 50 x 8 + 3), and the same rows with 1 and 2 threads. A cluster missing from a row drops
+// all of its pairs in the pair loop; one too many only costs time, so both directions are checked.
+TEST(NeighbourList, ClusterRowsMatchBruteForce) {
+  const double s = 0.1;
+  const int n = 403;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> ux(0.0, 1.0), uy(0.0, 0.6);
+  std::vector<double> x(n), y(n);
+  for (int i = 0; i < n; ++i) x[i] = ux(rng), y[i] = uy(rng);
+  NeighbourGrid g(0.0, 1.0, 0.0, 0.6, s);
+  g.build(x, y);
+  const auto skip = [](std::size_t i, std::size_t j) { return i % 3 == 0 && j % 3 == 0; };  // like tool-tool
+  std::vector<std::vector<std::uint32_t>> rows[2];
+  for (int threads : {1, 2}) {
+    const cc::test::Threads use(threads);
+    NeighbourList nl;
+    nl.build_clusters(g, x.data(), y.data(), n, s, skip);
+    ASSERT_EQ(nl.size(), static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) rows[threads - 1].emplace_back(nl.list(i), nl.list(i) + nl.count(i));
+  }
+  long entries = 0;
+  for (int i = 0; i < n; ++i) {
+    std::vector<std::uint32_t> want;
+    for (std::size_t j : brute_neighbours(x, y, i, s))
+      if (j != static_cast<std::size_t>(i) && !skip(i, j)) want.push_back(static_cast<std::uint32_t>(j / 8));
+    std::sort(want.begin(), want.end());
+    want.erase(std::unique(want.begin(), want.end()), want.end());
+    ASSERT_EQ(rows[0][i], want) << "particle " << i;
+    ASSERT_EQ(rows[1][i], rows[0][i]) << "particle " << i << ": thread count changed the row";
+    entries += static_cast<long>(want.size());
+  }
+  EXPECT_GT(entries, n);  // non-trivial: more than one cluster per row on average
 }
