@@ -30,12 +30,12 @@ struct CubicSpline {
   double W(double r) const {
     const double q = r * inv_h;
     const double t2 = std::max(0.0, 2.0 - q), t1 = std::max(0.0, 1.0 - q);
-    return 0.25 * sigma * (t2 * t2 * t2 - 4.0 * t1 * t1 * t1);
+    return 0.25 * sigma * std::fma(-4.0 * t1 * t1, t1, t2 * t2 * t2);  // fused: see sph/pair_terms.hpp
   }
   double dWdr(double r) const {
     const double q = r * inv_h;
     const double t2 = std::max(0.0, 2.0 - q), t1 = std::max(0.0, 1.0 - q);
-    return sigma * inv_h * (3.0 * t1 * t1 - 0.75 * t2 * t2);
+    return sigma * inv_h * std::fma(3.0 * t1, t1, -0.75 * t2 * t2);
   }
 };
 
@@ -46,7 +46,7 @@ struct WendlandC2 {
   double W(double r) const {
     const double q = r * inv_h;
     const double a = std::max(0.0, 1.0 - 0.5 * q);  // branch-free: a = 0 beyond the support
-    return sigma * a * a * a * a * (2.0 * q + 1.0);
+    return sigma * a * a * a * a * std::fma(2.0, q, 1.0);
   }
   double dWdr(double r) const {
     const double q = r * inv_h;

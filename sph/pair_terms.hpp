@@ -3,12 +3,18 @@
 // with its equation and source. The fused pair loops of sph/solver.cpp (the gather over the full list and
 // the half list, docs/numerics.md §9) call them in the same order, so a change of a term is made here
 // once. Conventions: r_ij = x_i - x_j, grad_i W_ij = W'(r) r_ij / r, v_ji = v_j - v_i; all SI units.
-// The functions keep the exact floating-point association of the loop they replaced, so that forces stay
-// bit-identical (issue 16): do not "simplify" an expression without checking the regression goldens.
+// Every expression's association and its fused multiply-adds are written out (the build contracts
+// nothing itself, -ffp-contract=off), so the rounding is the source's on every compiler and ISA: do not
+// "simplify" an expression without checking the regression goldens (docs/performance.md, "Floating-point
+// contraction").
 #include <cmath>
 #include <cstdint>
 
 namespace cc::sph::pair {
+
+// a b + c with one rounding (IEEE 754 fusedMultiplyAdd): the same bits on every machine; one instruction
+// where the ISA has FMA (x86-64-v3 and up, the build's default), a library call elsewhere.
+[[gnu::always_inline]] inline double fmadd(double a, double b, double c) { return std::fma(a, b, c); }
 
 // Symmetric in-plane tensor (xx, yy, xy): stresses, the momentum pair tensor A_ij.
 struct Sym2 {
@@ -35,7 +41,7 @@ inline Tensor2 weighted_outer(double w, double ax, double ay, double gx, double 
 
 // Continuity in mass form, paper Eq. (10): m_j (v_j - v_i).grad_i W_ij (drho_i/dt gets minus this).
 inline double continuity_mass_term(double m_j, double dvx, double dvy, double gx, double gy) {
-  return m_j * (dvx * gx + dvy * gy);
+  return m_j * fmadd(dvx, gx, dvy * gy);
 }
 
 // 1 / (rho_i rho_j) of the momentum equation, from V_j = m_j / rho_j and 1 / rho_i (both precomputed).
@@ -56,7 +62,7 @@ inline double artificial_viscosity(double vr, double r2, double h, double eta2h2
                                    double c_ij, double rho_ij) {
   if (vr >= 0.0) return 0.0;
   const double mu = h * vr / (r2 + eta2h2);
-  return (-alpha * c_ij * mu + beta * mu * mu) / rho_ij;
+  return fmadd(-alpha * c_ij, mu, beta * mu * mu) / rho_ij;
 }
 
 // Momentum pair tensor A_ij = (sigma_i + sigma_j) / (rho_i rho_j) + f^n (R_i + R_j) - Pi_ij I, paper Eq. (14)
@@ -64,10 +70,9 @@ inline double artificial_viscosity(double vr, double r2, double h, double eta2h2
 // the on/off factor, pi = Pi_ij times its on/off factors.
 inline Sym2 momentum_pair_tensor(const Sym2& sig_i, const Sym2& sig_j, double inv_rr, double f_as,
                                  const Sym2& r_i, const Sym2& r_j, double pi) {
-  Sym2 a{(sig_i.xx + sig_j.xx) * inv_rr, (sig_i.yy + sig_j.yy) * inv_rr, (sig_i.xy + sig_j.xy) * inv_rr};
-  a.xx += f_as * (r_i.xx + r_j.xx);
-  a.yy += f_as * (r_i.yy + r_j.yy);
-  a.xy += f_as * (r_i.xy + r_j.xy);
+  Sym2 a{fmadd(sig_i.xx + sig_j.xx, inv_rr, f_as * (r_i.xx + r_j.xx)),
+         fmadd(sig_i.yy + sig_j.yy, inv_rr, f_as * (r_i.yy + r_j.yy)),
+         fmadd(sig_i.xy + sig_j.xy, inv_rr, f_as * (r_i.xy + r_j.xy))};
   a.xx -= pi;
   a.yy -= pi;
   return a;
@@ -78,11 +83,11 @@ struct Vec2 {
   double x, y;
 };
 inline Vec2 pair_force(const Sym2& a, double gx, double gy) {
-  return {a.xx * gx + a.xy * gy, a.xy * gx + a.yy * gy};
+  return {fmadd(a.xx, gx, a.xy * gy), fmadd(a.xy, gx, a.yy * gy)};
 }
 
 // Pair work rate (v_j - v_i).(A_ij grad_i W_ij), the same seen from i and from j.
-inline double pair_work(double dvx, double dvy, const Vec2& f) { return dvx * f.x + dvy * f.y; }
+inline double pair_work(double dvx, double dvy, const Vec2& f) { return fmadd(dvx, f.x, dvy * f.y); }
 
 // Share of the pair work that the conjugate energy equation gives particle i (docs/numerics.md §7.1):
 // 0 for rigid i, 1/2 between workpiece particles, 1 where j is rigid and stores no energy.

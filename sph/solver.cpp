@@ -372,7 +372,7 @@ template <class K, bool AsN4, bool MaskToolPairs = false, class View>
   PairCore q;
   q.dx = pi.x - v.X[j];
   q.dy = pi.y - v.Y[j];
-  const double r2 = q.dx * q.dx + q.dy * q.dy;
+  const double r2 = pair::fmadd(q.dx, q.dx, q.dy * q.dy);
   // inside the support and not coincident (coincident particles have no defined direction)
   q.mk = (r2 < v.supp2 && r2 > v.tiny2) ? 1.0 : 0.0;
   if constexpr (MaskToolPairs) q.mk *= 1.0 - v.TL[j];  // i is a tool particle (TL: 1 or 0, so exact)
@@ -390,7 +390,7 @@ template <class K, bool AsN4, bool MaskToolPairs = false, class View>
   q.w = kern.W(r);
   const double inv_rr = pair::inverse_density_product(q.volj, pi.inv_rho, q.mj);
   const double f_as = pair::artificial_stress_weight<AsN4>(q.w * v.inv_wdx, v.as_n) * v.as;
-  const double vr = -(q.dvx * q.dx + q.dvy * q.dy);  // v_ij . r_ij
+  const double vr = -pair::fmadd(q.dvx, q.dx, q.dvy * q.dy);  // v_ij . r_ij
   const double avij = (pi.tool || v.TL[j] != 0.0) ? v.tool_av : 1.0;  // --sph-tool-viscosity
   const double visc = v.av * avij *
                       pair::artificial_viscosity(vr, r2, v.h, v.eta2h2, v.alpha, v.beta, 0.5 * (pi.c + v.C[j]),
@@ -417,38 +417,42 @@ template <class View>
   return pair::conduction_heat_flow(vol_i, q.volj, kij, T_i, v.T[j], q.F, q.r2, v.eta2);
 }
 
+// The PairSums members by index (the order of their declaration), for add_pair_terms.
+enum SumIndex : int { kLxx, kLxy, kLyx, kLyy, kNxx, kNxy, kNyx, kNyy, kAx, kAy, kDe, kXsx, kXsy, kDrho, kCnt, kQd };
+constexpr int kSums = 16;  // the PairSums members
+
 // What pair (i, j) adds to the sums of i in a gather (the full list and the cluster lanes): each
-// PairSums member's term, with the sign it is summed with.
-template <class K, bool AsN4, bool Corr, bool Heat, bool MaskToolPairs, class View>
-[[gnu::always_inline]] inline PairSums gather_terms(const K& kern, const View& v, const PairI& pi, double voli, double Ti, std::size_t j) {
+// PairSums member's term a b, with the sign it is summed with, handed to add(q, a, b), which adds it
+// with one fused multiply-add (s_q + a b rounded once; q a compile-time constant once inlined).
+template <class K, bool AsN4, bool Corr, bool Heat, bool MaskToolPairs, class View, class Add>
+[[gnu::always_inline]] inline void add_pair_terms(const K& kern, const View& v, const PairI& pi, double voli, double Ti,
+                                                  std::size_t j, Add&& add) {
   const PairCore q = pair_core<K, AsN4, MaskToolPairs>(kern, v, pi, j);
-  PairSums t;
-  const pair::Tensor2 l = pair::weighted_outer(q.volj, q.dvx, q.dvy, q.gx, q.gy);  // paper Eq. (16)
-  t.lxx = l.xx;
-  t.lxy = l.xy;
-  t.lyx = l.yx;
-  t.lyy = l.yy;
+  // velocity gradient, paper Eq. (16): V_j (v_j - v_i) (x) grad_i W_ij (as pair::weighted_outer)
+  const double wx = q.volj * q.dvx, wy = q.volj * q.dvy;
+  add(kLxx, wx, q.gx);
+  add(kLxy, wx, q.gy);
+  add(kLyx, wy, q.gx);
+  add(kLyy, wy, q.gy);
   if constexpr (Corr) {  // N_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij, docs/numerics.md §2.1
-    const pair::Tensor2 c = pair::weighted_outer(q.volj, q.dx, q.dy, q.gx, q.gy);
-    t.nxx = -c.xx;
-    t.nxy = -c.xy;
-    t.nyx = -c.yx;
-    t.nyy = -c.yy;
-  } else {
-    t.nxx = t.nxy = t.nyx = t.nyy = 0.0;
+    const double cx = -(q.volj * q.dx), cy = -(q.volj * q.dy);
+    add(kNxx, cx, q.gx);
+    add(kNxy, cx, q.gy);
+    add(kNyx, cy, q.gx);
+    add(kNyy, cy, q.gy);
   }
-  t.drho_mass = -pair::continuity_mass_term(q.mj, q.dvx, q.dvy, q.gx, q.gy);  // used if mass form
-  t.ax = q.mj * q.f.x;
-  t.ay = q.mj * q.f.y;
+  // continuity in mass form, paper Eq. (10) (as pair::continuity_mass_term), used if mass form
+  add(kDrho, -q.mj, pair::fmadd(q.dvx, q.gx, q.dvy * q.gy));
+  add(kAx, q.mj, q.f.x);
+  add(kAy, q.mj, q.f.y);
   const double wpj = v.WP[j];
-  t.de = pair::conjugate_energy_share(pi.wp, wpj) * q.mj * pair::pair_work(q.dvx, q.dvy, q.f);
+  add(kDe, pair::conjugate_energy_share(pi.wp, wpj) * q.mj, pair::pair_work(q.dvx, q.dvy, q.f));
   // XSPH over workpiece neighbours of workpiece particles only, docs/numerics.md §3.3
   const double wk = pair::xsph_weight(q.mk * wpj * q.w * q.mj, pi.rho, q.rhoj);
-  t.xsx = wk * q.dvx;
-  t.xsy = wk * q.dvy;
-  t.cnt = q.mk;
-  t.qd = Heat ? pair_heat(v, pi, voli, Ti, j, q) : 0.0;  // conduction, Cleary & Monaghan (1999)
-  return t;
+  add(kXsx, wk, q.dvx);
+  add(kXsy, wk, q.dvy);
+  add(kCnt, q.mk, 1.0);
+  if constexpr (Heat) add(kQd, pair_heat(v, pi, voli, Ti, j, q), 1.0);  // conduction, Cleary & Monaghan (1999)
 }
 
 // The per-particle rates from the pair sums: corrected L, Jaumann stress rate (docs/numerics.md §2.5),
@@ -520,25 +524,11 @@ void Solver::pair_loop(const K& kern) {
     const int nc = static_cast<int>(nl.count(i));
 #pragma omp simd reduction(+ : lxx, lxy, lyx, lyy, nxx, nxy, nyx, nyy, ax, ay, de, xsx, xsy, drho_mass, cnt, qd)
     for (int k = 0; k < nc; ++k) {
-      const PairSums t = gather_terms<K, AsN4, Corr, Heat, false>(kern, v, pi, voli, Ti, nb[k]);
-      lxx += t.lxx;
-      lxy += t.lxy;
-      lyx += t.lyx;
-      lyy += t.lyy;
-      if constexpr (Corr) {
-        nxx += t.nxx;
-        nxy += t.nxy;
-        nyx += t.nyx;
-        nyy += t.nyy;
-      }
-      drho_mass += t.drho_mass;
-      ax += t.ax;
-      ay += t.ay;
-      de += t.de;
-      xsx += t.xsx;
-      xsy += t.xsy;
-      cnt += t.cnt;
-      if constexpr (Heat) qd += t.qd;
+      add_pair_terms<K, AsN4, Corr, Heat, false>(kern, v, pi, voli, Ti, nb[k], [&](int q, double a, double b) {
+        double* const sums[kSums] = {&lxx, &lxy, &lyx, &lyy, &nxx, &nxy, &nyx, &nyy,
+                                     &ax,  &ay,  &de,  &xsx, &xsy, &drho_mass, &cnt, &qd};
+        *sums[q] = pair::fmadd(a, b, *sums[q]);
+      });
     }
     finish_particle<Corr, Heat>(v, i, PairSums{lxx, lxy, lyx, lyy, nxx, nxy, nyx, nyy, ax, ay, de, xsx, xsy,
                                                drho_mass, cnt, qd});
@@ -547,7 +537,6 @@ void Solver::pair_loop(const K& kern) {
 
 namespace {
 constexpr std::size_t kLanes = NeighbourList::kClusterLanes;
-constexpr int kSums = 16;  // the PairSums members, in declaration order
 
 // One cluster's lanes j0, ..., j0 + m - 1 of particle i's gather: lane l adds pair (i, j0 + l) to its own
 // running sums acc[.][l]. m = kLanes (a full cluster: a constant trip count, one vector per quantity) or,
@@ -558,25 +547,9 @@ template <class K, bool AsN4, bool Corr, bool Heat, bool MaskTool, bool Tail, cl
   const std::size_t m = Tail ? nlanes : kLanes;
 #pragma omp simd
   for (std::size_t l = 0; l < m; ++l) {
-    const PairSums t = gather_terms<K, AsN4, Corr, Heat, MaskTool>(kern, v, pi, voli, Ti, j0 + l);
-    acc[0][l] += t.lxx;
-    acc[1][l] += t.lxy;
-    acc[2][l] += t.lyx;
-    acc[3][l] += t.lyy;
-    if constexpr (Corr) {
-      acc[4][l] += t.nxx;
-      acc[5][l] += t.nxy;
-      acc[6][l] += t.nyx;
-      acc[7][l] += t.nyy;
-    }
-    acc[8][l] += t.ax;
-    acc[9][l] += t.ay;
-    acc[10][l] += t.de;
-    acc[11][l] += t.xsx;
-    acc[12][l] += t.xsy;
-    acc[13][l] += t.drho_mass;
-    acc[14][l] += t.cnt;
-    if constexpr (Heat) acc[15][l] += t.qd;
+    add_pair_terms<K, AsN4, Corr, Heat, MaskTool>(kern, v, pi, voli, Ti, j0 + l, [&](int q, double a, double b) {
+      acc[q][l] = pair::fmadd(a, b, acc[q][l]);
+    });
   }
 }
 
