@@ -20,8 +20,14 @@ option(CUTCOMPARE_BENCHMARKS "Build the Google Benchmark programs" ON)
 # -fno-math-errno only lets GCC vectorise sqrt without the errno guard.
 # -ffp-contract=off: no fused multiply-adds the source does not write, so a result does not depend on
 # how the compiler inlined or scheduled an expression (with FMA contraction, reduced Johnson-Cook and
-# EPP differed in the last bit at -O2 but not at -O3). Measured cost on the pair loop: none beyond noise.
-add_compile_options(-Wall -Wextra -Wpedantic -fno-math-errno -ffp-contract=off)
+# EPP differed in the last bit at -O2 but not at -O3). The pair terms write their fused multiply-adds
+# themselves (std::fma, sph/pair_terms.hpp): the same bits on every compiler and ISA, 4-5 % faster.
+# -fno-trapping-math: the program reads no floating-point exception flag and enables no trap, so the
+# compiler may evaluate a floating-point operation that a branch would have skipped; that lets GCC
+# remove the branches of the pair loop where the ISA has no masked vector instructions (x86-64-v3:
+# without it the cluster loop is not vectorised there, docs/performance.md). It changes no result bit
+# (IEEE values are the same; only exception flags could differ).
+add_compile_options(-Wall -Wextra -Wpedantic -fno-math-errno -fno-trapping-math -ffp-contract=off)
 # The vectorised pair loop needs masked vector instructions: x86-64-v4 (AVX-512) is about 2x the
 # baseline x86-64 build on this project's machines (docs/performance.md). A fixed ISA level rather
 # than -march=native keeps the generated code, and so every result bit, the same on all machines
