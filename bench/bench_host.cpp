@@ -1,0 +1,97 @@
+// What the host charges for OpenMP synchronisation, and how a per-particle pass of the solver's width
+// scales with threads, without any solver code (issue 18: the per-particle passes do not halve on 2
+// threads at the scenes' sizes; is it the code or the host?).
+//   BM_Region   one parallel region whose threads each write one cache line [us per region]
+//   BM_Barrier  one barrier inside a running region [us per barrier]
+//   BM_Stream   a pass like the predictor: save 10 arrays, update 10 others from 10 rates (30 arrays of
+//               doubles, each 64 bytes further into a page than the last, so that no two streams alias
+//               in the L1 cache), schedule(static), one region per pass [ns per element]
+// Arg 0: elements (Stream only); last Arg: OpenMP threads. Compare the wait policies by the environment,
+// e.g. OMP_WAIT_POLICY=passive bench_host vs bench_host (libgomp's default spin):
+//   build/bench/bench_host --benchmark_min_time=0.2
+#include <benchmark/benchmark.h>
+#include <omp.h>
+
+#include <chrono>
+#include <cstdint>
+#include <cstdlib>
+#include <memory>
+#include <vector>
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// scale x (wall time per iteration [s]) since t0, as a plain number
+double per_iteration(const benchmark::State& state, Clock::time_point t0, double scale) {
+  return std::chrono::duration<double>(Clock::now() - t0).count() / static_cast<double>(state.iterations()) * scale;
+}
+
+struct alignas(64) Line {
+  volatile std::int64_t v;
+};
+
+void BM_Region(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  std::vector<Line> lines(static_cast<std::size_t>(threads));
+  omp_set_num_threads(threads);
+  std::int64_t r = 0;
+  const auto t0 = Clock::now();
+  for (auto _ : state) {
+#pragma omp parallel
+    lines[static_cast<std::size_t>(omp_get_thread_num())].v = ++r;
+  }
+  state.counters["us_per_region"] = per_iteration(state, t0, 1e6);
+}
+
+void BM_Barrier(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  const long reps = 1000;
+  std::vector<Line> lines(static_cast<std::size_t>(threads));
+  omp_set_num_threads(threads);
+  const auto t0 = Clock::now();
+  for (auto _ : state) {
+#pragma omp parallel
+    for (long r = 0; r < reps; ++r) {
+#pragma omp barrier
+      lines[static_cast<std::size_t>(omp_get_thread_num())].v = r;
+    }
+  }
+  state.counters["us_per_barrier"] = per_iteration(state, t0, 1e6 / static_cast<double>(reps));
+}
+
+void BM_Stream(benchmark::State& state) {
+  const long n = state.range(0);
+  const int threads = static_cast<int>(state.range(1));
+  constexpr int kArrays = 30;
+  // one block per array, each array starting 64 bytes later within its page than the one before
+  const std::size_t stride = ((static_cast<std::size_t>(n) * sizeof(double) + 4096 * 2) / 4096) * 4096;
+  std::unique_ptr<double[]> raw(new double[stride / sizeof(double) * kArrays + 8 * kArrays]);
+  double* p[kArrays];
+  for (int k = 0; k < kArrays; ++k) {
+    p[k] = raw.get() + k * (stride / sizeof(double) + 8);
+    for (long i = 0; i < n; ++i) p[k][i] = 1.0 + 1e-3 * k;
+  }
+  omp_set_num_threads(threads);
+  const auto t0 = Clock::now();
+  for (auto _ : state) {
+#pragma omp parallel for schedule(static)
+    for (long i = 0; i < n; ++i) {
+      for (int k = 0; k < 10; ++k) p[k + 10][i] = p[k][i];      // save y^n
+      for (int k = 0; k < 10; ++k) p[k][i] += 1e-9 * p[k + 20][i];  // y += dt/2 f
+    }
+    benchmark::ClobberMemory();
+  }
+  state.counters["ns_per_element"] = per_iteration(state, t0, 1e9 / static_cast<double>(n));
+}
+
+}  // namespace
+
+BENCHMARK(BM_Region)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime();
+BENCHMARK(BM_Barrier)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime();
+BENCHMARK(BM_Stream)
+    ->ArgNames({"n", "threads"})
+    ->ArgsProduct({{2000, 5000, 8000, 10600, 30000, 101752}, {1, 2}})
+    ->UseRealTime();
+
+BENCHMARK_MAIN();
