@@ -489,7 +489,8 @@ def markdown(study, rows, jobs, ci_cols, figs, out, command):
               "bars." % ", ".join("`%s`" % c for c in ci_cols)]
     else:
         L += ["", "Confidence intervals: none of the run files carries a `*ci95*` root attribute (the driver "
-              "that wrote them computes no confidence interval), so the table has no CI columns."]
+              "that wrote them computes no confidence interval, or, where only `*_ci95_block_samples` is "
+              "there, the steady window held fewer than 4 blocks), so the table has no CI columns."]
     L += [""]
     head = coords + ["outcome", "Fc [N]", "Ff [N]", "chip t [mm]", "chip l [mm]", "contact [mm]", "wall [s]",
                      "reason"]

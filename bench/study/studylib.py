@@ -418,9 +418,17 @@ def stop_time_s(status):
     return float(m.group(1)) if m else None
 
 
+# The driver's block length of a confidence interval (Fc_ci95_block_samples: samples per batch mean, a
+# count): carried into result.json with the interval, but not an interval. Where the steady window holds
+# fewer than 4 blocks the driver writes only this and no Fc_ci95_N (the interval is undefined).
+CI_COUNT_SUFFIX = "_block_samples"
+
+
 def ci_attrs(result):
-    """Root attributes carrying a 95 % confidence interval (names containing 'ci95', e.g. Fc_ci95_N), sorted."""
-    return sorted(k for k in (result or {}).get("attrs", {}) if CI_PATTERN.search(k))
+    """Root attributes carrying a 95 % confidence interval half-width (names containing 'ci95', e.g.
+    Fc_ci95_N; not the block lengths *_ci95_block_samples), sorted."""
+    return sorted(k for k in (result or {}).get("attrs", {})
+                  if CI_PATTERN.search(k) and not k.endswith(CI_COUNT_SUFFIX))
 
 
 def table_rows(jobs, results):

@@ -90,6 +90,8 @@ with h5py.File(out, "w") as f:
         f.attrs["chip_thickness_m"] = 0.5e-3 + 1e-4 * cf
         if opt.get("ci") == "on":
             f.attrs["Fc_ci95_N"] = 3.5; f.attrs["Ff_ci95_N"] = 1.25
+        if opt.get("ci") in ("on", "blocks-only"):  # the driver's block lengths (a count, not an interval)
+            f.attrs["Fc_ci95_block_samples"] = 142; f.attrs["Ff_ci95_block_samples"] = 111
     f.create_group("force")
     f["force"]["t_s"] = t; f["force"]["Fc_N"] = fc; f["force"]["Ff_N"] = ff
 if "restart" in opt:
@@ -262,6 +264,17 @@ class Runner(unittest.TestCase):
         md = read(os.path.join(self.out, "study.md"))
         self.assertIn("± 3.5", md)
         self.assertIn("`Fc_ci95_N`", md)
+
+    def test_block_lengths_are_not_shown_as_intervals(self):
+        # fewer than 4 blocks in the steady window: the driver writes the block length but no interval;
+        # the report must show no interval (it once showed "939.5 ± 142.0", 142 being the block length)
+        s = self.write_study('[base]\nci = "blocks-only"\n[grid]\ncf = [0, 0.1]\n')
+        self.assertEqual(self.main("run", s, "--serial")[0], 0)
+        self.assertNotIn("Fc_ci95_block_samples", self.table()[0])
+        md = read(os.path.join(self.out, "study.md"))
+        self.assertNotIn("± 142", md)
+        self.assertNotIn("±", md.split("| cf |")[-1].split("\n\n")[0])
+        self.assertIn("none of the run files carries a `*ci95*` root attribute", md)
 
     def test_resume_skips_done_jobs_and_reruns_failed_ones(self):
         s = self.write_study('[grid]\nmode = ["ok", "crash"]\n')
