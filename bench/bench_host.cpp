@@ -38,8 +38,9 @@ void BM_Region(benchmark::State& state) {
   std::int64_t r = 0;
   const auto t0 = Clock::now();
   for (auto _ : state) {
+    const std::int64_t value = ++r;  // read, not written, in the region (no race)
 #pragma omp parallel
-    lines[static_cast<std::size_t>(omp_get_thread_num())].v = ++r;
+    lines[static_cast<std::size_t>(omp_get_thread_num())].v = value;
   }
   state.counters["us_per_region"] = per_iteration(state, t0, 1e6);
 }

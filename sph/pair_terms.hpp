@@ -1,7 +1,7 @@
 #pragma once
 // The SPH terms of one particle pair (i, j), each a small inline function named after what it computes,
-// with its equation and source. The fused pair loops of sph/solver.cpp (the gather over the full list and
-// the half list, docs/numerics.md §9) call them in the same order, so a change of a term is made here
+// with its equation and source. The fused pair loops of sph/solver.cpp (the gathers over the full list and
+// the clusters, and the half list, docs/numerics.md §9) call them in the same order, so a change of a term is made here
 // once. Conventions: r_ij = x_i - x_j, grad_i W_ij = W'(r) r_ij / r, v_ji = v_j - v_i; all SI units.
 // Every expression's association and its fused multiply-adds are written out (the build contracts
 // nothing itself, -ffp-contract=off), so the rounding is the source's on every compiler and ISA: do not
@@ -39,9 +39,15 @@ inline Tensor2 weighted_outer(double w, double ax, double ay, double gx, double 
   return {w * ax * gx, w * ax * gy, w * ay * gx, w * ay * gy};
 }
 
+// (v_j - v_i).grad_i W_ij, the velocity-divergence factor of the mass-form continuity term. Always inlined:
+// the cluster lane loop calls it directly, and an out-of-line call there runs lane by lane (2.5 x slower).
+[[gnu::always_inline]] inline double relative_velocity_divergence(double dvx, double dvy, double gx, double gy) {
+  return fmadd(dvx, gx, dvy * gy);
+}
+
 // Continuity in mass form, paper Eq. (10): m_j (v_j - v_i).grad_i W_ij (drho_i/dt gets minus this).
 inline double continuity_mass_term(double m_j, double dvx, double dvy, double gx, double gy) {
-  return m_j * fmadd(dvx, gx, dvy * gy);
+  return m_j * relative_velocity_divergence(dvx, dvy, gx, gy);
 }
 
 // 1 / (rho_i rho_j) of the momentum equation, from V_j = m_j / rho_j and 1 / rho_i (both precomputed).

@@ -441,8 +441,8 @@ template <class K, bool AsN4, bool Corr, bool Heat, bool MaskToolPairs, class Vi
     add(kNyx, cy, q.gx);
     add(kNyy, cy, q.gy);
   }
-  // continuity in mass form, paper Eq. (10) (as pair::continuity_mass_term), used if mass form
-  add(kDrho, -q.mj, pair::fmadd(q.dvx, q.gx, q.dvy * q.gy));
+  // continuity in mass form, paper Eq. (10): -m_j times pair::continuity_mass_term's factor; used if mass form
+  add(kDrho, -q.mj, pair::relative_velocity_divergence(q.dvx, q.dvy, q.gx, q.gy));
   add(kAx, q.mj, q.f.x);
   add(kAy, q.mj, q.f.y);
   const double wpj = v.WP[j];

@@ -183,10 +183,12 @@ TEST_P(Restart, SignalsThenRestartOfRestartIsBitIdentical) {
 
 INSTANTIATE_TEST_SUITE_P(
     Tools, Restart,
-    // Runs last 3-4 s on an idle machine (longer when loaded), so that both signals, 1 s after each
-    // start, arrive while the run is still going whatever the machine's speed.
-    ::testing::Values(Case{"orthogonal_fem_cf017", "--tool fem --cf 0.17 --t-end-ms 0.15", false, 1.0},
-                      Case{"orthogonal_sph", "--tool sph --t-end-ms 0.15", false, 1.0}),
+    // Runs last 5.7 s (SPH.NO.F) and 7.0 s (FE) on an idle machine (2026-12-22 build; longer when loaded),
+    // so that both signals, 1 s after each start, arrive while the run is still going: the restarted leg
+    // resumes after >= 1 s of work and still has >= 3 s left. (At 0.15 ms the SPH.NO.F run had become
+    // 1.9 s long, and its restarted leg ended before the signal.)
+    ::testing::Values(Case{"orthogonal_fem_cf017", "--tool fem --cf 0.17 --t-end-ms 0.3", false, 1.0},
+                      Case{"orthogonal_sph", "--tool sph --t-end-ms 0.3", false, 1.0}),
     [](const auto& info) { return info.param.name; });
 
 // kill -9: the HDF5 file opens, status "running", the force series up to the last flush (every 2 s
