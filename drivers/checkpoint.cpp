@@ -105,7 +105,7 @@ class In {
 // Options that may differ between the interrupted run and its continuation: where and how the
 // output goes, the thread count (results do not depend on it), the snapshot count and guards.
 const std::set<std::string>& restart_free_keys() {
-  static const std::set<std::string> k = {"out", "overwrite", "threads", "quiet", "frames",
+  static const std::set<std::string> k = {"out", "overwrite", "threads", "thread-policy", "quiet", "frames",
                                           "max-particles", "checkpoint-every-ms", "tool", "cf"};
   return k;
 }

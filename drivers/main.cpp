@@ -64,8 +64,9 @@ int main(int argc, char** argv) {
     return pr.exit_code;
   }
   const Options& opt = pr.options;
-  // several threads: a barrier wait that yields the core under load (re-executes once, see wait_policy.hpp)
-  if (opt.threads > 1) apply_wait_policy(argv);
+  // several threads, a fixed count: a barrier wait that yields the core under load (re-executes once, see
+  // wait_policy.hpp). The adaptive policy keeps the library's spinning waits and drops threads under load.
+  if (opt.threads > 1 && opt.thread_policy == ThreadPolicy::Fixed) apply_wait_policy(argv);
   if (!opt.quiet)
     for (const auto& w : pr.warnings) std::cerr << "warning: " << w << "\n";
   omp_set_num_threads(opt.threads);

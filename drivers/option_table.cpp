@@ -354,7 +354,13 @@ void heat_rows(TableBuilder& t) {
 
 void run_rows(TableBuilder& t) {
   t.group("Run");
-  t.integer("threads", &Options::threads, "worker threads", "all cores", closed(1, 256), &Options::threads_given);
+  t.integer("threads", &Options::threads, "worker threads (the most an adaptive run uses)", "all cores", closed(1, 256),
+            &Options::threads_given);
+  t.named<ThreadPolicy>("thread-policy", {{"adaptive", ThreadPolicy::Adaptive}, {"fixed", ThreadPolicy::Fixed}},
+                        "adaptive = the run times its steps and uses fewer threads while that is faster (another "
+                        "process on the machine), waiting threads spin; fixed = always --threads, waiting threads "
+                        "sleep. Results are bit-identical for any thread count (docs/performance.md)",
+                        "adaptive", &Options::thread_policy);
   t.flag("quiet", &Options::quiet, "no progress output");
   t.real("checkpoint-every-ms", &Options::checkpoint_every_ms, "ms",
          "write the restart file <out stem>.restart every this much simulated time; 0 = only when "

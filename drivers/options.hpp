@@ -28,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "drivers/thread_governor.hpp"
 #include "drivers/tool_model.hpp"
 #include "sph/kernel.hpp"
 #include "sph/material_jc.hpp"
@@ -96,6 +97,7 @@ struct Options {
   // --- run ----------------------------------------------------------------------------------------------------
   int threads = 1;                        // --threads worker threads [count], 1..256; default all cores
   bool threads_given = false;
+  ThreadPolicy thread_policy = ThreadPolicy::Adaptive;  // --thread-policy adaptive|fixed (drivers/thread_governor.hpp)
   bool quiet = false;                     // --quiet no progress output
   double checkpoint_every_ms = 0.0;       // --checkpoint-every-ms restart file interval [ms] of simulated time,
                                           //   [0, 100]; 0 = only when interrupted (drivers/checkpoint.hpp)

@@ -1,5 +1,6 @@
 #include "drivers/run.hpp"
 
+#include <omp.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -21,6 +22,7 @@
 #include "drivers/chip_metrics.hpp"
 #include "drivers/output_h5.hpp"
 #include "drivers/scene.hpp"
+#include "drivers/thread_governor.hpp"
 #include "drivers/tool_model.hpp"
 #include "sph/solver.hpp"
 
@@ -297,6 +299,7 @@ class Simulation {
     return state_.wall_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
   }
   RunResult finish();
+  void write_thread_statistics(RunWriter& out) const;
   void write_heat_results(RunWriter& out, ComparisonRow& row) const;
 
   const Options& opt_;
@@ -320,13 +323,17 @@ class Simulation {
   std::string status_ = "completed";
   int code_ = kExitCompleted;
   std::chrono::steady_clock::time_point wall0_, last_flush_;
+  // the thread count of each step: --threads, or fewer while that is faster (--thread-policy adaptive)
+  ThreadGovernor governor_;
+  IdleCores idle_cores_;
 };
 
 // Restart: a checkpoint of another version or run is refused before anything is built, and
 // restored (read and checked) before any output file is touched.
 Simulation::Simulation(const Options& opt, const PlannedRun& plan)
     : opt_(opt), plan_(plan), fingerprint_(run_fingerprint(opt, plan)), restarted_(!opt.restart_path.empty()),
-      sample_s_(opt.sample_us * 1e-6), ckpt_s_(opt.checkpoint_every_ms * 1e-3) {
+      sample_s_(opt.sample_us * 1e-6), ckpt_s_(opt.checkpoint_every_ms * 1e-3),
+      governor_(opt.thread_policy == ThreadPolicy::Adaptive ? opt.threads : 1) {
   if (restarted_) {
     ck_ = read_checkpoint(opt.restart_path);
     check_compatible(ck_, opt.restart_path, fingerprint_);
@@ -457,15 +464,24 @@ void Simulation::loop() {
         save_checkpoint();  // every interrupted run can be resumed with --restart
         break;
       }
+      // results do not depend on the thread count, so the adaptive policy may change it at any step
+      if (opt_.thread_policy == ThreadPolicy::Adaptive && governor_.threads() != omp_get_max_threads())
+        omp_set_num_threads(governor_.threads());
       const auto s0 = std::chrono::steady_clock::now();
       solver_->step();
-      state_.loop_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
+      const double step_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
+      state_.loop_s += step_s;
+      if (opt_.thread_policy == ThreadPolicy::Adaptive) {
+        governor_.record(step_s);
+        if (const double idle = idle_cores_.sample(); idle >= 0.0) governor_.set_idle_cores(idle);
+      }
       after_step();
     }
   } catch (const cc::sph::UnstableError& e) {
     status_ = std::string("unstable: ") + e.what();
     code_ = kExitUnstable;
   }
+  omp_set_num_threads(opt_.threads);  // the next run (--tool all) starts from --threads again
   progress_->done();
 }
 
@@ -510,6 +526,16 @@ void Simulation::write_heat_results(RunWriter& out, ComparisonRow& row) const {
                        {"heat_budget_error", b.heat_error()}});
 }
 
+// The thread counts the steps ran with (this process only; a restarted run counts from the restart).
+void Simulation::write_thread_statistics(RunWriter& out) const {
+  const bool adaptive = opt_.thread_policy == ThreadPolicy::Adaptive;
+  out.set_attribute("thread_policy", std::string(adaptive ? "adaptive" : "fixed"));
+  out.set_attribute("threads_max", static_cast<long>(opt_.threads));
+  out.set_attribute("threads_mean", adaptive ? governor_.mean_threads() : static_cast<double>(opt_.threads));
+  out.set_attribute("thread_switches", governor_.switches());
+  out.set_attribute("thread_trials", governor_.trials());
+}
+
 RunResult Simulation::finish() {
   RunWriter& out = *out_;
   const auto& p = solver_->particles();
@@ -525,6 +551,7 @@ RunResult Simulation::finish() {
                        {"energy_error", solver_->budgets().energy_error()},
                        {"momentum_residual", solver_->budgets().momentum_residual()}});
   out.set_attribute("fcl_fallbacks", tb_.tool->diagnostics().fallbacks);
+  write_thread_statistics(out);
   write_solver_statistics(out, *solver_);
 
   ComparisonRow& row = r.row;

@@ -9,6 +9,8 @@
 // libgomp reads these variables once, when it is loaded (before main), so setting them in main() has no
 // effect on the running process: apply_wait_policy() sets the variable and re-executes the program
 // (same pid, same arguments), once. A variable the user set is respected: no re-execution then.
+// Used with --thread-policy fixed only: the adaptive policy (thread_governor.hpp) keeps libgomp's spinning
+// waits, which are faster on an idle machine, and drops to fewer threads when another process holds a core.
 #include <unistd.h>
 
 #include <cstdlib>

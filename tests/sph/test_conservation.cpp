@@ -92,7 +92,10 @@ struct PushRun {
 
 // 20 x 12 block, 3 fixed columns at its right end, a 3-column SphTool wall at its left moving +x at
 // 2 m/s (ramp 200 ns); XSPH off.
-PushRun run_push(int steps, PairList pairs = PairList::Half, double xsph = 0.0, bool corr = false) {
+// switch_every > 0: the thread count alternates between 1 and 2 every switch_every steps (as the driver's
+// adaptive thread count may change it between any two steps).
+PushRun run_push(int steps, PairList pairs = PairList::Half, double xsph = 0.0, bool corr = false,
+                 int switch_every = 0) {
   const ElasticPlastic mat;
   SolverConfig cfg;
   cfg.xsph_eps = xsph;
@@ -112,6 +115,7 @@ PushRun run_push(int steps, PairList pairs = PairList::Half, double xsph = 0.0, 
   double px0, py0, ix = 0, iy = 0;
   testutil::workpiece_momentum(p, px0, py0);
   for (int k = 0; k < steps; ++k) {
+    if (switch_every > 0) omp_set_num_threads(k / switch_every % 2 == 0 ? 1 : 2);
     s.step();
     r.fx.push_back(tool.force_x());
     r.fy.push_back(tool.force_y());
@@ -168,6 +172,25 @@ TEST(Conservation, ThreadCountDeterminism) {
     ASSERT_EQ(a.fy[k], b.fy[k]) << "step " << k;
   }
   EXPECT_NE(a.fx.back(), 0.0);
+}
+
+// The thread count may change between any two steps (drivers/thread_governor.hpp): alternating 1 and 2
+// threads every 3 steps (so that list rebuilds fall under both counts) gives the bits of a 1-thread run,
+// for the default (cluster) and the half list.
+TEST(Conservation, ThreadCountMayChangeBetweenSteps) {
+  for (const PairList pl : {PairList::Cluster, PairList::Half}) {
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(1);
+    const PushRun one = run_push(200, pl, 0.5, false);
+    const PushRun mixed = run_push(200, pl, 0.5, false, 3);
+    omp_set_num_threads(saved);
+    ASSERT_EQ(one.fx.size(), mixed.fx.size());
+    for (std::size_t k = 0; k < one.fx.size(); ++k) {
+      ASSERT_EQ(one.fx[k], mixed.fx[k]) << "step " << k;
+      ASSERT_EQ(one.fy[k], mixed.fy[k]) << "step " << k;
+    }
+    EXPECT_NE(one.fx.back(), 0.0);
+  }
 }
 
 // Each pair once (half list, Newton's third law), the gather over clusters of 8 lanes (cluster list) and

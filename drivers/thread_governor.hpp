@@ -1,0 +1,94 @@
+#pragma once
+// How many threads a run uses from step to step (issue 18, docs/performance.md "Adaptive thread count").
+//
+// The solver's results do not depend on the thread count (each particle is summed by one thread in a
+// fixed order; block sums are added in block order), so a run may change the count between any two
+// steps and still write the same bits. The governor uses that: it keeps the count that gives the
+// shortest measured step. On an idle machine that is all the cores; on a machine where another process
+// holds a core, threads that wait for a preempted partner make two threads slower than one, and the
+// governor falls back to fewer. It finds out by trying: every so often it runs one short window of steps
+// with the neighbouring count (half or double the current one, within 1 .. max) and switches when that
+// window's mean step is shorter by more than `margin` twice in a row (one lucky window on a noisy machine
+// does not switch). A trial that keeps the current count doubles the time to the next one (up to
+// max_interval_s), a switch brings it back to first_interval_s. A trial with more threads is skipped
+// while the cores this process may use had less idle time than the added threads need (idle_cores():
+// another process holds them, so more threads could only wait for it).
+//
+// Wall times and idle-core counts are its only inputs, so the class is tested with made-up ones
+// (tests/drivers/test_thread_governor.cpp); IdleCores measures the real ones.
+#include <cstdint>
+#include <vector>
+
+namespace cc::drivers {
+
+// --thread-policy: adaptive (ThreadGovernor) or fixed (always --threads; waits sleep, wait_policy.hpp).
+enum class ThreadPolicy { Adaptive, Fixed };
+
+class ThreadGovernor {
+ public:
+  struct Settings {
+    double window_s = 0.01;          // a measuring window lasts at least this much wall time [s] ...
+    int window_steps = 4;            // ... and at least this many steps
+    double first_interval_s = 0.05;  // wall time [s] from the start (or a switch) to the next trial
+    double max_interval_s = 2.0;     // the longest wall time [s] between two trials
+    double margin = 0.03;            // a trial count must be this much faster (relative) to be taken
+    double give_up = 1.5;            // a trial ends early once its mean step is this many times the reference
+  };
+
+  // max_threads >= 1 (--threads); a governor with max_threads 1 always answers 1.
+  explicit ThreadGovernor(int max_threads);
+  ThreadGovernor(int max_threads, const Settings& s);
+
+  // The thread count for the next step.
+  int threads() const { return trial_ > 0 ? trial_ : current_; }
+  // The wall time [s] of the step just run with threads().
+  void record(double step_s);
+  // The idle cores (0 .. cores this process may use) measured over the last while, or < 0 if unknown.
+  void set_idle_cores(double idle) { idle_ = idle; }
+
+  int max_threads() const { return max_; }
+  long switches() const { return switches_; }  // changes of the chosen count
+  long trials() const { return trials_; }      // windows run with a trial count
+  // steps run with n threads, n = 1 .. max_threads (index n - 1)
+  const std::vector<std::int64_t>& steps_by_threads() const { return steps_by_; }
+  double mean_threads() const;  // step-weighted mean of the count used (0 before the first step)
+
+ private:
+  struct Window {
+    double s = 0;
+    int steps = 0;
+    double mean() const { return steps > 0 ? s / steps : 0.0; }
+  };
+  int next_trial() const;
+
+  Settings set_;
+  int max_ = 1;
+  int current_ = 1;   // the chosen count
+  int trial_ = 0;     // the count of the running trial window, 0 when none runs
+  bool try_down_ = true;  // the next trial halves the count (else doubles it), when both are possible
+  bool confirming_ = false;  // the running trial repeats one that was faster
+  double idle_ = -1.0;       // idle cores, < 0: unknown
+  Window win_;        // the window being measured (at threads())
+  double ref_ = 0;    // mean step [s] of the last complete window at current_ (0: none yet)
+  double since_ = 0;  // wall time [s] run since the last decision
+  double interval_ = 0;
+  long switches_ = 0, trials_ = 0;
+  std::vector<std::int64_t> steps_by_;
+};
+
+// Idle time of the CPUs this process may run on (sched_getaffinity), from the kernel's per-CPU counters
+// (/proc/stat, 10 ms ticks): sample() returns the idle cores (idle + iowait share, summed over those
+// CPUs) since the previous call, or -1 if the counters cannot be read or less than min_s passed.
+class IdleCores {
+ public:
+  IdleCores();
+  double sample(double min_s = 0.1);
+
+ private:
+  bool read(double& idle, double& total) const;
+  std::vector<int> cpus_;
+  double idle0_ = 0, total0_ = 0, t0_ = 0;
+  bool ok_ = false;
+};
+
+}  // namespace cc::drivers
