@@ -23,6 +23,7 @@
 #include "drivers/output_h5.hpp"
 #include "drivers/scene.hpp"
 #include "drivers/thread_governor.hpp"
+#include "drivers/wait_policy.hpp"
 #include "drivers/tool_model.hpp"
 #include "sph/solver.hpp"
 
@@ -328,12 +329,20 @@ class Simulation {
   IdleCores idle_cores_;
 };
 
+namespace {
+ThreadGovernor::Settings governor_settings() {
+  ThreadGovernor::Settings s;
+  s.need_idle_cores = waits_spin();  // a user-set passive policy: sleeping threads may gain beyond the idle cores
+  return s;
+}
+}  // namespace
+
 // Restart: a checkpoint of another version or run is refused before anything is built, and
 // restored (read and checked) before any output file is touched.
 Simulation::Simulation(const Options& opt, const PlannedRun& plan)
     : opt_(opt), plan_(plan), fingerprint_(run_fingerprint(opt, plan)), restarted_(!opt.restart_path.empty()),
       sample_s_(opt.sample_us * 1e-6), ckpt_s_(opt.checkpoint_every_ms * 1e-3),
-      governor_(opt.thread_policy == ThreadPolicy::Adaptive ? opt.threads : 1) {
+      governor_(opt.thread_policy == ThreadPolicy::Adaptive ? opt.threads : 1, governor_settings()) {
   if (restarted_) {
     ck_ = read_checkpoint(opt.restart_path);
     check_compatible(ck_, opt.restart_path, fingerprint_);
@@ -530,6 +539,7 @@ void Simulation::write_heat_results(RunWriter& out, ComparisonRow& row) const {
 void Simulation::write_thread_statistics(RunWriter& out) const {
   const bool adaptive = opt_.thread_policy == ThreadPolicy::Adaptive;
   out.set_attribute("thread_policy", std::string(adaptive ? "adaptive" : "fixed"));
+  out.set_attribute("wait_policy", std::string(opt_.threads == 1 ? "none" : waits_spin() ? "spin" : "passive"));
   out.set_attribute("threads_max", static_cast<long>(opt_.threads));
   out.set_attribute("threads_mean", adaptive ? governor_.mean_threads() : static_cast<double>(opt_.threads));
   out.set_attribute("thread_switches", governor_.switches());

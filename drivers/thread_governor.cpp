@@ -66,7 +66,7 @@ void ThreadGovernor::record(double step_s) {
   win_ = Window{};
   if (since_ < interval_) return;
   const int t = next_trial();
-  if (t > current_ && idle_ >= 0.0 && idle_ < 0.5 * (t - current_)) {
+  if (set_.need_idle_cores && t > current_ && idle_ >= 0.0 && idle_ < 0.5 * (t - current_)) {
     // no idle core for the added threads: they could only wait for the other process, skip this trial
     since_ = 0;
     if (both_ways) try_down_ = !try_down_;

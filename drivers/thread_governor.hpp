@@ -10,9 +10,9 @@
 // with the neighbouring count (half or double the current one, within 1 .. max) and switches when that
 // window's mean step is shorter by more than `margin` twice in a row (one lucky window on a noisy machine
 // does not switch). A trial that keeps the current count doubles the time to the next one (up to
-// max_interval_s), a switch brings it back to first_interval_s. A trial with more threads is skipped
-// while the cores this process may use had less idle time than the added threads need (idle_cores():
-// another process holds them, so more threads could only wait for it).
+// max_interval_s), a switch brings it back to first_interval_s. With spinning waits, a trial with more
+// threads is skipped while the cores this process may use had less idle time than the added threads need
+// (set_idle_cores(): another process holds them, and spinning threads would only wait for it).
 //
 // Wall times and idle-core counts are its only inputs, so the class is tested with made-up ones
 // (tests/drivers/test_thread_governor.cpp); IdleCores measures the real ones.
@@ -33,6 +33,8 @@ class ThreadGovernor {
     double max_interval_s = 2.0;     // the longest wall time [s] between two trials
     double margin = 0.03;            // a trial count must be this much faster (relative) to be taken
     double give_up = 1.5;            // a trial ends early once its mean step is this many times the reference
+    bool need_idle_cores = true;     // skip trials of more threads while no core is idle (spinning waits:
+                                     // threads beyond the idle cores collapse; sleeping ones may still gain)
   };
 
   // max_threads >= 1 (--threads); a governor with max_threads 1 always answers 1.

@@ -5,15 +5,19 @@
 // other CPU-bound process, a thread that spins at a barrier keeps its core while the thread it waits
 // for sits preempted in the run queue: measured 8-14 x slower with 2 threads than with 1
 // (docs/performance.md, "Wait policy"). A bounded spin of 10 000 iterations still collapsed (0.77 x of
-// one thread); the passive policy (sleep at once) did not, so the driver uses it.
+// one thread); the passive policy (sleep at once) did not.
 // libgomp reads these variables once, when it is loaded (before main), so setting them in main() has no
 // effect on the running process: apply_wait_policy() sets the variable and re-executes the program
 // (same pid, same arguments), once. A variable the user set is respected: no re-execution then.
 // Used with --thread-policy fixed only: the adaptive policy (thread_governor.hpp) keeps libgomp's spinning
-// waits, which are faster on an idle machine, and drops to fewer threads when another process holds a core.
+// waits, 11-36 % faster on an idle machine, and drops to fewer threads while another process holds a core.
+// (Choosing the passive policy at the start when the cores were busy was tried: under two competitors the
+// governor could not tell one sleeping thread from two, docs/performance.md "Adaptive thread count".)
+#include <strings.h>
 #include <unistd.h>
 
 #include <cstdlib>
+#include <cstring>
 
 namespace cc::drivers {
 
@@ -28,6 +32,15 @@ inline void apply_wait_policy(char** argv) {
   if (::setenv("OMP_WAIT_POLICY", kWaitPolicy, 1) != 0) return;
   ::execv("/proc/self/exe", argv);
   ::unsetenv("OMP_WAIT_POLICY");  // exec failed (no /proc): keep the environment as it was
+}
+
+// True unless waiting threads sleep at once (OMP_WAIT_POLICY=passive or GOMP_SPINCOUNT=0): what the
+// adaptive thread count needs to know (spinning threads beyond the idle cores collapse, sleeping ones do not).
+inline bool waits_spin() {
+  const char* p = std::getenv("OMP_WAIT_POLICY");
+  if (p != nullptr && ::strcasecmp(p, "passive") == 0) return false;
+  const char* c = std::getenv("GOMP_SPINCOUNT");
+  return !(c != nullptr && std::strcmp(c, "0") == 0);
 }
 
 }  // namespace cc::drivers

@@ -105,6 +105,23 @@ TEST(ThreadGovernor, ReturnsToAllThreadsWhenTheLoadLeaves) {
   EXPECT_EQ(r.switches, 2);
 }
 
+// Sleeping waits (need_idle_cores = false): with two other CPU-bound processes on 2 cores, two sleeping
+// threads get a larger share of the machine than one and are faster although no core is idle (measured:
+// 3.6 against 2.7 M particle-steps/s, docs/performance.md). After a phase where one thread was faster, the
+// governor must try two again although the idle-core count is 0; with the spinning-wait gate it must not.
+TEST(ThreadGovernor, SleepingWaitsTryMoreThreadsWithoutIdleCores) {
+  const auto crowded = [](int n) { return n == 1 ? 1.0e-3 : 0.75e-3; };
+  for (const bool gate : {false, true}) {
+    ThreadGovernor::Settings s;
+    s.need_idle_cores = gate;
+    ThreadGovernor g(2, s);
+    drive(g, 5'000, loaded_machine, 0.0, 0.0);
+    ASSERT_EQ(g.threads(), 1);
+    const Outcome r = drive(g, 5'000, crowded, 0.0, 0.0);
+    EXPECT_EQ(r.last, gate ? 1 : 2) << "gate " << gate;
+  }
+}
+
 // Four cores, two of them taken: two threads are best (one is slower, four collapse). Halving and doubling
 // from 4 finds 2 and stays.
 TEST(ThreadGovernor, FindsTheBestOfSeveralCounts) {
