@@ -474,13 +474,13 @@ void Simulation::loop() {
         break;
       }
       // results do not depend on the thread count, so the adaptive policy may change it at any step
-      if (opt_.thread_policy == ThreadPolicy::Adaptive && governor_.threads() != omp_get_max_threads())
-        omp_set_num_threads(governor_.threads());
+      const bool adapt = opt_.thread_policy == ThreadPolicy::Adaptive && opt_.threads > 1;
+      if (adapt && governor_.threads() != omp_get_max_threads()) omp_set_num_threads(governor_.threads());
       const auto s0 = std::chrono::steady_clock::now();
       solver_->step();
       const double step_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
       state_.loop_s += step_s;
-      if (opt_.thread_policy == ThreadPolicy::Adaptive) {
+      if (adapt) {
         governor_.record(step_s);
         if (const double idle = idle_cores_.sample(); idle >= 0.0) governor_.set_idle_cores(idle);
       }
@@ -541,7 +541,7 @@ void Simulation::write_thread_statistics(RunWriter& out) const {
   out.set_attribute("thread_policy", std::string(adaptive ? "adaptive" : "fixed"));
   out.set_attribute("wait_policy", std::string(opt_.threads == 1 ? "none" : waits_spin() ? "spin" : "passive"));
   out.set_attribute("threads_max", static_cast<long>(opt_.threads));
-  out.set_attribute("threads_mean", adaptive ? governor_.mean_threads() : static_cast<double>(opt_.threads));
+  out.set_attribute("threads_mean", adaptive && opt_.threads > 1 ? governor_.mean_threads() : static_cast<double>(opt_.threads));
   out.set_attribute("thread_switches", governor_.switches());
   out.set_attribute("thread_trials", governor_.trials());
 }
