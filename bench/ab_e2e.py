@@ -14,8 +14,9 @@ only the two builds of one invocation.
 
 A and B may be the same executable with different driver options (--a-args, --b-args: e.g. --b-args
 "--pair-list half") or environments (--a-env, --b-env: VAR=VALUE,...; e.g.
---a-env GOMP_SPINCOUNT=300000 gives libgomp's default spin with the driver's own wait policy off, see
-drivers/wait_policy.hpp). --load runs everything with one competing CPU-bound process (bench/e2e.py).
+--a-args="--thread-policy fixed" gives a fixed thread count with sleeping waits, and with --a-env
+GOMP_SPINCOUNT=300000 added a fixed count with libgomp's spinning waits; see drivers/wait_policy.hpp and
+drivers/thread_governor.hpp). --load runs everything with one competing CPU-bound process (bench/e2e.py).
 """
 import argparse
 import os
