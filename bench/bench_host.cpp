@@ -6,6 +6,11 @@
 //   BM_Stream   a pass like the predictor: save 10 arrays, update 10 others from 10 rates (30 arrays of
 //               doubles, each 64 bytes further into a page than the last, so that no two streams alias
 //               in the L1 cache), schedule(static), one region per pass [ns per element]
+//   BM_FlopRoof<lanes, fused>  the arithmetic roof: 16 independent chains a = a m + c of `lanes` doubles
+//               per thread (8 lanes = one 512-bit vector with the x86-64-v4 build, 4 = one 256-bit
+//               vector), as one fused multiply-add (std::fma, 2 flop) or as a product and a sum (2 flop
+//               in 2 instructions, what -ffp-contract=off leaves where the source writes no fma)
+//               [GFLOP/s, all threads together]
 // Arg 0: elements (Stream only); last Arg: OpenMP threads. Compare the wait policies by the environment,
 // e.g. OMP_WAIT_POLICY=passive bench_host vs bench_host (libgomp's default spin):
 //   build/bench/bench_host --benchmark_min_time=0.2
@@ -13,6 +18,7 @@
 #include <omp.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <memory>
@@ -86,8 +92,39 @@ void BM_Stream(benchmark::State& state) {
   state.counters["ns_per_element"] = per_iteration(state, t0, 1e9 / static_cast<double>(n));
 }
 
+template <int Lanes, bool Fused>
+void BM_FlopRoof(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  constexpr int kChains = 16;
+  constexpr long kReps = 1L << 18;
+  omp_set_num_threads(threads);
+  double sink = 0;
+  const auto t0 = Clock::now();
+  for (auto _ : state) {
+#pragma omp parallel reduction(+ : sink)
+    {
+      alignas(64) double a[kChains][Lanes];
+      for (int c = 0; c < kChains; ++c)
+        for (int l = 0; l < Lanes; ++l) a[c][l] = 1.0 + 1e-6 * (c * Lanes + l + omp_get_thread_num());
+      const double m = 0.999999999, k = 1e-9;
+      for (long r = 0; r < kReps; ++r)
+        for (int c = 0; c < kChains; ++c)
+#pragma omp simd
+          for (int l = 0; l < Lanes; ++l) a[c][l] = Fused ? std::fma(a[c][l], m, k) : a[c][l] * m + k;
+      for (int c = 0; c < kChains; ++c)
+        for (int l = 0; l < Lanes; ++l) sink += a[c][l];
+    }
+  }
+  benchmark::DoNotOptimize(sink);
+  const double flop = 2.0 * kChains * Lanes * static_cast<double>(kReps) * threads;
+  state.counters["GFLOP_s"] = flop / per_iteration(state, t0, 1.0) / 1e9;
+}
+
 }  // namespace
 
+BENCHMARK_TEMPLATE(BM_FlopRoof, 8, true)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime();
+BENCHMARK_TEMPLATE(BM_FlopRoof, 8, false)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime();
+BENCHMARK_TEMPLATE(BM_FlopRoof, 4, true)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime();
 BENCHMARK(BM_Region)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime();
 BENCHMARK(BM_Barrier)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime();
 BENCHMARK(BM_Stream)
