@@ -114,6 +114,7 @@ BENCHMARK(BM_SolverStep)
     ->ArgsProduct({{100, 447}, {1, 2}, {20}, {1, 2}, {0}})  // memory order: shuffled, Morton
     ->ArgsProduct({{100, 316}, {1, 2}, {20}, {0}, {1, 2}})  // half list, cluster list
     ->ArgsProduct({{100, 316}, {1, 2}, {20}, {3}, {1, 2}})  // tiles (the scenes' order)
+    ->ArgsProduct({{57}, {1, 2}, {20}, {3}, {2}})  // ~3 500 particles, the FE scene's size at resolution 20
     ->ArgNames({"side", "threads", "skin_pct", "order", "pairs"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
