@@ -157,6 +157,16 @@ TEST(Conservation, PushedBlockBudgets) {
   EXPECT_LT(r.supp_x, 0.0) << "the fixed columns must push back (-x) on the block";
 }
 
+// Bit-identical tool force series, every step, and not trivially zero.
+static void expect_same_forces(const PushRun& a, const PushRun& b) {
+  ASSERT_EQ(a.fx.size(), b.fx.size());
+  for (std::size_t k = 0; k < a.fx.size(); ++k) {
+    ASSERT_EQ(a.fx[k], b.fx[k]) << "step " << k;
+    ASSERT_EQ(a.fy[k], b.fy[k]) << "step " << k;
+  }
+  EXPECT_NE(a.fx.back(), 0.0);
+}
+
 // The same push with 1 and 2 OpenMP threads gives bit-identical tool force series (gather loop,
 // serial reductions in index order).
 TEST(Conservation, ThreadCountDeterminism) {
@@ -166,12 +176,7 @@ TEST(Conservation, ThreadCountDeterminism) {
   omp_set_num_threads(2);
   const PushRun b = run_push(200);
   omp_set_num_threads(saved);
-  ASSERT_EQ(a.fx.size(), b.fx.size());
-  for (std::size_t k = 0; k < a.fx.size(); ++k) {
-    ASSERT_EQ(a.fx[k], b.fx[k]) << "step " << k;
-    ASSERT_EQ(a.fy[k], b.fy[k]) << "step " << k;
-  }
-  EXPECT_NE(a.fx.back(), 0.0);
+  expect_same_forces(a, b);
 }
 
 // The thread count may change between any two steps (drivers/thread_governor.hpp): alternating 1 and 2
@@ -184,12 +189,7 @@ TEST(Conservation, ThreadCountMayChangeBetweenSteps) {
     const PushRun one = run_push(200, pl, 0.5, false);
     const PushRun mixed = run_push(200, pl, 0.5, false, 3);
     omp_set_num_threads(saved);
-    ASSERT_EQ(one.fx.size(), mixed.fx.size());
-    for (std::size_t k = 0; k < one.fx.size(); ++k) {
-      ASSERT_EQ(one.fx[k], mixed.fx[k]) << "step " << k;
-      ASSERT_EQ(one.fy[k], mixed.fy[k]) << "step " << k;
-    }
-    EXPECT_NE(one.fx.back(), 0.0);
+    expect_same_forces(one, mixed);
   }
 }
 
@@ -225,10 +225,6 @@ TEST(Conservation, HalfAndClusterListsEqualGather) {
     omp_set_num_threads(2);
     const PushRun two = run_push(200, pl, 0.5, false);
     omp_set_num_threads(saved);
-    ASSERT_EQ(one.fx.size(), two.fx.size());
-    for (std::size_t k = 0; k < one.fx.size(); ++k) {
-      ASSERT_EQ(one.fx[k], two.fx[k]) << "step " << k;
-      ASSERT_EQ(one.fy[k], two.fy[k]) << "step " << k;
-    }
+    expect_same_forces(one, two);
   }
 }
