@@ -21,8 +21,10 @@ Exit codes: 0 ok (also when jobs failed: they are listed with their reason); 1 c
 2 bad input (study file, options; nothing written); 3 an engine is missing (GNU parallel, sbatch).
 """
 import argparse
+import contextlib
 import csv
 import datetime as dt
+import fcntl
 import hashlib
 import json
 import math
@@ -170,6 +172,33 @@ def write_job_files(jobs, out, force=False):
         if read_json(spec) != spec_of(j):
             write_json(spec, spec_of(j))
     return write_job_list(jobs, os.path.join(out, "jobs.txt"))
+
+
+@contextlib.contextmanager
+def run_lock(out):
+    """Holds <out>/.run.lock (an exclusive flock) while a run or a Slurm script writes <out>/jobs.txt and
+    its engine reads it. A second run in the same directory would replace the list under the first: two
+    sweep.py runs of different models, started together in one directory, once ran the same job twice (the
+    second copy failed on the HDF5 file lock) and the other model's job not at all. Refused with BadInput
+    (exit 2) naming the directory and the pid that holds it; collect and list take no lock."""
+    os.makedirs(out, exist_ok=True)
+    f = open(os.path.join(out, ".run.lock"), "a+")
+    try:
+        fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        f.seek(0)
+        holder = f.read().strip() or "?"
+        f.close()
+        raise BadInput("--out %s: another study.py or sweep.py run is using this directory (pid %s); wait "
+                       "for it to end, or choose another --out" % (out, holder))
+    try:
+        f.seek(0)
+        f.truncate()
+        f.write("%d\n" % os.getpid())
+        f.flush()
+        yield
+    finally:
+        f.close()
 
 
 def write_job_list(jobs, path):
@@ -719,13 +748,14 @@ def _main(a, argv):
         if not 1 <= a.jobs <= 1024:
             raise BadInput("--jobs %d: allowed 1..1024" % a.jobs)
         dl = parse_deadline(a.deadline)
-        jobs_file = write_job_files(jobs, out, a.force)
         env = dict(os.environ)
         env.pop(ENV_DEADLINE, None)
         if dl is not None:
             env[ENV_DEADLINE] = repr(dl)
         env[ENV_FORCE] = "1" if a.force else "0"
-        rc = run_parallel(jobs_file, a.jobs, a.serial, env)
+        with run_lock(out):
+            jobs_file = write_job_files(jobs, out, a.force)
+            rc = run_parallel(jobs_file, a.jobs, a.serial, env)
         if rc == EXIT_NO_ENGINE:
             return rc
         rows, ci, figs = collect(jobs, study, out, fig_dir, command)
@@ -734,7 +764,8 @@ def _main(a, argv):
     if a.cmd == "slurm":
         if a.time_min is not None and a.time_min < 1:
             raise BadInput("--time-min %d: allowed >= 1" % a.time_min)
-        write_job_files(jobs, out)
+        with run_lock(out):
+            write_job_files(jobs, out)
         todo = [j for j in jobs if job_state(j) != "done"]
         if not todo:
             print("nothing to run: every job of %s has a final result (to rerun one, remove its result.json)"

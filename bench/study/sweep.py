@@ -18,6 +18,7 @@ Peak memory is the driver process's maximum resident set size (the kernel's rusa
 `/usr/bin/time -f %M` reports it) [KiB], the largest over the segments of a restarted job.
 """
 import argparse
+import contextlib
 import csv
 import datetime as dt
 import math
@@ -178,6 +179,17 @@ def stopped_after_window(r):
 
 job_state = runner.job_state
 run_job = runner.run_job
+
+
+@contextlib.contextmanager
+def lock(out):
+    """study.run_lock(out): one run per sweep directory at a time; a refusal ends sweep.py with its message."""
+    with contextlib.ExitStack() as stack:
+        try:
+            stack.enter_context(runner.run_lock(out))
+        except runner.BadInput as e:
+            raise SystemExit("sweep: %s" % e)
+        yield
 
 
 def write_job_files(jobs, out):
@@ -600,8 +612,9 @@ def main(argv=None):
         return 0
     results = results_of(jobs)
     ordered = order_jobs(jobs, results, a.order)
-    jobs_file = write_job_files(ordered, out)
     if a.slurm:
+        with lock(out):
+            write_job_files(ordered, out)
         # the array reads line i of its own frozen copy: a later sweep.py run reorders jobs.txt
         slurm = os.path.abspath(a.slurm)
         frozen = write_job_list(ordered, slurm + ".jobs.txt")
@@ -614,7 +627,10 @@ def main(argv=None):
     if dl is not None:
         env[ENV_DEADLINE] = repr(dl)
     env[ENV_FORCE] = "1" if a.force else "0"
-    rc = runner.run_parallel(jobs_file, a.jobs, a.serial, env)
+    # one run per directory at a time: its engine reads jobs.txt while it runs (study.run_lock)
+    with lock(out):
+        jobs_file = write_job_files(ordered, out)
+        rc = runner.run_parallel(jobs_file, a.jobs, a.serial, env)
     if rc == 3:
         return 3
     report(jobs, out, fig_dir, a.table, command)

@@ -399,6 +399,22 @@ class Runner(unittest.TestCase):
         self.assertEqual(len(joblog), 6)
         self.assertTrue(all(ln.split("\t")[6] == "0" for ln in joblog))  # every job exit value 0
 
+    def test_a_second_run_in_the_same_directory_is_refused(self):
+        # two runs sharing one directory replace each other's jobs.txt while their engines read it (two
+        # sweep.py runs of different models once ran one job twice and the other not at all): while one run
+        # holds the directory's lock, another run is refused (exit 2, the directory named), writes no job
+        # list and runs nothing; once the lock is free the same command runs
+        s = self.write_study('[grid]\ncf = [0, 0.1]\n')
+        with study.run_lock(self.out):
+            rc, out, err = self.main("run", s, "--serial")
+            self.assertEqual(rc, study.EXIT_BAD_INPUT)
+            self.assertIn("another study.py or sweep.py run is using this directory (pid %d)" % os.getpid(), err)
+            self.assertFalse(os.path.exists(os.path.join(self.out, "jobs.txt")))
+            self.assertEqual(self.main("slurm", s)[0], study.EXIT_BAD_INPUT)
+            self.assertEqual(self.main("collect", s)[0], 0)  # reading results takes no lock
+        self.assertEqual(self.main("run", s, "--serial")[0], 0)
+        self.assertEqual([r["outcome"] for r in self.table()], [sl.COMPLETED] * 2)
+
     def test_rewritten_job_list_leaves_a_reader_of_the_old_one_alone(self):
         # an overwrite in place of jobs.txt with another order once made a running GNU parallel read a line
         # from the middle ("usr/bin/python3 ...", exit 127) and skip a job: the list is replaced by rename
