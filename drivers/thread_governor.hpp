@@ -29,7 +29,8 @@ class ThreadGovernor {
   struct Settings {
     double window_s = 0.01;          // a measuring window lasts at least this much wall time [s] ...
     int window_steps = 4;            // ... and at least this many steps
-    double first_interval_s = 0.05;  // wall time [s] from the start (or a switch) to the next trial
+    double first_interval_s = 0.05;  // wall time [s] from a switch to the next trial (the first trial
+                                     // follows the first window)
     double max_interval_s = 2.0;     // the longest wall time [s] between two trials
     double margin = 0.03;            // a trial count must be this much faster (relative) to be taken
     double give_up = 1.5;            // a trial ends early once its mean step is this many times the reference
