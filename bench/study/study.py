@@ -388,6 +388,14 @@ def _run_job_once(directory):
         os.replace(restart, restart + ".refused")
         result["final"] = False
         result["restart_refused"] = True
+    # A continued leg writes beside the earlier file (the driver stages it under run.partial.h5 and renames
+    # it onto run.h5 only when the run completes): a leg stopped by a health check (exit 3) leaves its
+    # file there. It holds the whole force series (the restart file carries the earlier samples), so it is
+    # this job's result, as run.h5 is for a run stopped in its first leg.
+    staged = os.path.join(directory, "run.partial.h5")
+    if rc == 3 and "--restart" in extra and os.path.exists(staged):
+        h5 = staged
+        result["run_file"] = "run.partial.h5"
     if os.path.exists(h5):
         attrs, fsha, why = _read_run(h5)
         if attrs is not None:

@@ -38,7 +38,9 @@ while i < len(args):
     else:
         opt[args[i][2:]] = True; i += 1
 mode = opt.get("mode", "ok")
-out = opt["out"]
+out = final = opt["out"]
+if os.path.exists(final) and "overwrite" in opt:  # as the driver: stage beside an earlier result
+    out = final[:-3] + ".partial.h5"
 log = os.environ.get("FAKE_SIGNAL_LOG")
 got = []
 def on_term(sig, _):
@@ -63,7 +65,7 @@ t = np.linspace(0.0, 1e-4, n)
 fc = 900.0 + 500.0 * cf - 4.0 * rake + 10.0 * np.sin(t * 1e5)
 ff = 100.0 + 50.0 * cf + np.cos(t * 1e5)
 sleep = float(opt.get("sleep", 0.0))
-stem = out[:-3]
+stem = final[:-3]
 start = time.time()
 while time.time() - start < sleep - t0:  # a continued run has the rest to go
     if got:
@@ -94,6 +96,8 @@ with h5py.File(out, "w") as f:
             f.attrs["Fc_ci95_block_samples"] = 142; f.attrs["Ff_ci95_block_samples"] = 111
     f.create_group("force")
     f["force"]["t_s"] = t; f["force"]["Fc_N"] = fc; f["force"]["Ff_N"] = ff
+if out != final and mode != "unstable":  # only a completed run is renamed onto the final name
+    os.replace(out, final)
 if "restart" in opt:
     os.remove(opt["restart"])
 sys.exit(3 if mode == "unstable" else 0)
@@ -316,11 +320,11 @@ class Runner(unittest.TestCase):
                 self.fail("timed out")
             time.sleep(0.05)
 
-    def start_wrapper(self, sleep=30):
+    def start_wrapper(self, sleep=30, mode="ok"):
         # the fake takes 4 s from the signal to its exit, as a large run writing its restart file: a second
         # SIGTERM (a wrapper that forwards one regardless would do so after FORWARD_AFTER_S = 2 s) would end
         # it without one
-        s = self.write_study('[base]\nstop-s = 4\n[grid]\nsleep = [%d]\n' % sleep)
+        s = self.write_study('[base]\nstop-s = 4\nmode = "%s"\n[grid]\nsleep = [%d]\n' % (mode, sleep))
         jobs = study.plan(sl.load_study(s), self.out, self.drv)
         study.write_job_files(jobs, self.out)
         log = os.path.join(self.tmp, "signals.log")
@@ -371,6 +375,26 @@ class Runner(unittest.TestCase):
         self.assertEqual([s["restart"] for s in r["segments"]], [False, True])
         self.assertIn("--restart", r["command"])
         self.assertFalse(os.path.exists(os.path.join(d, "run.restart")))
+
+    def test_a_continued_run_stopped_by_a_health_check_is_its_result(self):
+        # the driver stages a continued run beside the interrupted leg's file and renames it only when it
+        # completes; a continued leg stopped by a health check (exit 3) left the interrupted file as the
+        # job's result (status "interrupted", no window means): the rotational SPH.NO.F r20 sweep job was
+        # reported "failed (exit 3)" although it had stopped after its steady window
+        w, drv, d, log = self.start_wrapper(sleep=6, mode="unstable")
+        os.kill(w.pid, signal.SIGTERM)
+        w.wait(timeout=30)
+        import h5py
+        with h5py.File(os.path.join(d, "run.h5"), "r") as f:
+            self.assertEqual(f.attrs["status"], "interrupted")
+        self.assertEqual(quiet(study.run_job, d)[0], 0)
+        r = study.read_json(os.path.join(d, "result.json"))
+        self.assertEqual(r["rc"], 3)
+        self.assertTrue(r["final"])
+        self.assertEqual(r["run_file"], "run.partial.h5")
+        self.assertTrue(r["status"].startswith("unstable: health check"), r["status"])
+        self.assertIn("Fc_mean_N", r["attrs"])
+        self.assertEqual([s["restart"] for s in r["segments"]], [False, True])
 
     @unittest.skipUnless(shutil.which("parallel"), "GNU parallel not installed (apt-get install parallel)")
     def test_collect_while_jobs_run_corrupts_nothing(self):
