@@ -324,8 +324,10 @@ class Simulation {
   std::string status_ = "completed";
   int code_ = kExitCompleted;
   std::chrono::steady_clock::time_point wall0_, last_flush_;
-  // the thread count of each step: --threads, or fewer while that is faster (--thread-policy adaptive)
+  // the thread count of each step: --threads, or fewer while that is faster (--thread-policy adaptive;
+  // its maximum is 1, nothing to decide, with --thread-policy fixed or --threads 1)
   ThreadGovernor governor_;
+  bool adapts() const { return governor_.max_threads() > 1; }
   IdleCores idle_cores_;
 };
 
@@ -474,7 +476,7 @@ void Simulation::loop() {
         break;
       }
       // results do not depend on the thread count, so the adaptive policy may change it at any step
-      const bool adapt = opt_.thread_policy == ThreadPolicy::Adaptive && opt_.threads > 1;
+      const bool adapt = adapts();
       if (adapt && governor_.threads() != omp_get_max_threads()) omp_set_num_threads(governor_.threads());
       const auto s0 = std::chrono::steady_clock::now();
       solver_->step();
@@ -541,7 +543,7 @@ void Simulation::write_thread_statistics(RunWriter& out) const {
   out.set_attribute("thread_policy", std::string(adaptive ? "adaptive" : "fixed"));
   out.set_attribute("wait_policy", std::string(opt_.threads == 1 ? "none" : waits_spin() ? "spin" : "passive"));
   out.set_attribute("threads_max", static_cast<long>(opt_.threads));
-  out.set_attribute("threads_mean", adaptive && opt_.threads > 1 ? governor_.mean_threads() : static_cast<double>(opt_.threads));
+  out.set_attribute("threads_mean", adapts() ? governor_.mean_threads() : static_cast<double>(opt_.threads));
   out.set_attribute("thread_switches", governor_.switches());
   out.set_attribute("thread_trials", governor_.trials());
 }

@@ -388,12 +388,15 @@ def _run_job_once(directory):
         os.replace(restart, restart + ".refused")
         result["final"] = False
         result["restart_refused"] = True
-    # A continued leg writes beside the earlier file (the driver stages it under run.partial.h5 and renames
-    # it onto run.h5 only when the run completes): a leg stopped by a health check (exit 3) leaves its
-    # file there. It holds the whole force series (the restart file carries the earlier samples), so it is
-    # this job's result, as run.h5 is for a run stopped in its first leg.
+    # With --overwrite (a continued leg, or a rerun beside an earlier result) the driver writes beside the
+    # earlier file, under run.partial.h5, and renames it onto run.h5 only when the run completes: a leg that
+    # ended otherwise (stopped by a health check, interrupted, crashed) left its own file there. It is this
+    # leg's outcome (a continued leg's file holds the whole force series: the restart file carries the
+    # earlier samples), not the earlier run.h5. A refused start (exit 2) writes nothing; a staged file older
+    # than this leg is an earlier leg's.
     staged = os.path.join(directory, "run.partial.h5")
-    if rc == 3 and "--restart" in extra and os.path.exists(staged):
+    if ("--overwrite" in extra and rc not in (0, 2) and os.path.exists(staged)
+            and os.path.getmtime(staged) >= t0):
         h5 = staged
         result["run_file"] = "run.partial.h5"
     if os.path.exists(h5):

@@ -396,6 +396,18 @@ class Runner(unittest.TestCase):
         self.assertIn("Fc_mean_N", r["attrs"])
         self.assertEqual([s["restart"] for s in r["segments"]], [False, True])
 
+    def test_a_forced_rerun_stopped_by_a_health_check_is_its_result(self):
+        # the same staging when a job is run again beside its earlier result (--force, new options): the
+        # rerun stopped by a health check must not be reported with the earlier run's file and status
+        s = self.write_study('[base]\nmode = "ok"\n[grid]\ncf = [0]\n')
+        self.assertEqual(self.main("run", s, "--serial")[0], 0)
+        s2 = self.write_study('[base]\nmode = "unstable"\n[grid]\ncf = [0]\n', "s2.toml")
+        self.assertEqual(self.main("run", s2, "--serial", "--force")[0], 0)
+        r = study.read_json(os.path.join(self.out, "cf-0", "result.json"))
+        self.assertEqual((r["rc"], r["run_file"]), (3, "run.partial.h5"))
+        self.assertTrue(r["status"].startswith("unstable: health check"), r["status"])
+        self.assertIn("--mode unstable", r["command"])
+
     @unittest.skipUnless(shutil.which("parallel"), "GNU parallel not installed (apt-get install parallel)")
     def test_collect_while_jobs_run_corrupts_nothing(self):
         # A study's GNU parallel reads jobs.txt lazily while it runs, and each wrapper reads its job.json. A
