@@ -235,6 +235,15 @@ void Solver::update_budgets() {
 }
 
 bool Solver::prepare_pass(long i0, long i1) {
+  return p_.has_damage() ? prepare_pass_impl<true>(i0, i1) : prepare_pass_impl<false>(i0, i1);
+}
+
+// Damage is a template switch, not a runtime flag inside the loop: with `dmg && D[i] >= 1.0` GCC
+// if-converts the load of D into an AVX-512 masked load, and a masked load whose whole mask is off but
+// whose address lies on an unmapped page (D = nullptr without damage) takes a slow fault-suppression
+// path on AMD Zen: the pass ran 3 x slower (docs/performance.md, session 9).
+template <bool Dmg>
+bool Solver::prepare_pass_impl(long i0, long i1) {
   // moved-particle check against the positions of the last list build (no build yet: nothing to check,
   // the list is rebuilt anyway); a NaN coordinate counts as moved
   const bool check = list_positions_saved();
@@ -247,11 +256,10 @@ bool Solver::prepare_pass(long i0, long i1) {
   const double K = mat_.K(), rho0 = mat_.rho0;
   const double as = cfg_.artificial_stress ? 1.0 : 0.0;
   const double eps = cfg_.as_eps;
-  const bool dmg = p_.has_damage();
   const std::uint8_t* __restrict B = p_.body.data();
   const double* __restrict RHO = p_.rho.data();
   const double* __restrict M = p_.m.data();
-  const double* __restrict D = dmg ? p_.damage.data() : nullptr;
+  const double* __restrict D = Dmg ? p_.damage.data() : nullptr;
   double* __restrict P = p_.p.data();
   double* __restrict SXX = p_.sxx.data();
   double* __restrict SYY = p_.syy.data();
@@ -275,7 +283,7 @@ bool Solver::prepare_pass(long i0, long i1) {
     const bool tool = B[i] == kTool;
     // Tool particle state, rule A1 (docs/numerics.md §5.2): no tension (no adhesion), no deviatoric stress.
     // Failed workpiece material (JC damage D >= 1) is treated the same way.
-    const bool no_dev = tool || (dmg && D[i] >= 1.0);
+    const bool no_dev = tool || (Dmg && D[i] >= 1.0);
     const double pl = pressure_linear(K, rho0, rho);  // linear EOS, docs/numerics.md §2.4
     const double pr = no_dev ? std::max(0.0, pl) : pl;
     const double sxx = no_dev ? 0.0 : SXX[i], syy = no_dev ? 0.0 : SYY[i], sxy = no_dev ? 0.0 : SXY[i];

@@ -234,6 +234,7 @@ class Solver {
   // range moved more than skin/2 since the list build. Neither reads the list.
   void predictor_pass(long i0, long i1);
   bool prepare_pass(long i0, long i1);
+  template <bool Dmg> bool prepare_pass_impl(long i0, long i1);
   const NeighbourList& wall_neighbours();
   void build_tool_heat_pairs();
   void tool_heat_pairs();
