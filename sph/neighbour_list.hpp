@@ -69,12 +69,17 @@ class NeighbourList {
   // offset(i) + per_particle i >= part / parts x (total + per_particle n). split(0) = 0, split(parts) = n.
   // per_particle >= 1 (so that every range's target work is positive).
   std::size_t balanced_split(std::size_t part, std::size_t parts, std::uint32_t per_particle) const;
+  // The same for a share of the work: the smallest i with offset(i) + per_particle i >= fraction x
+  // (total + per_particle n), fraction in [0, 1] (0 gives 0, 1 gives n).
+  std::size_t work_split(double fraction, std::uint32_t per_particle) const;
   std::size_t bytes() const {
     return offset_.capacity() * sizeof(std::uint32_t) + nbr_.capacity() * sizeof(std::uint32_t);
   }
   long builds() const { return builds_; }
 
  private:
+  // The smallest i >= 1 with offset(i) + per_particle i >= target (n if none), for target > 0.
+  std::size_t first_with_work(double target, std::uint32_t per_particle) const;
   // Checks the radius against the grid (its 3 x 3 cells around a particle hold every j within one cell
   // size, and only those), sizes the offsets for n rows; returns radius^2.
   double start_build(const NeighbourGrid& grid, std::size_t n, double radius) {
@@ -267,20 +272,31 @@ class PairBlocks {
   std::vector<std::uint32_t> begin_, dest_, in_off_, in_slot_;
 };
 
-inline std::size_t NeighbourList::balanced_split(std::size_t part, std::size_t parts,
-                                                 std::uint32_t per_particle) const {
-  if (part == 0 || n_ == 0) return 0;
-  if (part >= parts) return n_;
+inline std::size_t NeighbourList::first_with_work(double target, std::uint32_t per_particle) const {
   const auto work = [&](std::size_t i) {
     return static_cast<double>(offset_[i]) + static_cast<double>(per_particle) * static_cast<double>(i);
   };
-  const double target = work(n_) * static_cast<double>(part) / static_cast<double>(parts);
   std::size_t lo = 0, hi = n_;  // work(lo) < target <= work(hi)
   while (hi - lo > 1) {
     const std::size_t mid = lo + (hi - lo) / 2;
     (work(mid) < target ? lo : hi) = mid;
   }
   return hi;
+}
+
+inline std::size_t NeighbourList::balanced_split(std::size_t part, std::size_t parts,
+                                                 std::uint32_t per_particle) const {
+  if (part == 0 || n_ == 0) return 0;
+  if (part >= parts) return n_;
+  const double all = static_cast<double>(offset_[n_]) + static_cast<double>(per_particle) * static_cast<double>(n_);
+  return first_with_work(all * static_cast<double>(part) / static_cast<double>(parts), per_particle);
+}
+
+inline std::size_t NeighbourList::work_split(double fraction, std::uint32_t per_particle) const {
+  if (!(fraction > 0.0) || n_ == 0) return 0;
+  if (fraction >= 1.0) return n_;
+  const double all = static_cast<double>(offset_[n_]) + static_cast<double>(per_particle) * static_cast<double>(n_);
+  return first_with_work(all * fraction, per_particle);
 }
 
 }  // namespace cc::sph

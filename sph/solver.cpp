@@ -21,7 +21,8 @@ constexpr std::uint32_t kPairLoopParticleCost = 8;
 constexpr std::uint8_t kWp = static_cast<std::uint8_t>(Body::Workpiece);
 constexpr std::uint8_t kFixed = static_cast<std::uint8_t>(Body::Fixed);
 constexpr std::uint8_t kTool = static_cast<std::uint8_t>(Body::Tool);
-constexpr long kBudgetBlock = 256;  // particles per block of the budget sums (and of the corrector's split)
+constexpr std::size_t kRebalanceSteps = 20;  // steps between updates of the threads' shares (ThreadRanges)
+constexpr long kBudgetBlock = 16;  // particles per block of the budget sums; the thread ranges are multiples of it
 constexpr long kBudgetValues = 6;    // per block: kinetic, internal, px, py, heat content, plastic heat
 
 inline bool finite(double v) { return std::isfinite(v); }
@@ -497,18 +498,26 @@ inline void finish_particle(const View& v, std::size_t i, PairSums s) {
 }  // namespace
 
 namespace {
-// Runs gather(i) for every particle, each thread over one contiguous index range of equal work (row
-// entries + per_particle per particle, NeighbourList::balanced_split): the rows differ between the bulk,
-// the free surface and the rigid particles, so equal particle counts (schedule(static)) leave one thread
-// waiting. Each particle is gathered by one thread, so any split gives the same sums.
+// This thread's particles [begin, end) of the step's ranges (Solver::refresh_ranges before the region);
+// a team of another size than the ranges' (not expected: the team is omp_get_max_threads()) cuts evenly.
+inline std::pair<long, long> thread_range(const ThreadRanges& r, std::size_t n) {
+  const std::size_t parts = static_cast<std::size_t>(omp_get_num_threads());
+  const std::size_t part = static_cast<std::size_t>(omp_get_thread_num());
+  if (r.parts() == parts && r.size() == n) return {static_cast<long>(r.begin(part)), static_cast<long>(r.end(part))};
+  return {static_cast<long>(n * part / parts), static_cast<long>(n * (part + 1) / parts)};
+}
+
+// Runs gather(i) for every particle, each thread over its range of the step (equal list work: the rows
+// differ between the bulk, the free surface and the rigid particles, so equal particle counts would leave
+// one thread waiting). Each particle is gathered by one thread, so any split gives the same sums.
 template <class Gather>
-void for_each_particle_by_work(const NeighbourList& nl, std::uint32_t per_particle, Gather&& gather) {
+void for_each_particle_in_ranges(ThreadRanges& r, std::size_t n, Gather&& gather) {
 #pragma omp parallel
   {
-    const std::size_t parts = static_cast<std::size_t>(omp_get_num_threads());
-    const std::size_t part = static_cast<std::size_t>(omp_get_thread_num());
-    const std::size_t i_end = nl.balanced_split(part + 1, parts, per_particle);
-    for (std::size_t i = nl.balanced_split(part, parts, per_particle); i < i_end; ++i) gather(i);
+    const double t0 = omp_get_wtime();
+    const auto [i0, i1] = thread_range(r, n);
+    for (long i = i0; i < i1; ++i) gather(static_cast<std::size_t>(i));
+    r.add_busy(static_cast<std::size_t>(omp_get_thread_num()), omp_get_wtime() - t0);
   }
 }
 }  // namespace
@@ -522,7 +531,7 @@ void Solver::pair_loop(const K& kern) {
   if (nlist_.size() != p_.size()) throw std::logic_error("Solver::pair_loop: neighbour list out of date");
   const PairView v = pair_view();
   const NeighbourList& nl = nlist_;
-  for_each_particle_by_work(nl, kPairLoopParticleCost, [&](std::size_t i) {
+  for_each_particle_in_ranges(ranges_, p_.size(), [&](std::size_t i) {
     const PairI pi = load_pair_i(v, i);
     const double voli = v.VOL[i], Ti = Heat ? v.T[i] : 0.0;
     double lxx = 0, lxy = 0, lyx = 0, lyy = 0;
@@ -586,7 +595,7 @@ void Solver::pair_loop_cluster(const K& kern) {
   const PairView v = pair_view();
   const NeighbourList& nl = nlist_;
   const std::size_t n = p_.size();
-  for_each_particle_by_work(nl, 1, [&](std::size_t i) {  // work: clusters (+ 1 per particle)
+  for_each_particle_in_ranges(ranges_, n, [&](std::size_t i) {  // work: clusters (+ 1 per particle)
     const PairI pi = load_pair_i(v, i);
     const double voli = v.VOL[i], Ti = Heat ? v.T[i] : 0.0;
     alignas(64) double acc[kSums][kLanes] = {};
@@ -789,6 +798,15 @@ void Solver::dispatch_pair_loop() {
   else run(WendlandC2(h_));
 }
 
+void Solver::refresh_ranges(bool force) {
+  const std::size_t parts = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
+  if (!force && ranges_.parts() == parts && ranges_.size() == p_.size() && !ranges_.rebalance_due(kRebalanceSteps))
+    return;
+  // the work measure of the configured pair loop (cluster rows count clusters, so 1 per particle)
+  const std::uint32_t per_particle = cfg_.pair_list == PairList::Cluster ? 1 : kPairLoopParticleCost;
+  ranges_.split(nlist_, p_.size(), parts, per_particle, kBudgetBlock);
+}
+
 void Solver::rebuild_neighbour_list_if(bool moved) {
   if (!moved && list_positions_saved()) return;
   xb_ = p_.x;
@@ -821,6 +839,7 @@ void Solver::build_neighbour_list_at_saved_positions() {
   } else {
     nlist_.build(grid_, xb_.data(), yb_.data(), p_.size(), radius, tool_pair);
   }
+  refresh_ranges(true);
 }
 
 // The list a tool's wall-state rule reads (Tool::reads_neighbours): the Verlet list itself, or with the
@@ -963,8 +982,12 @@ void Solver::corrector_impl(const Return& plastic_return) {
   budget_blocks_.resize(static_cast<std::size_t>(kBudgetValues * nb));
   // blocks of kBudgetBlock particles: the corrector over a block, then the block's budget sums while
   // its velocities and energies are still in cache (fused since issue 18: one pass less per step)
-#pragma omp parallel for schedule(static)
-  for (long k = 0; k < nb; ++k) {
+#pragma omp parallel
+  {
+  const double t0 = omp_get_wtime();
+  const auto [i0, i1] = thread_range(ranges_, p_.size());
+  // the blocks that start in this thread's range (all of its particles: the cuts are block multiples)
+  for (long k = (i0 + kBudgetBlock - 1) / kBudgetBlock; k < (i1 + kBudgetBlock - 1) / kBudgetBlock; ++k) {
   const long end = std::min(n, (k + 1) * kBudgetBlock);
 #pragma omp simd
   for (long ii = k * kBudgetBlock; ii < end; ++ii) {
@@ -993,24 +1016,25 @@ void Solver::corrector_impl(const Return& plastic_return) {
   }
   budget_block_sum(k, n);
   }
+  ranges_.add_busy(static_cast<std::size_t>(omp_get_thread_num()), omp_get_wtime() - t0);
+  }
   add_budget_blocks(true);
 }
 
 // One parallel region for the predictor and the EOS/artificial-stress pass (with the list check): each
-// thread takes one contiguous index range (a multiple of 8 long, but for the last) and runs both passes
+// thread takes its range of the step (thread_range: the pair loop's, a multiple of kBudgetBlock long) and runs both passes
 // over it, so particle i is predicted and then prepared by the same thread and no barrier is needed
 // between the passes; the region's end is the only synchronisation. The tools are moved before
 // (predictor_pass leaves tool positions alone). Per-particle work only, so any split gives the same bits.
 bool Solver::predict_and_prepare() {
-  const long n = static_cast<long>(p_.size());
   int moved = 0;
 #pragma omp parallel reduction(| : moved)
   {
-    const long parts = omp_get_num_threads(), part = omp_get_thread_num();
-    const auto cut = [n, parts](long k) { return k >= parts ? n : std::min(n, n * k / parts / 8 * 8); };
-    const long i0 = cut(part), i1 = cut(part + 1);
+    const double t0 = omp_get_wtime();
+    const auto [i0, i1] = thread_range(ranges_, p_.size());
     predictor_pass(i0, i1);
     moved |= prepare_pass(i0, i1) ? 1 : 0;
+    ranges_.add_busy(static_cast<std::size_t>(omp_get_thread_num()), omp_get_wtime() - t0);
   }
   return moved != 0;
 }
@@ -1128,10 +1152,14 @@ void Solver::conduct_half_step() {
   double* __restrict T0 = T0_.data();
   const double* __restrict Q = p_.qdot.data();
   const double* __restrict IMC = inv_mc_.data();
-#pragma omp parallel for simd schedule(static)
-  for (long i = 0; i < n; ++i) {
-    T0[i] = T[i];
-    T[i] = T[i] + half * Q[i] * IMC[i];
+#pragma omp parallel
+  {
+    const auto [i0, i1] = thread_range(ranges_, static_cast<std::size_t>(n));
+#pragma omp simd
+    for (long i = i0; i < i1; ++i) {
+      T0[i] = T[i];
+      T[i] = T[i] + half * Q[i] * IMC[i];
+    }
   }
 }
 
@@ -1142,8 +1170,12 @@ void Solver::conduct_full_step() {
   const double* __restrict T0 = T0_.data();
   const double* __restrict Q = p_.qdot.data();
   const double* __restrict IMC = inv_mc_.data();
-#pragma omp parallel for simd schedule(static)
-  for (long i = 0; i < n; ++i) T[i] = T0[i] + dt * Q[i] * IMC[i];
+#pragma omp parallel
+  {
+    const auto [i0, i1] = thread_range(ranges_, static_cast<std::size_t>(n));
+#pragma omp simd
+    for (long i = i0; i < i1; ++i) T[i] = T0[i] + dt * Q[i] * IMC[i];
+  }
 }
 
 void Solver::step() {
@@ -1155,6 +1187,7 @@ void Solver::step() {
     acc += std::chrono::duration<double>(now - mark).count();
     mark = now;
   };
+  refresh_ranges(false);  // the driver may change the thread count between steps
   // 1. tools to t + dt/2 (the predictor does not move tool particles, and a tool reads no workpiece state)
   const double t_half = t_ + half;
   for (auto* tool : tools_) tool->move_to(t_half, p_);

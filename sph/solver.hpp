@@ -30,6 +30,7 @@
 #include "sph/neighbour_list.hpp"
 #include "sph/particles.hpp"
 #include "sph/thermal.hpp"
+#include "sph/thread_ranges.hpp"
 #include "sph/tool.hpp"
 
 namespace cc::sph {
@@ -226,6 +227,9 @@ class Solver {
   // Radius of the Verlet list, 2h + skin h [m] (also the grid's cell size).
   double list_radius() const { return (2.0 + std::max(0.0, cfg_.neighbour_skin)) * h_; }
   void build_neighbour_list_at_saved_positions();
+  // Cuts the particles into the step's thread ranges (sph/thread_ranges.hpp) for omp_get_max_threads()
+  // threads: after every list build (force), and when the thread count or the particle count changed.
+  void refresh_ranges(bool force);
   // The predictor and the EOS/artificial-stress pass in one parallel region; returns whether some
   // particle moved more than skin/2 since the last list build.
   bool predict_and_prepare();
@@ -253,6 +257,7 @@ class Solver {
   Particles p_;
   NeighbourGrid grid_;
   NeighbourList nlist_;
+  ThreadRanges ranges_;              // one index range per thread for every per-particle pass of a step
   NeighbourList tool_rows_;          // half and cluster lists: full rows of the tool particles (Tool::reads_neighbours)
   PairBlocks pair_blocks_;           // fixed blocks and scatter slots of the half list
   std::vector<double> pair_acc_;     // per-quantity accumulators of the half-list pair loop (+ slots)
