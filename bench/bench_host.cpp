@@ -11,6 +11,9 @@
 //               vector), as one fused multiply-add (std::fma, 2 flop) or as a product and a sum (2 flop
 //               in 2 instructions, what -ffp-contract=off leaves where the source writes no fma)
 //               [GFLOP/s, all threads together]
+//   BM_LineHandoff  one cache line written by two threads in turn (each waits for the other's write, so
+//               every write moves the line to the other core): what a line costs that two passes with
+//               different thread ranges hand between the cores [ns per one-way hand-off]; 2 threads
 // Arg 0: elements (Stream only); last Arg: OpenMP threads. Compare the wait policies by the environment,
 // e.g. OMP_WAIT_POLICY=passive bench_host vs bench_host (libgomp's default spin):
 //   build/bench/bench_host --benchmark_min_time=0.2
@@ -120,8 +123,30 @@ void BM_FlopRoof(benchmark::State& state) {
   state.counters["GFLOP_s"] = flop / per_iteration(state, t0, 1.0) / 1e9;
 }
 
+void BM_LineHandoff(benchmark::State& state) {
+  const long reps = 20000;
+  Line turn{0};
+  omp_set_num_threads(2);
+  const auto t0 = Clock::now();
+  for (auto _ : state) {
+    turn.v = 0;
+#pragma omp parallel
+    {
+      const std::int64_t me = omp_get_thread_num(), parts = omp_get_num_threads();
+      if (parts == 2)
+        for (std::int64_t k = me; k < 2 * reps; k += 2) {
+          while (turn.v != k) {
+          }
+          turn.v = k + 1;
+        }
+    }
+  }
+  state.counters["ns_per_handoff"] = per_iteration(state, t0, 1e9 / (2.0 * static_cast<double>(reps)));
+}
+
 }  // namespace
 
+BENCHMARK(BM_LineHandoff)->UseRealTime();
 BENCHMARK_TEMPLATE(BM_FlopRoof, 8, true)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime();
 BENCHMARK_TEMPLATE(BM_FlopRoof, 8, false)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime();
 BENCHMARK_TEMPLATE(BM_FlopRoof, 4, true)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime();

@@ -23,6 +23,7 @@ constexpr std::uint8_t kFixed = static_cast<std::uint8_t>(Body::Fixed);
 constexpr std::uint8_t kTool = static_cast<std::uint8_t>(Body::Tool);
 constexpr std::size_t kRebalanceSteps = 20;  // steps between updates of the threads' shares (ThreadRanges)
 constexpr long kBudgetBlock = 16;  // particles per block of the budget sums; the thread ranges are multiples of it
+constexpr long kBudgetChunk = 16;  // budget blocks per chunk: blocks are added per chunk, then the chunks in order
 constexpr long kBudgetValues = 6;    // per block: kinetic, internal, px, py, heat content, plastic heat
 
 inline bool finite(double v) { return std::isfinite(v); }
@@ -205,12 +206,31 @@ void Solver::budget_block_sum(long k, long n) {
   S[5] = hp;
 }
 
-void Solver::add_budget_blocks(bool step) {
+// Chunk c's sums: its blocks' sums added in block order (blocks [c kBudgetChunk, (c + 1) kBudgetChunk)).
+void Solver::budget_chunk_sum(long c) {
   const long nb = static_cast<long>(budget_blocks_.size() / kBudgetValues);
   const double* S = budget_blocks_.data();
+  double v[kBudgetValues] = {};
+  for (long k = c * kBudgetChunk; k < std::min(nb, (c + 1) * kBudgetChunk); ++k)
+    for (long q = 0; q < kBudgetValues; ++q) v[q] += S[kBudgetValues * k + q];
+  for (long q = 0; q < kBudgetValues; ++q) budget_chunks_[static_cast<std::size_t>(kBudgetValues * c + q)] = v[q];
+}
+
+// The workpiece sums: the chunks' sums in chunk order, each chunk the sum of its blocks in block order (a
+// fixed tree over the particle order). A chunk wholly inside one thread's range was summed by that thread
+// in the corrector (budget_chunk_ready_); the others are summed here.
+void Solver::add_budget_blocks(bool step) {
+  const long nb = static_cast<long>(budget_blocks_.size() / kBudgetValues);
+  const long nc = (nb + kBudgetChunk - 1) / kBudgetChunk;
+  if (static_cast<long>(budget_chunk_ready_.size()) != nc) {
+    budget_chunk_ready_.assign(static_cast<std::size_t>(nc), 0);
+    budget_chunks_.assign(static_cast<std::size_t>(kBudgetValues * nc), 0.0);
+  }
   double ke = 0, ie = 0, px = 0, py = 0, hc = 0, hp = 0;
-  for (long k = 0; k < nb; ++k) {
-    const double* b = S + kBudgetValues * k;
+  for (long c = 0; c < nc; ++c) {
+    if (!budget_chunk_ready_[static_cast<std::size_t>(c)]) budget_chunk_sum(c);
+    budget_chunk_ready_[static_cast<std::size_t>(c)] = 0;
+    const double* b = budget_chunks_.data() + kBudgetValues * c;
     ke += b[0];
     ie += b[1];
     px += b[2];
@@ -980,6 +1000,11 @@ void Solver::corrector_impl(const Return& plastic_return) {
   const double* __restrict XSY = dydt_.data();
   const long nb = (n + kBudgetBlock - 1) / kBudgetBlock;
   budget_blocks_.resize(static_cast<std::size_t>(kBudgetValues * nb));
+  const long nc = (nb + kBudgetChunk - 1) / kBudgetChunk;
+  if (static_cast<long>(budget_chunk_ready_.size()) != nc) {
+    budget_chunk_ready_.assign(static_cast<std::size_t>(nc), 0);
+    budget_chunks_.assign(static_cast<std::size_t>(kBudgetValues * nc), 0.0);
+  }
   // blocks of kBudgetBlock particles: the corrector over a block, then the block's budget sums while
   // its velocities and energies are still in cache (fused since issue 18: one pass less per step)
 #pragma omp parallel
@@ -1015,6 +1040,13 @@ void Solver::corrector_impl(const Return& plastic_return) {
     SZZ[i] = szz;
   }
   budget_block_sum(k, n);
+  }
+  // the chunks of blocks wholly in this thread's blocks [kb0, kb1), summed while in its cache
+  const long kb0 = (i0 + kBudgetBlock - 1) / kBudgetBlock, kb1 = (i1 + kBudgetBlock - 1) / kBudgetBlock;
+  for (long c = (kb0 + kBudgetChunk - 1) / kBudgetChunk; c * kBudgetChunk < kb1 && std::min(nb, (c + 1) * kBudgetChunk) <= kb1;
+       ++c) {
+    budget_chunk_sum(c);
+    budget_chunk_ready_[static_cast<std::size_t>(c)] = 1;
   }
   ranges_.add_busy(static_cast<std::size_t>(omp_get_thread_num()), omp_get_wtime() - t0);
   }

@@ -247,6 +247,7 @@ class Solver {
   void apply_tools_and_supports(double t_half);
   void budget_block_sum(long block, long n);
   void add_budget_blocks(bool step);
+  void budget_chunk_sum(long chunk);
   void corrector();
   template <class Return> void corrector_impl(const Return& plastic_return);
 
@@ -281,6 +282,8 @@ class Solver {
   bool heat_ = false, conduct_ = false;
   double supp_x_ = 0, supp_y_ = 0;
   std::vector<double> budget_blocks_;  // per-block partial sums of update_budgets()
+  std::vector<double> budget_chunks_;  // per-chunk sums of the block sums (add_budget_blocks)
+  std::vector<unsigned char> budget_chunk_ready_;  // chunk summed in the corrector by its thread this step
   Budgets budgets_;
   PhaseTimes phase_;
   DensityExtremes rho_ext_;
