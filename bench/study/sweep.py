@@ -65,9 +65,12 @@ SCENE_ARGS = {  # as in the study file's [[set]] blocks (checked by the tests)
     "rotational": ["--t-end-ms", "0.214", "--rho-ratio-min", "0.5"],
 }
 COMMON_ARGS = ["--threads", "1", "--frames", "1", "--quiet"]  # the study file's [base]
-# Rough single-core cost at resolution 5 [s], measured in trial runs on this machine (2026-12-15) and used
-# only to order jobs and to estimate what was not run (cost ~ resolution^3: N ~ dx^-2, steps ~ dx^-1).
-CALIBRATION_R5_S = {"orthogonal": 20.0, "rotational": 150.0}
+# Rough single-core cost at resolution 5 [s], used only to order jobs and to estimate what was not run
+# while the sweep directory holds no result of the scene (cost ~ resolution^3: N ~ dx^-2, steps ~ dx^-1).
+# From resolution-10 jobs of FE CF 0.17 on the 2-core machine (2026-12-23, commit 727c91b, one thread):
+# orthogonal 38.5 s, rotational 222 s, divided by 2^3. (The 2026-12-15 values, 20 and 150 s, were of
+# slower builds: they put the rotational r20 job at 9 600 s against the 1 424 s it took on 2026-12-22.)
+CALIBRATION_R5_S = {"orthogonal": 4.8, "rotational": 27.8}
 ENV_DEADLINE = runner.ENV_DEADLINE
 ENV_FORCE = runner.ENV_FORCE
 read_json, write_json = runner.read_json, runner.write_json
