@@ -2,12 +2,32 @@
 // Small set-up helpers shared by the SPH verification tests (tests/sph). Header-only.
 #include <cmath>
 #include <cstddef>
+#include <random>
 #include <vector>
 
+#include "sph/neighbour_grid.hpp"
+#include "sph/neighbour_list.hpp"
 #include "sph/particles.hpp"
 #include "sph/solver.hpp"
 
 namespace cc::sph::testutil {
+
+// An uneven list for the thread-split tests: 3 000 random particles of the unit square, the first 1 000
+// in the sparse left half and the rest in the dense right half (fixed seed), listed within 0.06.
+inline NeighbourList sparse_then_dense_list(std::vector<double>& x, std::vector<double>& y) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int i = 0; i < 3000; ++i) {
+    const bool dense = i >= 1000;
+    x.push_back(dense ? 0.5 + 0.5 * u(rng) : 0.5 * u(rng));
+    y.push_back(u(rng));
+  }
+  NeighbourGrid g(0.0, 1.0, 0.0, 1.0, 0.06);
+  g.build(x, y);
+  NeighbourList nl;
+  nl.build(g, x.data(), y.data(), x.size(), 0.06, [](std::size_t, std::size_t) { return false; });
+  return nl;
+}
 
 // Adds an nx x ny lattice block of particles with spacing dx whose lower-left particle sits at
 // (x0 + dx/2, y0 + dx/2), i.e. the block fills [x0, x0 + nx dx] x [y0, y0 + ny dx]. Returns the

@@ -12,6 +12,7 @@
 #include "sph/neighbour_grid.hpp"
 #include "one_thread.hpp"
 #include "sph/neighbour_list.hpp"
+#include "sph_test_util.hpp"
 
 using namespace cc::sph;
 
@@ -130,18 +131,8 @@ TEST(NeighbourGrid, DeterministicOrder) {
 // particle once, each holding its share of the work (list entries + 8 per particle) to within one
 // particle's work. Uneven lists: a dense half (radius 0.06) and a sparse half of the unit square.
 TEST(NeighbourList, BalancedSplitCoversAllAndEqualisesWork) {
-  std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  std::vector<double> x, y;
-  for (int i = 0; i < 3000; ++i) {  // index order: sparse left half first, then the dense right half
-    const bool dense = i >= 1000;
-    x.push_back(dense ? 0.5 + 0.5 * u(rng) : 0.5 * u(rng));
-    y.push_back(u(rng));
-  }
-  NeighbourGrid g(0.0, 1.0, 0.0, 1.0, 0.06);
-  g.build(x, y);
-  NeighbourList nl;
-  nl.build(g, x.data(), y.data(), x.size(), 0.06, [](std::size_t, std::size_t) { return false; });
+  std::vector<double> x, y;  // index order: sparse left half first, then the dense right half
+  const NeighbourList nl = testutil::sparse_then_dense_list(x, y);
   const std::uint32_t c = 8;
   const double total = static_cast<double>(nl.total()) + c * static_cast<double>(x.size());
   for (std::size_t parts : {1u, 2u, 3u, 7u}) {

@@ -3,31 +3,17 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
 #include <vector>
 
 #include "sph/neighbour_grid.hpp"
 #include "sph/neighbour_list.hpp"
 #include "sph/thread_ranges.hpp"
+#include "sph_test_util.hpp"
 
 using namespace cc::sph;
 
 namespace {
-// 3 000 particles of the unit square, a sparse third first and a dense rest (as the NeighbourList split test).
-NeighbourList uneven_list(std::vector<double>& x, std::vector<double>& y) {
-  std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  for (int i = 0; i < 3000; ++i) {
-    const bool dense = i >= 1000;
-    x.push_back(dense ? 0.5 + 0.5 * u(rng) : 0.5 * u(rng));
-    y.push_back(u(rng));
-  }
-  NeighbourGrid g(0.0, 1.0, 0.0, 1.0, 0.06);
-  g.build(x, y);
-  NeighbourList nl;
-  nl.build(g, x.data(), y.data(), x.size(), 0.06, [](std::size_t, std::size_t) { return false; });
-  return nl;
-}
+using testutil::sparse_then_dense_list;
 
 double work(const NeighbourList& nl, std::size_t lo, std::size_t hi, std::uint32_t c) {
   double w = 0;
@@ -41,7 +27,7 @@ double work(const NeighbourList& nl, std::size_t lo, std::size_t hi, std::uint32
 // range holds its share of the work to within half a block of the heaviest particles (the rounding).
 TEST(ThreadRanges, BlockAlignedCutsCoverAllWithEqualWork) {
   std::vector<double> x, y;
-  const NeighbourList nl = uneven_list(x, y);
+  const NeighbourList nl = sparse_then_dense_list(x, y);
   const std::uint32_t c = 8;
   const std::size_t block = 16, n = x.size();
   double max_particle = 0;
@@ -70,7 +56,7 @@ TEST(ThreadRanges, BlockAlignedCutsCoverAllWithEqualWork) {
 // and a thread count keeps its shares while another count is in use (the governor's trials).
 TEST(ThreadRanges, SharesFollowTheMeasuredSpeed) {
   std::vector<double> x, y;
-  const NeighbourList nl = uneven_list(x, y);
+  const NeighbourList nl = sparse_then_dense_list(x, y);
   const std::uint32_t c = 8;
   const std::size_t n = x.size(), every = 5;
   ThreadRanges r;
@@ -103,7 +89,7 @@ TEST(ThreadRanges, SharesFollowTheMeasuredSpeed) {
 // does not ask for a new split (each new split moves particles' data between the cores' caches).
 TEST(ThreadRanges, EqualSpeedsAskForNoNewSplit) {
   std::vector<double> x, y;
-  const NeighbourList nl = uneven_list(x, y);
+  const NeighbourList nl = sparse_then_dense_list(x, y);
   ThreadRanges r;
   r.split(nl, x.size(), 2, 8, 16);
   for (int s = 0; s < 100; ++s) {
