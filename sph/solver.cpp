@@ -520,6 +520,7 @@ inline void finish_particle(const View& v, std::size_t i, PairSums s) {
 namespace {
 // This thread's particles [begin, end) of the step's ranges (Solver::refresh_ranges before the region);
 // a team of another size than the ranges' (not expected: the team is omp_get_max_threads()) cuts evenly.
+// Callers copy the pair into two variables: Clang 14 cannot capture a structured binding in an omp simd loop.
 inline std::pair<long, long> thread_range(const ThreadRanges& r, std::size_t n) {
   const std::size_t parts = static_cast<std::size_t>(omp_get_num_threads());
   const std::size_t part = static_cast<std::size_t>(omp_get_thread_num());
@@ -535,7 +536,8 @@ void for_each_particle_in_ranges(ThreadRanges& r, std::size_t n, Gather&& gather
 #pragma omp parallel
   {
     const double t0 = omp_get_wtime();
-    const auto [i0, i1] = thread_range(r, n);
+    const std::pair<long, long> range = thread_range(r, n);
+    const long i0 = range.first, i1 = range.second;
     for (long i = i0; i < i1; ++i) gather(static_cast<std::size_t>(i));
     r.add_busy(static_cast<std::size_t>(omp_get_thread_num()), omp_get_wtime() - t0);
   }
@@ -1010,7 +1012,8 @@ void Solver::corrector_impl(const Return& plastic_return) {
 #pragma omp parallel
   {
   const double t0 = omp_get_wtime();
-  const auto [i0, i1] = thread_range(ranges_, p_.size());
+  const std::pair<long, long> range = thread_range(ranges_, p_.size());
+  const long i0 = range.first, i1 = range.second;
   // the blocks that start in this thread's range (all of its particles: the cuts are block multiples)
   for (long k = (i0 + kBudgetBlock - 1) / kBudgetBlock; k < (i1 + kBudgetBlock - 1) / kBudgetBlock; ++k) {
   const long end = std::min(n, (k + 1) * kBudgetBlock);
@@ -1063,7 +1066,8 @@ bool Solver::predict_and_prepare() {
 #pragma omp parallel reduction(| : moved)
   {
     const double t0 = omp_get_wtime();
-    const auto [i0, i1] = thread_range(ranges_, p_.size());
+    const std::pair<long, long> range = thread_range(ranges_, p_.size());
+    const long i0 = range.first, i1 = range.second;
     predictor_pass(i0, i1);
     moved |= prepare_pass(i0, i1) ? 1 : 0;
     ranges_.add_busy(static_cast<std::size_t>(omp_get_thread_num()), omp_get_wtime() - t0);
@@ -1186,7 +1190,8 @@ void Solver::conduct_half_step() {
   const double* __restrict IMC = inv_mc_.data();
 #pragma omp parallel
   {
-    const auto [i0, i1] = thread_range(ranges_, static_cast<std::size_t>(n));
+    const std::pair<long, long> range = thread_range(ranges_, static_cast<std::size_t>(n));
+    const long i0 = range.first, i1 = range.second;
 #pragma omp simd
     for (long i = i0; i < i1; ++i) {
       T0[i] = T[i];
@@ -1204,7 +1209,8 @@ void Solver::conduct_full_step() {
   const double* __restrict IMC = inv_mc_.data();
 #pragma omp parallel
   {
-    const auto [i0, i1] = thread_range(ranges_, static_cast<std::size_t>(n));
+    const std::pair<long, long> range = thread_range(ranges_, static_cast<std::size_t>(n));
+    const long i0 = range.first, i1 = range.second;
 #pragma omp simd
     for (long i = i0; i < i1; ++i) T[i] = T0[i] + dt * Q[i] * IMC[i];
   }
