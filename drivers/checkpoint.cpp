@@ -270,7 +270,7 @@ void capture_state(RunCheckpoint& c, cc::sph::Solver& solver, const cc::sph::Too
   c.version = CUTCOMPARE_VERSION;
   c.solver = solver.scalars();
   c.solver_arrays.clear();
-  for (const auto& [name, v] : solver.state_arrays()) c.solver_arrays.emplace_back(name, *v);
+  for (const auto& [name, v] : solver.state_arrays()) c.solver_arrays.emplace_back(name, std::vector<double>(v->begin(), v->end()));
   c.body = solver.particles().body;
   c.tool_arrays = tool.save_state();
 }
@@ -298,7 +298,8 @@ void restore_state(const RunCheckpoint& c, const std::string& path, cc::sph::Sol
   } catch (const std::invalid_argument& e) {
     bad(e.what());
   }
-  for (std::size_t k = 0; k < arrays.size(); ++k) *arrays[k].second = c.solver_arrays[k].second;
+  for (std::size_t k = 0; k < arrays.size(); ++k)
+    arrays[k].second->assign(c.solver_arrays[k].second.begin(), c.solver_arrays[k].second.end());
   solver.restore_scalars(c.solver);
 }
 

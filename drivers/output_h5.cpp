@@ -439,7 +439,7 @@ std::size_t RunWriter::write_frame(double t_s, const cc::sph::Particles& P,
     // the fields of the particle-field table with a frame name (sph/particle_fields.hpp), as they are;
     // optional ones (T_K, damage) only when the material model has them
     for (const cc::sph::ParticleField& f : cc::sph::kParticleFields) {
-      const std::vector<double>& v = P.*f.member;
+      const cc::sph::Field& v = P.*f.member;
       if (!f.frame_name || v.empty()) continue;
       note_non_finite(v, group + "/" + f.frame_name, t_s);
       write_1d(g, f.frame_name, v.data(), n, f.unit);

@@ -17,8 +17,7 @@ NeighbourGrid::NeighbourGrid(double xmin, double xmax, double ymin, double ymax,
   start_.assign(static_cast<std::size_t>(nx_) * ny_ + 1, 0);
 }
 
-void NeighbourGrid::build(const std::vector<double>& x, const std::vector<double>& y) {
-  const std::size_t n = x.size();
+void NeighbourGrid::build(const double* x, const double* y, std::size_t n) {
   cell_of_.resize(n);
   sorted_.resize(n);
   const double inv = 1.0 / cell_;

@@ -33,7 +33,9 @@ class NeighbourGrid {
 
   // Sorts all particles into cells; throws ParticleOutsideGrid for a particle outside the domain
   // (or with a non-finite coordinate).
-  void build(const std::vector<double>& x, const std::vector<double>& y);
+  void build(const double* x, const double* y, std::size_t n);
+  // The same for two arrays of positions (any vector of doubles), n = x.size().
+  template <class V> void build(const V& x, const V& y) { build(x.data(), y.data(), x.size()); }
 
   int nx() const { return nx_; }
   int ny() const { return ny_; }

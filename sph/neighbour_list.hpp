@@ -13,19 +13,10 @@
 #include <stdexcept>
 #include <vector>
 
+#include "sph/aligned.hpp"
 #include "sph/neighbour_grid.hpp"
 
 namespace cc::sph {
-
-template <class T>
-struct AlignedAllocator {  // 64-byte aligned storage for the neighbour indices
-  using value_type = T;
-  AlignedAllocator() = default;
-  template <class U> AlignedAllocator(const AlignedAllocator<U>&) {}
-  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t{64})); }
-  void deallocate(T* p, std::size_t) { ::operator delete(p, std::align_val_t{64}); }
-  template <class U> bool operator==(const AlignedAllocator<U>&) const { return true; }
-};
 
 class NeighbourList {
  public:

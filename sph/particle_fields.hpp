@@ -14,7 +14,7 @@ namespace cc::sph {
 
 struct ParticleField {
   const char* name;                       // member name; the dataset name in restart files
-  std::vector<double> Particles::*member;
+  Field Particles::*member;
   const char* unit;                       // SI unit ("1" = dimensionless)
   bool restart;                           // read by the next step: a restart must save it
   const char* frame_name;                 // dataset name in output frames, nullptr = not written per frame

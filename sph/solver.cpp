@@ -122,25 +122,25 @@ void Solver::initialize() {
     for (std::size_t i = 0; i < n; ++i)
       inv_mc_[i] = 1.0 / (p_.m[i] * (p_.body[i] == kTool ? tool_c : cfg_.heat.c_wp));
   } else {
-    std::vector<double>().swap(p_.T);
-    for (auto* v : {&dq_plastic_, &inv_mc_}) std::vector<double>().swap(*v);
+    Field().swap(p_.T);
+    for (auto* v : {&dq_plastic_, &inv_mc_}) Field().swap(*v);
   }
   if (conduct_) {
     if (p_.qdot.size() != n) p_.qdot.assign(n, 0.0);
     T0_.assign(n, 0.0);
   } else {
-    std::vector<double>().swap(p_.qdot);
-    std::vector<double>().swap(T0_);
+    Field().swap(p_.qdot);
+    Field().swap(T0_);
   }
   if (jc) {
     p_.epsdot_p.assign(n, 0.0);
   } else {
-    std::vector<double>().swap(p_.epsdot_p);
+    Field().swap(p_.epsdot_p);
   }
   if (jc && cfg_.damage == DamageModel::JohnsonCook) {
     if (p_.damage.size() != n) p_.damage.assign(n, 0.0);
   } else {
-    std::vector<double>().swap(p_.damage);
+    Field().swap(p_.damage);
   }
   for (std::size_t i = 0; i < n; ++i) {
     p_.ax[i] = p_.ay[i] = p_.drho[i] = p_.de[i] = 0.0;
@@ -1327,11 +1327,11 @@ void Solver::check_health() {
   }
 }
 
-std::vector<std::pair<const char*, std::vector<double>*>> Solver::state_arrays() {
+std::vector<std::pair<const char*, Field*>> Solver::state_arrays() {
   // in the order of restart format 2 (drivers/checkpoint.cpp checks names and order): the particle
   // fields (sph/particle_fields.hpp), the solver's lagged rates, the optional material fields, and the
   // positions of the last neighbour-list build (the list, and so every sum's order, is rebuilt from them)
-  using Entry = std::pair<const char*, std::vector<double>*>;
+  using Entry = std::pair<const char*, Field*>;
   std::vector<Entry> a;
   const auto fields = [&](bool optional) {
     for (const ParticleField& f : kParticleFields)

@@ -206,7 +206,7 @@ class Solver {
     long step = 0;
     Budgets budgets;
   };
-  std::vector<std::pair<const char*, std::vector<double>*>> state_arrays();
+  std::vector<std::pair<const char*, Field*>> state_arrays();
   Scalars scalars() const { return {t_, dt_, supp_x_, supp_y_, step_, budgets_}; }
   // Sets time, step count, dt, support reactions and budgets, and moves the tools to the time.
   void restore_scalars(const Scalars& s);
@@ -262,23 +262,23 @@ class Solver {
   NeighbourList tool_rows_;          // half and cluster lists: full rows of the tool particles (Tool::reads_neighbours)
   PairBlocks pair_blocks_;           // fixed blocks and scatter slots of the half list
   std::vector<double> pair_acc_;     // per-quantity accumulators of the half-list pair loop (+ slots)
-  std::vector<double> xb_, yb_;  // positions at the last list build (restart state)
+  Field xb_, yb_;  // positions at the last list build (restart state)
   std::vector<Tool*> tools_;
   std::vector<std::uint32_t> fixed_idx_;  // fixed particles, index order
 
   // state at t^n (y^n) and rates f^{n-1/2}
-  std::vector<double> x0_, y0_, vx0_, vy0_, rho0_, sxx0_, syy0_, sxy0_, szz0_, e0_;
-  std::vector<double> dxdt_, dydt_, dsxx_, dsyy_, dsxy_, dszz_;
+  Field x0_, y0_, vx0_, vy0_, rho0_, sxx0_, syy0_, sxy0_, szz0_, e0_;
+  Field dxdt_, dydt_, dsxx_, dsyy_, dsxy_, dszz_;
   // per-particle work arrays
-  std::vector<double> c_, rxx_, ryy_, rxy_;            // sound speed, artificial stress tensor
-  std::vector<double> vol_, sexx_, seyy_, wp_, tl_;    // m/rho, S - p I (xx, yy), 1 for workpiece, 1 for tool
+  Field c_, rxx_, ryy_, rxy_;            // sound speed, artificial stress tensor
+  Field vol_, sexx_, seyy_, wp_, tl_;    // m/rho, S - p I (xx, yy), 1 for workpiece, 1 for tool
                                                        //   (double, so the pair loops load no bytes)
   std::vector<int> nnb_;
   // heat (thermal modes only, else empty): 1/(m c) per particle, plastic heat of the step [J/m], T^n
   // (conduction), and the fixed conduction pairs between rigid tool particles (i, j, V_i V_j k_ij F r^2/(r^2+eta^2))
-  std::vector<double> inv_mc_, dq_plastic_, T0_;
+  Field inv_mc_, dq_plastic_, T0_;
   std::vector<std::uint32_t> thi_, thj_;
-  std::vector<double> thg_;
+  Field thg_;
   bool heat_ = false, conduct_ = false;
   double supp_x_ = 0, supp_y_ = 0;
   std::vector<double> budget_blocks_;  // per-block partial sums of update_budgets()

@@ -423,8 +423,8 @@ TEST(FeTool, ThreadCountIndependent) {
     Scatter s = scatter(tool, 5000, 5u);
     for (int rep = 0; rep < 3; ++rep) tool.add_contribution(s.p, s.t, s.dt);  // with history
     EXPECT_GE(tool.queries_last_step(), 16);  // the parallel path ran
-    ax[r] = s.p.ax;
-    ay[r] = s.p.ay;
+    ax[r].assign(s.p.ax.begin(), s.p.ax.end());
+    ay[r].assign(s.p.ay.begin(), s.p.ay.end());
     f[r][0] = tool.force_x();
     f[r][1] = tool.force_y();
     f[r][2] = tool.torque();

@@ -58,7 +58,7 @@ struct Block {
                                      kAl.rho0, dx, h, p);
     s->add_tool(wall.get());
     if (damage0) {
-      p.damage = *damage0;
+      p.damage.assign(damage0->begin(), damage0->end());
       p.damage.resize(p.size(), 0.0);  // the tool particles were appended after the block
     }
     s->initialize();
@@ -212,7 +212,7 @@ TEST(JohnsonCookHeating, SolverStepHeatsEachParticleByItsPlasticWork) {
   Block b(cfg, 16);
   auto& p = b.s->particles();
   for (int k = 0; k < 120; ++k) b.s->step();
-  const std::vector<double> T0 = p.T, e0 = p.eps_p;
+  const std::vector<double> T0(p.T.begin(), p.T.end()), e0(p.eps_p.begin(), p.eps_p.end());
   b.s->step();
   int plastic = 0;
   double worst = 0;

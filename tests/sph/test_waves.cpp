@@ -31,7 +31,7 @@ struct WaveResult {
 // Mean of the particles of column `col` (lattice index) whose row lies in [r0, r1).
 struct Station {
   std::vector<std::size_t> idx;
-  double mean(const std::vector<double>& f) const {
+  double mean(const Field& f) const {
     double s = 0;
     for (auto i : idx) s += f[i];
     return s / static_cast<double>(idx.size());
