@@ -127,6 +127,16 @@ void BM_LineHandoff(benchmark::State& state) {
   const long reps = 20000;
   Line turn{0};
   omp_set_num_threads(2);
+  int team = 0;
+#pragma omp parallel
+  {
+#pragma omp single
+    team = omp_get_num_threads();
+  }
+  if (team != 2) {
+    state.SkipWithError("needs a team of 2 threads");
+    return;
+  }
   const auto t0 = Clock::now();
   for (auto _ : state) {
     turn.v = 0;

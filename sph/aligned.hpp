@@ -3,7 +3,8 @@
 // cache line, so every 64-byte (AVX-512) load of the vectorised passes spanned two lines, and a thread range
 // cut at a multiple of 16 particles still shared a line with its neighbour's range. Aligned to 128 bytes
 // (a pair of lines, the adjacent-line prefetch unit) the loads stay in one line and the cuts on line-pair
-// boundaries (docs/performance.md, session 9: res 20 FE 4.06 -> 4.46 M particle-steps/s on one thread).
+// boundaries (docs/performance.md, session 9: res 20 FE 4.16 -> 4.44 M particle-steps/s on one thread, 6.65-6.78 ->
+// 7.33-7.34 on two).
 #include <cstddef>
 #include <new>
 #include <vector>

@@ -71,6 +71,10 @@ class NeighbourList {
  private:
   // The smallest i >= 1 with offset(i) + per_particle i >= target (n if none), for target > 0.
   std::size_t first_with_work(double target, std::uint32_t per_particle) const;
+  // All the work: total + per_particle n.
+  double total_work(std::uint32_t per_particle) const {
+    return static_cast<double>(offset_[n_]) + static_cast<double>(per_particle) * static_cast<double>(n_);
+  }
   // Checks the radius against the grid (its 3 x 3 cells around a particle hold every j within one cell
   // size, and only those), sizes the offsets for n rows; returns radius^2.
   double start_build(const NeighbourGrid& grid, std::size_t n, double radius) {
@@ -279,15 +283,14 @@ inline std::size_t NeighbourList::balanced_split(std::size_t part, std::size_t p
                                                  std::uint32_t per_particle) const {
   if (part == 0 || n_ == 0) return 0;
   if (part >= parts) return n_;
-  const double all = static_cast<double>(offset_[n_]) + static_cast<double>(per_particle) * static_cast<double>(n_);
-  return first_with_work(all * static_cast<double>(part) / static_cast<double>(parts), per_particle);
+  return first_with_work(total_work(per_particle) * static_cast<double>(part) / static_cast<double>(parts),
+                         per_particle);
 }
 
 inline std::size_t NeighbourList::work_split(double fraction, std::uint32_t per_particle) const {
   if (!(fraction > 0.0) || n_ == 0) return 0;
   if (fraction >= 1.0) return n_;
-  const double all = static_cast<double>(offset_[n_]) + static_cast<double>(per_particle) * static_cast<double>(n_);
-  return first_with_work(all * fraction, per_particle);
+  return first_with_work(total_work(per_particle) * fraction, per_particle);
 }
 
 }  // namespace cc::sph

@@ -206,6 +206,17 @@ void Solver::budget_block_sum(long k, long n) {
   S[5] = hp;
 }
 
+// Sizes the chunk sums and their flags for nb budget blocks (all flags clear on a new size); returns the
+// number of chunks.
+long Solver::size_budget_chunks(long nb) {
+  const long nc = (nb + kBudgetChunk - 1) / kBudgetChunk;
+  if (static_cast<long>(budget_chunk_ready_.size()) != nc) {
+    budget_chunk_ready_.assign(static_cast<std::size_t>(nc), 0);
+    budget_chunks_.assign(static_cast<std::size_t>(kBudgetValues * nc), 0.0);
+  }
+  return nc;
+}
+
 // Chunk c's sums: its blocks' sums added in block order (blocks [c kBudgetChunk, (c + 1) kBudgetChunk)).
 void Solver::budget_chunk_sum(long c) {
   const long nb = static_cast<long>(budget_blocks_.size() / kBudgetValues);
@@ -221,11 +232,7 @@ void Solver::budget_chunk_sum(long c) {
 // in the corrector (budget_chunk_ready_); the others are summed here.
 void Solver::add_budget_blocks(bool step) {
   const long nb = static_cast<long>(budget_blocks_.size() / kBudgetValues);
-  const long nc = (nb + kBudgetChunk - 1) / kBudgetChunk;
-  if (static_cast<long>(budget_chunk_ready_.size()) != nc) {
-    budget_chunk_ready_.assign(static_cast<std::size_t>(nc), 0);
-    budget_chunks_.assign(static_cast<std::size_t>(kBudgetValues * nc), 0.0);
-  }
+  const long nc = size_budget_chunks(nb);
   double ke = 0, ie = 0, px = 0, py = 0, hc = 0, hp = 0;
   for (long c = 0; c < nc; ++c) {
     if (!budget_chunk_ready_[static_cast<std::size_t>(c)]) budget_chunk_sum(c);
@@ -822,8 +829,8 @@ void Solver::dispatch_pair_loop() {
 
 void Solver::refresh_ranges(bool force) {
   const std::size_t parts = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
-  if (!force && ranges_.parts() == parts && ranges_.size() == p_.size() && !ranges_.rebalance_due(kRebalanceSteps))
-    return;
+  const bool same_team = ranges_.parts() == parts && ranges_.size() == p_.size();
+  if (!force && same_team && !ranges_.rebalance_due(kRebalanceSteps)) return;  // shares unchanged enough
   // the work measure of the configured pair loop (cluster rows count clusters, so 1 per particle)
   const std::uint32_t per_particle = cfg_.pair_list == PairList::Cluster ? 1 : kPairLoopParticleCost;
   ranges_.split(nlist_, p_.size(), parts, per_particle, kBudgetBlock);
@@ -1002,11 +1009,7 @@ void Solver::corrector_impl(const Return& plastic_return) {
   const double* __restrict XSY = dydt_.data();
   const long nb = (n + kBudgetBlock - 1) / kBudgetBlock;
   budget_blocks_.resize(static_cast<std::size_t>(kBudgetValues * nb));
-  const long nc = (nb + kBudgetChunk - 1) / kBudgetChunk;
-  if (static_cast<long>(budget_chunk_ready_.size()) != nc) {
-    budget_chunk_ready_.assign(static_cast<std::size_t>(nc), 0);
-    budget_chunks_.assign(static_cast<std::size_t>(kBudgetValues * nc), 0.0);
-  }
+  size_budget_chunks(nb);  // the corrector marks the chunks its threads sum
   // blocks of kBudgetBlock particles: the corrector over a block, then the block's budget sums while
   // its velocities and energies are still in cache (fused since issue 18: one pass less per step)
 #pragma omp parallel

@@ -248,6 +248,7 @@ class Solver {
   void budget_block_sum(long block, long n);
   void add_budget_blocks(bool step);
   void budget_chunk_sum(long chunk);
+  long size_budget_chunks(long blocks);
   void corrector();
   template <class Return> void corrector_impl(const Return& plastic_return);
 

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "sph/aligned.hpp"
 #include "sph/neighbour_list.hpp"
 
 namespace cc::sph {
@@ -42,6 +43,7 @@ class ThreadRanges {
     n_ = n;
     block_ = block;
     cut_shares_ = f;
+    next_.assign(parts, 0.0);
     busy_.assign(kStride * parts, 0.0);
     steps_ = 0;
   }
@@ -64,7 +66,7 @@ class ThreadRanges {
     if (parts < 2 || ++steps_ < every) return false;
     steps_ = 0;
     std::vector<double>& f = shares(parts);
-    std::vector<double> g(parts);
+    std::vector<double>& g = next_;  // sized by split(): no allocation here
     double sum = 0.0;
     for (std::size_t k = 0; k < parts; ++k) {
       const double t = busy_[kStride * k];
@@ -106,7 +108,8 @@ class ThreadRanges {
   std::size_t n_ = 0;
   std::vector<std::vector<double>> shares_;  // by thread count: a trial of another count keeps these
   std::vector<double> cut_shares_;  // the shares the current cuts were made with
-  std::vector<double> busy_;
+  std::vector<double> next_;        // rebalance_due's new shares (scratch)
+  AlignedVector<double> busy_;      // kStride doubles per thread, line-aligned: no two threads share a line
   std::size_t steps_ = 0, block_ = 64;
 };
 

@@ -24,7 +24,9 @@ double work(const NeighbourList& nl, std::size_t lo, std::size_t hi, std::uint32
 
 // Every cut but the last is a multiple of the block (so a budget block and every cache line of an
 // array belong to one thread), the ranges are contiguous and cover [0, n), and with equal shares each
-// range holds its share of the work to within half a block of the heaviest particles (the rounding).
+// range holds its share of the work to within what its two cuts can move: each cut is the equal-work
+// index (exact to one particle) rounded to the nearest block multiple (half a block), so at most
+// block/2 + 1 of the heaviest particles per cut, two cuts per range.
 TEST(ThreadRanges, BlockAlignedCutsCoverAllWithEqualWork) {
   std::vector<double> x, y;
   const NeighbourList nl = sparse_then_dense_list(x, y);
@@ -73,9 +75,14 @@ TEST(ThreadRanges, SharesFollowTheMeasuredSpeed) {
     }
     if (due) r.split(nl, n, 2, c, 16);
   }
-  EXPECT_NEAR(r.shares_of(2)[0], 2.0 / 3.0, 0.01);  // 12 halvings of the 1/6 gap leave < 0.001
+  // each rebalance averages the old share with the speed-proportional 2/3: 12 halvings of the initial
+  // 1/6 gap leave 4e-5
+  EXPECT_NEAR(r.shares_of(2)[0], 2.0 / 3.0, 1e-3);
   EXPECT_GT(r.end(0), equal_cut);
-  EXPECT_NEAR(work(nl, 0, r.end(0), c) / work(nl, 0, n, c), 2.0 / 3.0, 0.02);
+  // the cut holds 2/3 of the work to within its rounding: 16 / 2 + 1 of the heaviest particles
+  double max_particle = 0;
+  for (std::size_t i = 0; i < n; ++i) max_particle = std::max(max_particle, double(nl.count(i) + c));
+  EXPECT_NEAR(work(nl, 0, r.end(0), c) / work(nl, 0, n, c), 2.0 / 3.0, (16 / 2 + 1) * max_particle / work(nl, 0, n, c));
   // another thread count starts from equal shares, and the 2-thread shares survive it
   r.split(nl, n, 1, c, 16);
   EXPECT_EQ(r.end(0), n);
