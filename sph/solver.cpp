@@ -4,6 +4,7 @@
 #include "sph/particle_fields.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -110,6 +111,9 @@ void Solver::initialize() {
                   &seyy_, &wp_, &tl_})
     v->assign(n, 0.0);
   nnb_.assign(n, 0);
+  const std::size_t lanes = NeighbourList::kClusterLanes;
+  if (cfg_.pair_list == PairList::Cluster && cfg_.skip_clusters_outside_support) cluster_box_.assign(4 * ((n + lanes - 1) / lanes), 0.0);
+  else Field().swap(cluster_box_);
   // Optional material state: allocated only for the model that uses it (EPP, thermal off: none at all).
   const bool jc = cfg_.material == MaterialModel::JohnsonCook;
   if (heat_) {
@@ -336,6 +340,23 @@ bool Solver::prepare_pass_impl(long i0, long i1) {
   return moved != 0;
 }
 
+namespace {
+// The bounding box (x_min, x_max, y_min, y_max) of particles [j0, j1) into box[0..3].
+void bounding_box(const double* __restrict X, const double* __restrict Y, long j0, long j1, double* __restrict box) {
+  double x0 = X[j0], x1 = X[j0], y0 = Y[j0], y1 = Y[j0];
+  for (long j = j0 + 1; j < j1; ++j) {
+    x0 = std::min(x0, X[j]);
+    x1 = std::max(x1, X[j]);
+    y0 = std::min(y0, Y[j]);
+    y1 = std::max(y1, Y[j]);
+  }
+  box[0] = x0;
+  box[1] = x1;
+  box[2] = y0;
+  box[3] = y1;
+}
+}  // namespace
+
 // Everything the two pair loops read and write, gathered once per call (docs/numerics.md §9).
 struct Solver::PairView {
   double h, supp2, tiny2;
@@ -347,6 +368,7 @@ struct Solver::PairView {
   bool mass_form;
   const double *X, *Y, *VX, *VY, *RHO, *M, *VOL, *SEXX, *SEYY, *SXX, *SYY, *SXY, *C, *RXX, *RYY, *RXY, *WP, *TL;
   const std::uint8_t* B;
+  const double* CBOX;  // cluster list: the clusters' bounding boxes (Solver::cluster_boxes), else nullptr
   const double* T;  // temperature [K] (conduction only, else nullptr)
   double *DRHO, *AX, *AY, *DE, *XSX, *XSY, *DSXX, *DSYY, *DSXY, *DSZZ;
   double* QDOT;     // heat flow [W/m] (conduction only)
@@ -366,7 +388,8 @@ Solver::PairView Solver::pair_view() {
                   p_.x.data(), p_.y.data(), p_.vx.data(), p_.vy.data(), p_.rho.data(), p_.m.data(), vol_.data(),
                   sexx_.data(), seyy_.data(), p_.sxx.data(), p_.syy.data(), p_.sxy.data(), c_.data(), rxx_.data(),
                   ryy_.data(), rxy_.data(), wp_.data(), tl_.data(),
-                  p_.body.data(), conduct_ ? p_.T.data() : nullptr,
+                  p_.body.data(), cluster_box_.empty() ? nullptr : cluster_box_.data(),
+                  conduct_ ? p_.T.data() : nullptr,
                   p_.drho.data(), p_.ax.data(), p_.ay.data(), p_.de.data(), dxdt_.data(), dydt_.data(),
                   dsxx_.data(), dsyy_.data(), dsxy_.data(), dszz_.data(), conduct_ ? p_.qdot.data() : nullptr,
                   nnb_.data()};
@@ -532,7 +555,11 @@ inline std::pair<long, long> thread_range(const ThreadRanges& r, std::size_t n) 
   const std::size_t parts = static_cast<std::size_t>(omp_get_num_threads());
   const std::size_t part = static_cast<std::size_t>(omp_get_thread_num());
   if (r.parts() == parts && r.size() == n) return {static_cast<long>(r.begin(part)), static_cast<long>(r.end(part))};
-  return {static_cast<long>(n * part / parts), static_cast<long>(n * (part + 1) / parts)};
+  // the even cut rounded down to whole budget blocks (so whole clusters too, see cluster_boxes)
+  const auto cut = [&](std::size_t k) {
+    return k == parts ? static_cast<long>(n) : static_cast<long>(n * k / parts) / kBudgetBlock * kBudgetBlock;
+  };
+  return {cut(part), cut(part + 1)};
 }
 
 // Runs gather(i) for every particle, each thread over its range of the step (equal list work: the rows
@@ -599,15 +626,45 @@ template <class K, bool AsN4, bool Corr, bool Heat, bool MaskTool, bool Tail, cl
   }
 }
 
-// Particle i's row of clusters (MaskTool: i is a tool particle, so tool lanes are masked).
+// Whether the bounding box of the cluster starting at j0 (Solver::cluster_boxes) lies outside i's
+// support 2h, i.e. every lane of it: the box's squared distance from i, formed as pair_core forms a lane's
+// r^2, is at most any lane's r^2 (each box offset is at most the lane's |x_i - x_j|, and the rounding is
+// monotonic), so a lane inside the support never has its cluster skipped. A skipped cluster's lanes would
+// all have mask 0 and add exact zeros to every sum, so the skip changes no bit of the result. The list's
+// radius is 2h + skin: ~18 % of a row's clusters are outside the support at a given step (orthogonal scene).
+template <class View>
+[[gnu::always_inline]] inline bool cluster_outside_support(const View& v, const PairI& pi, std::size_t c) {
+  const double* box = v.CBOX + 4 * c;
+  const double ex = std::max(0.0, std::max(box[0] - pi.x, pi.x - box[1]));
+  const double ey = std::max(0.0, std::max(box[2] - pi.y, pi.y - box[3]));
+  return !(pair::fmadd(ex, ex, ey * ey) < v.supp2);
+}
+
+// Particle i's row of clusters (MaskTool: i is a tool particle, so tool lanes are masked). The row is
+// taken in chunks of up to kLiveChunk clusters; a chunk's clusters not outside the support
+// (cluster_outside_support) are first listed in `live` (branch-free), then evaluated in row order, so a
+// skip costs no mispredicted branch among the lane loops.
+constexpr std::uint32_t kLiveChunk = 64;
 template <class K, bool AsN4, bool Corr, bool Heat, bool MaskTool, class View>
 inline void cluster_row(const K& kern, const View& v, const PairI& pi, double voli, double Ti,
                         const std::uint32_t* __restrict row, std::uint32_t nc, std::size_t n,
                         double (&acc)[kSums][kLanes]) {
-  for (std::uint32_t k = 0; k < nc; ++k) {
-    const std::size_t j0 = static_cast<std::size_t>(row[k]) * kLanes;
-    if (j0 + kLanes <= n) cluster_lanes<K, AsN4, Corr, Heat, MaskTool, false>(kern, v, pi, voli, Ti, j0, kLanes, acc);
-    else cluster_lanes<K, AsN4, Corr, Heat, MaskTool, true>(kern, v, pi, voli, Ti, j0, n - j0, acc);
+  std::uint32_t live[kLiveChunk];
+  for (std::uint32_t k0 = 0; k0 < nc; k0 += kLiveChunk) {
+    const std::uint32_t k1 = std::min(nc, k0 + kLiveChunk);
+    std::uint32_t m = 0;
+    for (std::uint32_t k = k0; k < k1; ++k) {
+      live[m] = row[k];
+      m += (v.CBOX != nullptr && cluster_outside_support(v, pi, row[k])) ? 0u : 1u;
+    }
+    for (std::uint32_t k = 0; k < m; ++k) {
+      const std::size_t j0 = static_cast<std::size_t>(live[k]) * kLanes;
+      if (j0 + kLanes <= n) {
+        cluster_lanes<K, AsN4, Corr, Heat, MaskTool, false>(kern, v, pi, voli, Ti, j0, kLanes, acc);
+      } else {
+        cluster_lanes<K, AsN4, Corr, Heat, MaskTool, true>(kern, v, pi, voli, Ti, j0, n - j0, acc);
+      }
+    }
   }
 }
 }  // namespace
@@ -639,6 +696,25 @@ void Solver::pair_loop_cluster(const K& kern) {
     finish_particle<Corr, Heat>(v, i, PairSums{sum[0], sum[1], sum[2], sum[3], sum[4], sum[5], sum[6], sum[7],
                                                sum[8], sum[9], sum[10], sum[11], sum[12], sum[13], sum[14], sum[15]});
   });
+}
+
+double Solver::clusters_outside_support_fraction() const {
+  if (cfg_.pair_list != PairList::Cluster || nlist_.size() != p_.size() || nlist_.total() == 0) return 0.0;
+  const long lanes = static_cast<long>(kLanes), n = static_cast<long>(p_.size());
+  Field box(4 * static_cast<std::size_t>((n + lanes - 1) / lanes));
+  for (long c = 0; c * lanes < n; ++c) bounding_box(p_.x.data(), p_.y.data(), c * lanes, std::min(c * lanes + lanes, n), box.data() + 4 * c);
+  struct BoxView {
+    const double* CBOX;
+    double supp2;
+  } v{box.data(), 4.0 * h_ * h_};
+  std::size_t outside = 0;
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    PairI pi{};
+    pi.x = p_.x[i];
+    pi.y = p_.y[i];
+    for (std::uint32_t k = 0; k < nlist_.count(i); ++k) outside += cluster_outside_support(v, pi, nlist_.list(i)[k]) ? 1 : 0;
+  }
+  return static_cast<double>(outside) / static_cast<double>(nlist_.total());
 }
 
 // Each pair once (issue 18): the half list holds j > i only; the pair term is evaluated once and
@@ -1073,9 +1149,19 @@ bool Solver::predict_and_prepare() {
     const long i0 = range.first, i1 = range.second;
     predictor_pass(i0, i1);
     moved |= prepare_pass(i0, i1) ? 1 : 0;
+    if (!cluster_box_.empty()) cluster_boxes(i0, i1);
     ranges_.add_busy(static_cast<std::size_t>(omp_get_thread_num()), omp_get_wtime() - t0);
   }
   return moved != 0;
+}
+
+// Each cluster's bounding box (NeighbourList::build_clusters' clusters: kClusterLanes consecutive
+// particles; the last may be shorter), for the pair loop's skip test (cluster_outside_support).
+void Solver::cluster_boxes(long i0, long i1) {
+  const long lanes = static_cast<long>(NeighbourList::kClusterLanes), n = static_cast<long>(p_.size());
+  assert(i0 % lanes == 0 && (i1 % lanes == 0 || i1 == n));
+  for (long c = i0 / lanes; c * lanes < i1; ++c)
+    bounding_box(p_.x.data(), p_.y.data(), c * lanes, std::min(c * lanes + lanes, n), cluster_box_.data() + 4 * c);
 }
 
 // Saves y^n and predicts y^{n+1/2} = y^n + dt/2 f^{n-1/2}: one vectorised pass, selects by body.

@@ -61,6 +61,9 @@ struct SolverConfig {
   // rebuilt once a particle has moved more than skin h / 2 since the last build; 0 = every step.
   double neighbour_skin = 0.2;
   PairList pair_list = PairList::Cluster;  // fastest measured (docs/performance.md, issue 18)
+  // Cluster list: skip a row's clusters whose bounding box lies outside the support 2h (their lanes add
+  // exact zeros, so the result bits are the same either way; off only to test that).
+  bool skip_clusters_outside_support = true;
   int health_every = 10;           // steps between health checks
   double rho_ratio_min = 0.9;      // density ratio bounds of the health check [-]
   double rho_ratio_max = 1.1;
@@ -192,6 +195,9 @@ class Solver {
   void reset_phase_times() { phase_ = PhaseTimes{}; }
   // Number of neighbour-list builds so far (initialize() counts as one).
   long neighbour_builds() const { return nlist_.builds(); }
+  // Cluster list: the fraction of the list's row entries whose cluster lies outside the support at the
+  // current positions, i.e. that the pair loop would skip (0 for the other lists). A diagnostic.
+  double clusters_outside_support_fraction() const;
   // Approximate bytes held by the solver (particles, work arrays, grid, neighbour list).
   std::size_t memory_bytes() const;
 
@@ -239,6 +245,9 @@ class Solver {
   void predictor_pass(long i0, long i1);
   bool prepare_pass(long i0, long i1);
   template <bool Dmg> bool prepare_pass_impl(long i0, long i1);
+  // Cluster list only: the bounding boxes of the clusters that start in [i0, i1) (i0 a multiple of the
+  // cluster size; i1 too, or n), from the positions the pair loop will read.
+  void cluster_boxes(long i0, long i1);
   const NeighbourList& wall_neighbours();
   void build_tool_heat_pairs();
   void tool_heat_pairs();
@@ -275,6 +284,7 @@ class Solver {
   Field vol_, sexx_, seyy_, wp_, tl_;    // m/rho, S - p I (xx, yy), 1 for workpiece, 1 for tool
                                                        //   (double, so the pair loops load no bytes)
   std::vector<int> nnb_;
+  Field cluster_box_;  // cluster list: per cluster of kClusterLanes particles x_min, x_max, y_min, y_max [m]
   // heat (thermal modes only, else empty): 1/(m c) per particle, plastic heat of the step [J/m], T^n
   // (conduction), and the fixed conduction pairs between rigid tool particles (i, j, V_i V_j k_ij F r^2/(r^2+eta^2))
   Field inv_mc_, dq_plastic_, T0_;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <random>
 #include <vector>
 
@@ -88,6 +89,8 @@ struct PushRun {
   double worst_momentum = 0, worst_energy = 0, min_distance = 1e9, supp_x = 0;
   double tool_work = 0, final_ke = 0;
   double px_direct_residual = 0;
+  std::vector<double> final_state;  // x, y, vx, vy, rho, sxx, syy, sxy of every particle after the last step
+  double outside_fraction = 0;      // Solver::clusters_outside_support_fraction() after the last step
 };
 
 // 20 x 12 block, 3 fixed columns at its right end, a 3-column SphTool wall at its left moving +x at
@@ -95,9 +98,10 @@ struct PushRun {
 // switch_every > 0: the thread count alternates between 1 and 2 every switch_every steps (as the driver's
 // adaptive thread count may change it between any two steps).
 PushRun run_push(int steps, PairList pairs = PairList::Half, double xsph = 0.0, bool corr = false,
-                 int switch_every = 0) {
+                 int switch_every = 0, bool skip_clusters = true) {
   const ElasticPlastic mat;
   SolverConfig cfg;
+  cfg.skip_clusters_outside_support = skip_clusters;
   cfg.xsph_eps = xsph;
   cfg.pair_list = pairs;
   cfg.gradient_correction = corr;
@@ -135,6 +139,9 @@ PushRun run_push(int steps, PairList pairs = PairList::Half, double xsph = 0.0, 
   r.supp_x = s.support_force_x();
   r.tool_work = s.budgets().tool_work;
   r.final_ke = s.budgets().kinetic;
+  for (const Field* f : {&p.x, &p.y, &p.vx, &p.vy, &p.rho, &p.sxx, &p.syy, &p.sxy})
+    r.final_state.insert(r.final_state.end(), f->begin(), f->end());
+  r.outside_fraction = s.clusters_outside_support_fraction();
   return r;
 }
 
@@ -190,6 +197,29 @@ TEST(Conservation, ThreadCountMayChangeBetweenSteps) {
     const PushRun mixed = run_push(200, pl, 0.5, false, 3);
     omp_set_num_threads(saved);
     expect_same_forces(one, mixed);
+  }
+}
+
+// The cluster loop skips a row's clusters whose bounding box lies outside the support 2h. Their lanes
+// have mask 0 and add exact zeros, and the box test is conservative (never above a lane's r^2), so the
+// skip must change no bit: the tool force series of every step and the final state of every particle
+// are bit-identical with and without it (XSPH on; with and without the gradient correction, so that every
+// sum is used). A box test that dropped a lane inside the support would change the forces at once. The
+// skip is not idle here: at the end at least 5 % of the list's entries lie outside the support (the
+// list's radius is 2h + 0.2 h; ~10-20 % is typical of the block and the scenes).
+TEST(Conservation, ClusterSkipChangesNoBit) {
+  for (const bool corr : {false, true}) {
+    const PushRun skip = run_push(200, PairList::Cluster, 0.5, corr, 0, true);
+    const PushRun all = run_push(200, PairList::Cluster, 0.5, corr, 0, false);
+    expect_same_forces(skip, all);
+    ASSERT_EQ(skip.final_state.size(), all.final_state.size());
+    std::size_t differ = 0;
+    for (std::size_t k = 0; k < skip.final_state.size(); ++k)
+      differ += std::memcmp(&skip.final_state[k], &all.final_state[k], sizeof(double)) != 0 ? 1 : 0;
+    EXPECT_EQ(differ, 0u) << "state values that differ (correction " << corr << ")";
+    std::printf("cluster skip (correction %d): %.1f %% of the list entries outside the support at the end\n",
+                int(corr), 100.0 * skip.outside_fraction);
+    EXPECT_GT(skip.outside_fraction, 0.05);
   }
 }
 
