@@ -153,6 +153,13 @@ void Solver::initialize() {
   fixed_idx_.clear();
   for (std::size_t i = 0; i < n; ++i)
     if (p_.body[i] == kFixed) fixed_idx_.push_back(static_cast<std::uint32_t>(i));
+  // body indicators of the pair loops, fixed for the run (a particle keeps its body): set once here,
+  // not in every step's preparation pass, whose stores would take the lines that the neighbouring
+  // thread's pair loop reads (docs/performance.md, session 10)
+  for (std::size_t i = 0; i < n; ++i) {
+    wp_[i] = p_.body[i] == kWp ? 1.0 : 0.0;
+    tl_[i] = p_.body[i] == kTool ? 1.0 : 0.0;
+  }
   w_dx_ = kernel_W(cfg_.kernel, h_, dx_);
   dt_ = cfg_.dt_override > 0 ? cfg_.dt_override : cfl_dt();
   t_ = 0.0;
@@ -304,8 +311,6 @@ bool Solver::prepare_pass_impl(long i0, long i1) {
   double* __restrict VOL = vol_.data();
   double* __restrict SEXX = sexx_.data();
   double* __restrict SEYY = seyy_.data();
-  double* __restrict WP = wp_.data();
-  double* __restrict TL = tl_.data();
   int moved = 0;
 #pragma omp simd reduction(| : moved)
   for (long i = i0; i < i1; ++i) {
@@ -328,8 +333,6 @@ bool Solver::prepare_pass_impl(long i0, long i1) {
     VOL[i] = M[i] / rho;
     SEXX[i] = sxx - pr;
     SEYY[i] = syy - pr;
-    WP[i] = B[i] == kWp ? 1.0 : 0.0;
-    TL[i] = tool ? 1.0 : 0.0;
     double rxx, ryy, rxy;
     pair::artificial_stress_tensor(eps, rho, sxx - pr, syy - pr, sxy, rxx, ryy, rxy);
     const double on = tool ? 0.0 : as;
