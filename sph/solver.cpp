@@ -629,12 +629,13 @@ template <class K, bool AsN4, bool Corr, bool Heat, bool MaskTool, bool Tail, cl
   }
 }
 
-// Whether the bounding box of the cluster starting at j0 (Solver::cluster_boxes) lies outside i's
+// Whether the bounding box of cluster c (Solver::cluster_boxes) lies outside i's
 // support 2h, i.e. every lane of it: the box's squared distance from i, formed as pair_core forms a lane's
 // r^2, is at most any lane's r^2 (each box offset is at most the lane's |x_i - x_j|, and the rounding is
 // monotonic), so a lane inside the support never has its cluster skipped. A skipped cluster's lanes would
 // all have mask 0 and add exact zeros to every sum, so the skip changes no bit of the result. The list's
-// radius is 2h + skin: ~18 % of a row's clusters are outside the support at a given step (orthogonal scene).
+// radius is 2h + skin: the box test skips ~14 % of a row's clusters in the orthogonal scene (a lane-exact test
+// would skip ~21 % but costs more than it saves, docs/performance.md, session 10).
 template <class View>
 [[gnu::always_inline]] inline bool cluster_outside_support(const View& v, const PairI& pi, std::size_t c) {
   const double* box = v.CBOX + 4 * c;
