@@ -7,7 +7,8 @@
 // gives; 3 = tiles of 4 x 2 sites, row by row inside a tile, as the scenes are built); Arg 4: pair list (0 = full list, gather, the default: each particle sums over all its neighbours;
 // 1 = half list, each pair once with Newton's third law; 2 = cluster list, the gather over clusters of 8
 // consecutive particles; SolverConfig::pair_list). Counters: particle_steps/s (all particles x steps / wall time), the share of the step in
-// each solver phase (Solver::phase_times), list builds per step, solver bytes per particle.
+// each solver phase (Solver::phase_times), list builds per step, solver bytes per particle, and (cluster list) the
+// share of the list entries outside the support at the end (clusters_outside: what the pair loop skips).
 // VmHWM is the peak RSS of the whole benchmark process so far (largest case run before it).
 #include <benchmark/benchmark.h>
 #include <omp.h>
@@ -98,6 +99,8 @@ void BM_SolverStep(benchmark::State& state) {
   long plastic = 0;
   for (std::size_t i = 0; i < p.size(); ++i) plastic += p.eps_p[i] > 0;
   state.counters["particles"] = static_cast<double>(p.size());
+  // cluster list: the share of the list entries that the pair loop skips (outside the support) at the end
+  state.counters["clusters_outside"] = s.clusters_outside_support_fraction();
   state.counters["particle_steps/s"] =
       benchmark::Counter(static_cast<double>(p.size()) * state.iterations(), benchmark::Counter::kIsRate);
   state.counters["plastic_particles"] = static_cast<double>(plastic);
