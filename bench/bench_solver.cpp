@@ -8,7 +8,7 @@
 // 1 = half list, each pair once with Newton's third law; 2 = cluster list, the gather over clusters of 8
 // consecutive particles; SolverConfig::pair_list). Counters: particle_steps/s (all particles x steps / wall time), the share of the step in
 // each solver phase (Solver::phase_times), list builds per step, solver bytes per particle, and (cluster list) the
-// share of the list entries outside the support at the end (clusters_outside: what the pair loop skips).
+// share of the list entries that the last step's pair loop skipped as outside the support (clusters_skipped).
 // VmHWM is the peak RSS of the whole benchmark process so far (largest case run before it).
 #include <benchmark/benchmark.h>
 #include <omp.h>
@@ -99,8 +99,8 @@ void BM_SolverStep(benchmark::State& state) {
   long plastic = 0;
   for (std::size_t i = 0; i < p.size(); ++i) plastic += p.eps_p[i] > 0;
   state.counters["particles"] = static_cast<double>(p.size());
-  // cluster list: the share of the list entries that the pair loop skips (outside the support) at the end
-  state.counters["clusters_outside"] = s.clusters_outside_support_fraction();
+  // cluster list: the share of the list entries that the last step's pair loop skipped
+  state.counters["clusters_skipped"] = s.cluster_skip_fraction();
   state.counters["particle_steps/s"] =
       benchmark::Counter(static_cast<double>(p.size()) * state.iterations(), benchmark::Counter::kIsRate);
   state.counters["plastic_particles"] = static_cast<double>(plastic);

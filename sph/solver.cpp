@@ -112,8 +112,13 @@ void Solver::initialize() {
     v->assign(n, 0.0);
   nnb_.assign(n, 0);
   const std::size_t lanes = NeighbourList::kClusterLanes;
-  if (cfg_.pair_list == PairList::Cluster && cfg_.skip_clusters_outside_support) cluster_box_.assign(4 * ((n + lanes - 1) / lanes), 0.0);
-  else Field().swap(cluster_box_);
+  if (cfg_.pair_list == PairList::Cluster && cfg_.skip_clusters_outside_support) {
+    cluster_box_.assign(4 * ((n + lanes - 1) / lanes), 0.0);
+    cluster_skips_.assign(n, 0);
+  } else {
+    Field().swap(cluster_box_);
+    std::vector<std::uint32_t>().swap(cluster_skips_);
+  }
   // Optional material state: allocated only for the model that uses it (EPP, thermal off: none at all).
   const bool jc = cfg_.material == MaterialModel::JohnsonCook;
   if (heat_) {
@@ -343,23 +348,6 @@ bool Solver::prepare_pass_impl(long i0, long i1) {
   return moved != 0;
 }
 
-namespace {
-// The bounding box (x_min, x_max, y_min, y_max) of particles [j0, j1) into box[0..3].
-void bounding_box(const double* __restrict X, const double* __restrict Y, long j0, long j1, double* __restrict box) {
-  double x0 = X[j0], x1 = X[j0], y0 = Y[j0], y1 = Y[j0];
-  for (long j = j0 + 1; j < j1; ++j) {
-    x0 = std::min(x0, X[j]);
-    x1 = std::max(x1, X[j]);
-    y0 = std::min(y0, Y[j]);
-    y1 = std::max(y1, Y[j]);
-  }
-  box[0] = x0;
-  box[1] = x1;
-  box[2] = y0;
-  box[3] = y1;
-}
-}  // namespace
-
 // Everything the two pair loops read and write, gathered once per call (docs/numerics.md §9).
 struct Solver::PairView {
   double h, supp2, tiny2;
@@ -371,7 +359,8 @@ struct Solver::PairView {
   bool mass_form;
   const double *X, *Y, *VX, *VY, *RHO, *M, *VOL, *SEXX, *SEYY, *SXX, *SYY, *SXY, *C, *RXX, *RYY, *RXY, *WP, *TL;
   const std::uint8_t* B;
-  const double* CBOX;  // cluster list: the clusters' bounding boxes (Solver::cluster_boxes), else nullptr
+  const double* CBOX;      // cluster list with the skip: the clusters' bounding boxes (Solver::cluster_boxes),
+  std::uint32_t* CSKIP;    //   and per particle the clusters of its row the last pair loop skipped; else nullptr
   const double* T;  // temperature [K] (conduction only, else nullptr)
   double *DRHO, *AX, *AY, *DE, *XSX, *XSY, *DSXX, *DSYY, *DSXY, *DSZZ;
   double* QDOT;     // heat flow [W/m] (conduction only)
@@ -392,6 +381,7 @@ Solver::PairView Solver::pair_view() {
                   sexx_.data(), seyy_.data(), p_.sxx.data(), p_.syy.data(), p_.sxy.data(), c_.data(), rxx_.data(),
                   ryy_.data(), rxy_.data(), wp_.data(), tl_.data(),
                   p_.body.data(), cluster_box_.empty() ? nullptr : cluster_box_.data(),
+                  cluster_skips_.empty() ? nullptr : cluster_skips_.data(),
                   conduct_ ? p_.T.data() : nullptr,
                   p_.drho.data(), p_.ax.data(), p_.ay.data(), p_.de.data(), dxdt_.data(), dydt_.data(),
                   dsxx_.data(), dsyy_.data(), dsxy_.data(), dszz_.data(), conduct_ ? p_.qdot.data() : nullptr,
@@ -629,38 +619,38 @@ template <class K, bool AsN4, bool Corr, bool Heat, bool MaskTool, bool Tail, cl
   }
 }
 
-// Whether the bounding box of cluster c (Solver::cluster_boxes) lies outside i's
+// Whether a cluster's bounding box (x_min, x_max, y_min, y_max; Solver::cluster_boxes) lies outside i's
 // support 2h, i.e. every lane of it: the box's squared distance from i, formed as pair_core forms a lane's
 // r^2, is at most any lane's r^2 (each box offset is at most the lane's |x_i - x_j|, and the rounding is
 // monotonic), so a lane inside the support never has its cluster skipped. A skipped cluster's lanes would
 // all have mask 0 and add exact zeros to every sum, so the skip changes no bit of the result. The list's
 // radius is 2h + skin: the box test skips ~14 % of a row's clusters in the orthogonal scene (a lane-exact test
 // would skip ~21 % but costs more than it saves, docs/performance.md, session 10).
-template <class View>
-[[gnu::always_inline]] inline bool cluster_outside_support(const View& v, const PairI& pi, std::size_t c) {
-  const double* box = v.CBOX + 4 * c;
-  const double ex = std::max(0.0, std::max(box[0] - pi.x, pi.x - box[1]));
-  const double ey = std::max(0.0, std::max(box[2] - pi.y, pi.y - box[3]));
-  return !(pair::fmadd(ex, ex, ey * ey) < v.supp2);
+[[gnu::always_inline]] inline bool cluster_outside_support(const double* box, double x, double y, double supp2) {
+  const double ex = std::max(0.0, std::max(box[0] - x, x - box[1]));
+  const double ey = std::max(0.0, std::max(box[2] - y, y - box[3]));
+  return !(pair::fmadd(ex, ex, ey * ey) < supp2);
 }
 
 // Particle i's row of clusters (MaskTool: i is a tool particle, so tool lanes are masked). The row is
 // taken in chunks of up to kLiveChunk clusters; a chunk's clusters not outside the support
 // (cluster_outside_support) are first listed in `live` (branch-free), then evaluated in row order, so a
-// skip costs no mispredicted branch among the lane loops.
+// skip costs no mispredicted branch among the lane loops. Returns the number of clusters skipped.
 constexpr std::uint32_t kLiveChunk = 64;
 template <class K, bool AsN4, bool Corr, bool Heat, bool MaskTool, class View>
-inline void cluster_row(const K& kern, const View& v, const PairI& pi, double voli, double Ti,
+inline std::uint32_t cluster_row(const K& kern, const View& v, const PairI& pi, double voli, double Ti,
                         const std::uint32_t* __restrict row, std::uint32_t nc, std::size_t n,
                         double (&acc)[kSums][kLanes]) {
   std::uint32_t live[kLiveChunk];
+  std::uint32_t evaluated = 0;
   for (std::uint32_t k0 = 0; k0 < nc; k0 += kLiveChunk) {
     const std::uint32_t k1 = std::min(nc, k0 + kLiveChunk);
     std::uint32_t m = 0;
     for (std::uint32_t k = k0; k < k1; ++k) {
       live[m] = row[k];
-      m += (v.CBOX != nullptr && cluster_outside_support(v, pi, row[k])) ? 0u : 1u;
+      m += (v.CBOX != nullptr && cluster_outside_support(v.CBOX + 4 * std::size_t{row[k]}, pi.x, pi.y, v.supp2)) ? 0u : 1u;
     }
+    evaluated += m;
     for (std::uint32_t k = 0; k < m; ++k) {
       const std::size_t j0 = static_cast<std::size_t>(live[k]) * kLanes;
       if (j0 + kLanes <= n) {
@@ -670,6 +660,7 @@ inline void cluster_row(const K& kern, const View& v, const PairI& pi, double vo
       }
     }
   }
+  return nc - evaluated;
 }
 }  // namespace
 
@@ -689,8 +680,10 @@ void Solver::pair_loop_cluster(const K& kern) {
     const PairI pi = load_pair_i(v, i);
     const double voli = v.VOL[i], Ti = Heat ? v.T[i] : 0.0;
     alignas(64) double acc[kSums][kLanes] = {};
-    if (pi.tool) cluster_row<K, AsN4, Corr, Heat, true>(kern, v, pi, voli, Ti, nl.list(i), nl.count(i), n, acc);
-    else cluster_row<K, AsN4, Corr, Heat, false>(kern, v, pi, voli, Ti, nl.list(i), nl.count(i), n, acc);
+    const std::uint32_t skipped =
+        pi.tool ? cluster_row<K, AsN4, Corr, Heat, true>(kern, v, pi, voli, Ti, nl.list(i), nl.count(i), n, acc)
+                : cluster_row<K, AsN4, Corr, Heat, false>(kern, v, pi, voli, Ti, nl.list(i), nl.count(i), n, acc);
+    if (v.CSKIP != nullptr) v.CSKIP[i] = skipped;
     double sum[kSums];
     for (int q = 0; q < kSums; ++q) {
       double a = acc[q][0];
@@ -702,23 +695,11 @@ void Solver::pair_loop_cluster(const K& kern) {
   });
 }
 
-double Solver::clusters_outside_support_fraction() const {
-  if (cfg_.pair_list != PairList::Cluster || nlist_.size() != p_.size() || nlist_.total() == 0) return 0.0;
-  const long lanes = static_cast<long>(kLanes), n = static_cast<long>(p_.size());
-  Field box(4 * static_cast<std::size_t>((n + lanes - 1) / lanes));
-  for (long c = 0; c * lanes < n; ++c) bounding_box(p_.x.data(), p_.y.data(), c * lanes, std::min(c * lanes + lanes, n), box.data() + 4 * c);
-  struct BoxView {
-    const double* CBOX;
-    double supp2;
-  } v{box.data(), 4.0 * h_ * h_};
-  std::size_t outside = 0;
-  for (std::size_t i = 0; i < p_.size(); ++i) {
-    PairI pi{};
-    pi.x = p_.x[i];
-    pi.y = p_.y[i];
-    for (std::uint32_t k = 0; k < nlist_.count(i); ++k) outside += cluster_outside_support(v, pi, nlist_.list(i)[k]) ? 1 : 0;
-  }
-  return static_cast<double>(outside) / static_cast<double>(nlist_.total());
+double Solver::cluster_skip_fraction() const {
+  if (cluster_skips_.empty() || nlist_.size() != p_.size() || nlist_.total() == 0) return 0.0;
+  std::size_t skipped = 0;
+  for (const std::uint32_t k : cluster_skips_) skipped += k;
+  return static_cast<double>(skipped) / static_cast<double>(nlist_.total());
 }
 
 // Each pair once (issue 18): the half list holds j > i only; the pair term is evaluated once and
@@ -1164,8 +1145,23 @@ bool Solver::predict_and_prepare() {
 void Solver::cluster_boxes(long i0, long i1) {
   const long lanes = static_cast<long>(NeighbourList::kClusterLanes), n = static_cast<long>(p_.size());
   assert(i0 % lanes == 0 && (i1 % lanes == 0 || i1 == n));
-  for (long c = i0 / lanes; c * lanes < i1; ++c)
-    bounding_box(p_.x.data(), p_.y.data(), c * lanes, std::min(c * lanes + lanes, n), cluster_box_.data() + 4 * c);
+  const double* __restrict X = p_.x.data();
+  const double* __restrict Y = p_.y.data();
+  for (long c = i0 / lanes; c * lanes < i1; ++c) {
+    const long j0 = c * lanes, j1 = std::min(j0 + lanes, n);
+    double x0 = X[j0], x1 = X[j0], y0 = Y[j0], y1 = Y[j0];
+    for (long j = j0 + 1; j < j1; ++j) {
+      x0 = std::min(x0, X[j]);
+      x1 = std::max(x1, X[j]);
+      y0 = std::min(y0, Y[j]);
+      y1 = std::max(y1, Y[j]);
+    }
+    double* box = cluster_box_.data() + 4 * c;
+    box[0] = x0;
+    box[1] = x1;
+    box[2] = y0;
+    box[3] = y1;
+  }
 }
 
 // Saves y^n and predicts y^{n+1/2} = y^n + dt/2 f^{n-1/2}: one vectorised pass, selects by body.
@@ -1456,11 +1452,11 @@ std::size_t Solver::memory_bytes() const {
   for (const ParticleField& f : kParticleFields) b += (p_.*f.member).capacity() * sizeof(double);
   for (const auto* v : {&x0_, &y0_, &vx0_, &vy0_, &rho0_, &sxx0_, &syy0_, &sxy0_, &szz0_, &e0_, &dxdt_, &dydt_,
                         &dsxx_, &dsyy_, &dsxy_, &dszz_, &c_, &rxx_, &ryy_, &rxy_, &vol_, &sexx_, &seyy_, &wp_, &tl_,
-                        &xb_, &yb_, &inv_mc_, &dq_plastic_, &T0_, &thg_})
+                        &xb_, &yb_, &inv_mc_, &dq_plastic_, &T0_, &thg_, &cluster_box_})
     b += v->capacity() * sizeof(double);
   b += p_.body.capacity() + nnb_.capacity() * sizeof(int) + grid_.bytes() + nlist_.bytes() + tool_rows_.bytes();
   b += pair_acc_.capacity() * sizeof(double) + pair_blocks_.bytes();
-  b += (thi_.capacity() + thj_.capacity()) * sizeof(std::uint32_t);
+  b += (thi_.capacity() + thj_.capacity() + cluster_skips_.capacity()) * sizeof(std::uint32_t);
   return b;
 }
 

@@ -195,9 +195,9 @@ class Solver {
   void reset_phase_times() { phase_ = PhaseTimes{}; }
   // Number of neighbour-list builds so far (initialize() counts as one).
   long neighbour_builds() const { return nlist_.builds(); }
-  // Cluster list: the fraction of the list's row entries whose cluster lies outside the support at the
-  // current positions, i.e. that the pair loop would skip (0 for the other lists). A diagnostic.
-  double clusters_outside_support_fraction() const;
+  // Cluster list with the skip: the fraction of the list's row entries that the last step's pair loop
+  // skipped as outside the support (0 for the other lists, with the skip off, or before a step).
+  double cluster_skip_fraction() const;
   // Approximate bytes held by the solver (particles, work arrays, grid, neighbour list).
   std::size_t memory_bytes() const;
 
@@ -285,6 +285,7 @@ class Solver {
                                                        //   (double, so the pair loops load no bytes)
   std::vector<int> nnb_;
   Field cluster_box_;  // cluster list: per cluster of kClusterLanes particles x_min, x_max, y_min, y_max [m]
+  std::vector<std::uint32_t> cluster_skips_;  // cluster list: clusters of i's row the last pair loop skipped
   // heat (thermal modes only, else empty): 1/(m c) per particle, plastic heat of the step [J/m], T^n
   // (conduction), and the fixed conduction pairs between rigid tool particles (i, j, V_i V_j k_ij F r^2/(r^2+eta^2))
   Field inv_mc_, dq_plastic_, T0_;

@@ -90,7 +90,7 @@ struct PushRun {
   double tool_work = 0, final_ke = 0;
   double px_direct_residual = 0;
   std::vector<double> final_state;  // x, y, vx, vy, rho, sxx, syy, sxy of every particle after the last step
-  double outside_fraction = 0;      // Solver::clusters_outside_support_fraction() after the last step
+  double skip_fraction = 0;         // Solver::cluster_skip_fraction() after the last step
 };
 
 // 20 x 12 block, 3 fixed columns at its right end, a 3-column SphTool wall at its left moving +x at
@@ -141,7 +141,7 @@ PushRun run_push(int steps, PairList pairs = PairList::Half, double xsph = 0.0, 
   r.final_ke = s.budgets().kinetic;
   for (const Field* f : {&p.x, &p.y, &p.vx, &p.vy, &p.rho, &p.sxx, &p.syy, &p.sxy})
     r.final_state.insert(r.final_state.end(), f->begin(), f->end());
-  r.outside_fraction = s.clusters_outside_support_fraction();
+  r.skip_fraction = s.cluster_skip_fraction();
   return r;
 }
 
@@ -205,8 +205,8 @@ TEST(Conservation, ThreadCountMayChangeBetweenSteps) {
 // skip must change no bit: the tool force series of every step and the final state of every particle
 // are bit-identical with and without it (XSPH on; with and without the gradient correction, so that every
 // sum is used). A box test that dropped a lane inside the support would change the forces at once. The
-// skip is not idle here: at the end at least 5 % of the list's entries lie outside the support (the
-// list's radius is 2h + 0.2 h; ~10-20 % is typical of the block and the scenes).
+// skip is not idle here: the last step's pair loop skipped at least 5 % of the list's entries (the list's
+// radius is 2h + 0.2 h; 14-20 % is typical of the block and the scenes), and none with the skip off.
 TEST(Conservation, ClusterSkipChangesNoBit) {
   for (const bool corr : {false, true}) {
     const PushRun skip = run_push(200, PairList::Cluster, 0.5, corr, 0, true);
@@ -217,9 +217,10 @@ TEST(Conservation, ClusterSkipChangesNoBit) {
     for (std::size_t k = 0; k < skip.final_state.size(); ++k)
       differ += std::memcmp(&skip.final_state[k], &all.final_state[k], sizeof(double)) != 0 ? 1 : 0;
     EXPECT_EQ(differ, 0u) << "state values that differ (correction " << corr << ")";
-    std::printf("cluster skip (correction %d): %.1f %% of the list entries outside the support at the end\n",
-                int(corr), 100.0 * skip.outside_fraction);
-    EXPECT_GT(skip.outside_fraction, 0.05);
+    std::printf("cluster skip (correction %d): the last step skipped %.1f %% of the list entries\n", int(corr),
+                100.0 * skip.skip_fraction);
+    EXPECT_GT(skip.skip_fraction, 0.05);
+    EXPECT_EQ(all.skip_fraction, 0.0);
   }
 }
 
