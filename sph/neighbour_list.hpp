@@ -10,7 +10,9 @@
 #include <cstdint>
 #include <cstdlib>
 #include <new>
+#include <omp.h>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "sph/aligned.hpp"
@@ -39,8 +41,8 @@ class NeighbourList {
   // kClusterLanes consecutive indices (cluster c = particles kClusterLanes c, ..., kClusterLanes (c + 1) - 1,
   // the last one possibly shorter); row i lists, ascending, the ids of the clusters that hold some
   // j != i with |x_i - x_j| < radius and !skip(i, j). A pair loop visits all lanes of a listed cluster
-  // (contiguous loads, no gather) and masks the rest. Same two parallel passes as build(); the rows
-  // are sets, so their content and order do not depend on the thread count.
+  // (contiguous loads, no gather) and masks the rest. One parallel pass (per-thread buffers, then a
+  // copy); the rows are sets, so their content and order do not depend on the thread count.
   static constexpr std::uint32_t kClusterLanes = 8;
   template <class Skip>
   void build_clusters(const NeighbourGrid& grid, const double* x, const double* y, std::size_t n,
@@ -91,6 +93,11 @@ class NeighbourList {
     for (std::size_t i = 0; i < n_; ++i) offset_[i + 1] += offset_[i];
     if (nbr_.size() < offset_[n_]) nbr_.resize(offset_[n_] + offset_[n_] / 8);
   }
+  struct Scratch {  // one per thread of build_clusters, kept between builds (no allocation once grown)
+    std::vector<std::uint32_t> rows;  // the thread's rows, concatenated
+    std::vector<std::uint32_t> seen;  // per cluster: the last row that took it
+  };
+  std::vector<Scratch> scratch_;
   std::size_t n_ = 0;
   std::vector<std::uint32_t> offset_;  // size n + 1
   std::vector<std::uint32_t, AlignedAllocator<std::uint32_t>> nbr_;
@@ -137,40 +144,45 @@ template <class Skip>
 void NeighbourList::build_clusters(const NeighbourGrid& grid, const double* x, const double* y,
                                    std::size_t n, double radius, Skip skip) {
   const double r2max = start_build(grid, n, radius);
-  const long nl = static_cast<long>(n);
-  // row i into buf: the clusters of its neighbours, sorted, each once
-  const auto row = [&](std::size_t i, std::vector<std::uint32_t>& buf) {
-    buf.clear();
-    const double xi = x[i], yi = y[i];
-    grid.for_each_candidate(i, [&](std::size_t j) {
-      const double dx = xi - x[j], dy = yi - y[j];
-      if (j != i && dx * dx + dy * dy < r2max && !skip(i, j))
-        buf.push_back(static_cast<std::uint32_t>(j / kClusterLanes));
-    });
-    std::sort(buf.begin(), buf.end());
-    buf.erase(std::unique(buf.begin(), buf.end()), buf.end());
-  };
+  const std::size_t nclusters = (n + kClusterLanes - 1) / kClusterLanes;
+  // One pass: each thread builds the rows of its contiguous particle range into its own buffer (a row's
+  // clusters kept ascending by insertion, each once: seen[c] == i marks cluster c as taken in row i),
+  // then copies them into place once the offsets are known. ~8 clusters per row from ~35 neighbours,
+  // so the insertion is short; the rows are sets, so they do not depend on the split.
 #pragma omp parallel
   {
-    std::vector<std::uint32_t> buf;  // one per thread and build, reused for every row
-    buf.reserve(256);
-#pragma omp for schedule(static)
-    for (long ii = 0; ii < nl; ++ii) {
-      row(static_cast<std::size_t>(ii), buf);
-      offset_[static_cast<std::size_t>(ii) + 1] = static_cast<std::uint32_t>(buf.size());
+    const std::size_t parts = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t part = static_cast<std::size_t>(omp_get_thread_num());
+#pragma omp single
+    scratch_.resize(parts);
+    // implicit barrier of single: scratch_ is sized
+    Scratch sc = std::move(scratch_[part]);  // on this thread's stack while it works (no shared line)
+    sc.rows.clear();
+    sc.seen.assign(nclusters, ~std::uint32_t{0});
+    const std::size_t i0 = n * part / parts, i1 = n * (part + 1) / parts;
+    for (std::size_t i = i0; i < i1; ++i) {
+      const std::size_t start = sc.rows.size();
+      const double xi = x[i], yi = y[i];
+      const std::uint32_t mark = static_cast<std::uint32_t>(i);
+      grid.for_each_candidate(i, [&](std::size_t j) {
+        const double dx = xi - x[j], dy = yi - y[j];
+        if (j == i || !(dx * dx + dy * dy < r2max) || skip(i, j)) return;
+        const std::uint32_t c = static_cast<std::uint32_t>(j / kClusterLanes);
+        if (sc.seen[c] == mark) return;
+        sc.seen[c] = mark;
+        sc.rows.push_back(c);  // then moved down to its place in the ascending row
+        std::size_t k = sc.rows.size() - 1;
+        for (; k > start && sc.rows[k - 1] > c; --k) sc.rows[k] = sc.rows[k - 1];
+        sc.rows[k] = c;
+      });
+      offset_[i + 1] = static_cast<std::uint32_t>(sc.rows.size() - start);
     }
-  }
-  counts_to_offsets();
-#pragma omp parallel
-  {
-    std::vector<std::uint32_t> buf;
-    buf.reserve(256);
-#pragma omp for schedule(static)
-    for (long ii = 0; ii < nl; ++ii) {
-      const std::size_t i = static_cast<std::size_t>(ii);
-      row(i, buf);
-      std::copy(buf.begin(), buf.end(), nbr_.begin() + offset_[i]);
-    }
+#pragma omp barrier
+#pragma omp single
+    counts_to_offsets();
+    // implicit barrier: the offsets are complete
+    std::copy(sc.rows.begin(), sc.rows.end(), nbr_.begin() + offset_[i0]);
+    scratch_[part] = std::move(sc);  // kept for the next build
   }
   ++builds_;
 }

@@ -168,7 +168,7 @@ TEST(NeighbourList, RefusesARadiusBeyondTheCellSize) {
 
 // Cluster rows (PairList::Cluster): row i is exactly the sorted set of clusters j / 8 over the brute-force
 // neighbours j != i within the radius that the skip rule keeps, for random points with a short last
-// cluster (403 = 50 x 8 + 3), and the same rows with 1 and 2 threads. A cluster missing from a row drops
+// cluster (403 = 50 x 8 + 3), and the same rows with 1 and 2 threads and from a list rebuilt. A cluster missing from a row drops
 // all of its pairs in the pair loop; one too many only costs time, so both directions are checked.
 TEST(NeighbourList, ClusterRowsMatchBruteForce) {
   const double s = 0.1;
@@ -180,13 +180,30 @@ TEST(NeighbourList, ClusterRowsMatchBruteForce) {
   NeighbourGrid g(0.0, 1.0, 0.0, 0.6, s);
   g.build(x, y);
   const auto skip = [](std::size_t i, std::size_t j) { return i % 3 == 0 && j % 3 == 0; };  // like tool-tool
-  std::vector<std::vector<std::uint32_t>> rows[2];
+  std::vector<std::vector<std::uint32_t>> rows[3];
   for (int threads : {1, 2}) {
     const cc::test::Threads use(threads);
     NeighbourList nl;
     nl.build_clusters(g, x.data(), y.data(), n, s, skip);
     ASSERT_EQ(nl.size(), static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i) rows[threads - 1].emplace_back(nl.list(i), nl.list(i) + nl.count(i));
+  }
+  {  // a list built before, on other positions and with another thread count, and built again: its kept
+     // per-thread scratch (the rows and the marks of the clusters taken) must not leak into the new rows.
+     // The first positions are all within s/4 of one point, so every row takes every cluster: the
+     // scratch is as full as it gets.
+    NeighbourList nl;
+    std::vector<double> xs(n), ys(n);
+    for (int i = 0; i < n; ++i) xs[i] = 0.5 + 0.25 * s * (x[i] - 0.5), ys[i] = 0.3 + 0.25 * s * (y[i] - 0.3);
+    NeighbourGrid gs(0.0, 1.0, 0.0, 0.6, s);
+    gs.build(xs, ys);
+    {
+      const cc::test::Threads use(2);
+      nl.build_clusters(gs, xs.data(), ys.data(), n, s, skip);
+    }
+    const cc::test::Threads use(1);
+    nl.build_clusters(g, x.data(), y.data(), n, s, skip);
+    for (int i = 0; i < n; ++i) rows[2].emplace_back(nl.list(i), nl.list(i) + nl.count(i));
   }
   long entries = 0;
   for (int i = 0; i < n; ++i) {
@@ -197,6 +214,7 @@ TEST(NeighbourList, ClusterRowsMatchBruteForce) {
     want.erase(std::unique(want.begin(), want.end()), want.end());
     ASSERT_EQ(rows[0][i], want) << "particle " << i;
     ASSERT_EQ(rows[1][i], rows[0][i]) << "particle " << i << ": thread count changed the row";
+    ASSERT_EQ(rows[2][i], rows[0][i]) << "particle " << i << ": a rebuilt list differs";
     entries += static_cast<long>(want.size());
   }
   EXPECT_GT(entries, n);  // non-trivial: more than one cluster per row on average
