@@ -121,22 +121,38 @@ void SphTool::add_contribution(Particles& p, double t, double /*dt*/) {
   q_in_ = q;
   T_tool_ = p.has_temperature() ? tmax : nan;
   double t_iface = -std::numeric_limits<double>::infinity();
-  // Diagnostics over workpiece particles inside the tool's AABB inflated by the support.
+  // Diagnostics over workpiece particles inside the tool's AABB inflated by the support: a parallel
+  // pass over all particles (it ran serially and took ~2 % of a step at 10 600 particles on 2 threads);
+  // a count, a minimum and a maximum, so the reductions are exact and do not depend on the thread count.
   const double s = 2.0 * h_;
   ToolDiagnostics d;
-  d.min_distance_m = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    if (p.body[i] != static_cast<std::uint8_t>(Body::Workpiece)) continue;
-    if (p.x[i] < bxmin_ - s || p.x[i] > bxmax_ + s || p.y[i] < bymin_ - s || p.y[i] > bymax_ + s) continue;
+  long contacts = 0;
+  double min_dist = std::numeric_limits<double>::infinity();
+  const long n = static_cast<long>(p.size());
+  const std::uint8_t* __restrict B = p.body.data();
+  const double* __restrict PX = p.x.data();
+  const double* __restrict PY = p.y.data();
+  const double* __restrict PT = p.has_temperature() ? p.T.data() : nullptr;
+  const double x0 = bxmin_ - s, x1 = bxmax_ + s, y0 = bymin_ - s, y1 = bymax_ + s;
+#pragma omp parallel for schedule(static) reduction(+ : contacts) reduction(min : min_dist) reduction(max : t_iface)
+  for (long i = 0; i < n; ++i) {
+    if (B[i] != static_cast<std::uint8_t>(Body::Workpiece)) continue;
+    if (PX[i] < x0 || PX[i] > x1 || PY[i] < y0 || PY[i] > y1) continue;
     double X, Y;
-    motion_.to_reference(t, p.x[i], p.y[i], X, Y);
+    motion_.to_reference(t, PX[i], PY[i], X, Y);
     const double dist = nearest_tool_distance(X, Y);
     if (dist < s) {
-      ++d.contacts;
-      if (p.has_temperature()) t_iface = std::max(t_iface, p.T[i]);
+      ++contacts;
+      if (PT != nullptr) t_iface = std::max(t_iface, PT[i]);
     }
-    d.min_distance_m = std::min(d.min_distance_m, dist);
+    min_dist = std::min(min_dist, dist);
   }
+  // OpenMP starts each thread's min (max) at the largest (lowest) finite double, not at +-inf: map
+  // those back to "none found", as the serial loop left them
+  if (min_dist == std::numeric_limits<double>::max()) min_dist = std::numeric_limits<double>::infinity();
+  if (t_iface == std::numeric_limits<double>::lowest()) t_iface = -std::numeric_limits<double>::infinity();
+  d.contacts = contacts;
+  d.min_distance_m = min_dist;
   if (!std::isfinite(d.min_distance_m)) d.min_distance_m = s;
   d.min_distance_m = std::min(d.min_distance_m, s);
   d.max_penetration_m = std::max(0.0, 0.5 * dx_ - d.min_distance_m);
