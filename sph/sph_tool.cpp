@@ -1,11 +1,17 @@
 #include "sph/sph_tool.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
 namespace cc::sph {
+
+namespace {
+constexpr std::size_t kParallelDiagnostics = 8192;  // particles from which the diagnostics pass runs in parallel
+}  // namespace
 
 SphTool::SphTool(const std::vector<double>& X, const std::vector<double>& Y, RigidMotion motion,
                  double mass, double rho0, double dx, double h, Particles& p)
@@ -87,6 +93,25 @@ void SphTool::particle_acceleration(std::size_t k, double& ax, double& ay) const
   ay = (vyp - vym) / (2.0 * tau);
 }
 
+SphTool::ContactScan SphTool::contact_scan(const Particles& p, double t, std::size_t i0, std::size_t i1) const {
+  const double s = 2.0 * h_;
+  const double x0 = bxmin_ - s, x1 = bxmax_ + s, y0 = bymin_ - s, y1 = bymax_ + s;
+  ContactScan r;
+  for (std::size_t i = i0; i < i1; ++i) {
+    if (p.body[i] != static_cast<std::uint8_t>(Body::Workpiece)) continue;
+    if (p.x[i] < x0 || p.x[i] > x1 || p.y[i] < y0 || p.y[i] > y1) continue;
+    double X, Y;
+    motion_.to_reference(t, p.x[i], p.y[i], X, Y);
+    const double dist = nearest_tool_distance(X, Y);
+    if (dist < s) {
+      ++r.contacts;
+      if (p.has_temperature()) r.t_iface = std::max(r.t_iface, p.T[i]);
+    }
+    r.min_dist = std::min(r.min_dist, dist);
+  }
+  return r;
+}
+
 void SphTool::add_contribution(Particles& p, double t, double /*dt*/) {
   // Reaction: the solver's gather already gave each tool particle the sum of its pair forces with
   // non-tool neighbours; summed in index order, so the result is independent of the thread count.
@@ -120,44 +145,33 @@ void SphTool::add_contribution(Particles& p, double t, double /*dt*/) {
   }
   q_in_ = q;
   T_tool_ = p.has_temperature() ? tmax : nan;
-  double t_iface = -std::numeric_limits<double>::infinity();
-  // Diagnostics over workpiece particles inside the tool's AABB inflated by the support: a parallel
-  // pass over all particles (it ran serially and took ~2 % of a step at 10 600 particles on 2 threads);
-  // a count, a minimum and a maximum, so the reductions are exact and do not depend on the thread count.
+  // Diagnostics over workpiece particles inside the tool's AABB inflated by the support (contact_scan),
+  // over all particles in one pass, in parallel ranges from kParallelDiagnostics particles on (serially
+  // it took ~2 % of a step at 10 600 particles on 2 threads; below, a parallel region costs more than
+  // the pass). A count, a minimum and a maximum: combined exactly, whatever the split.
   const double s = 2.0 * h_;
   ToolDiagnostics d;
-  long contacts = 0;
-  double min_dist = std::numeric_limits<double>::infinity();
-  const long n = static_cast<long>(p.size());
-  const std::uint8_t* __restrict B = p.body.data();
-  const double* __restrict PX = p.x.data();
-  const double* __restrict PY = p.y.data();
-  const double* __restrict PT = p.has_temperature() ? p.T.data() : nullptr;
-  const double x0 = bxmin_ - s, x1 = bxmax_ + s, y0 = bymin_ - s, y1 = bymax_ + s;
-#pragma omp parallel for schedule(static) reduction(+ : contacts) reduction(min : min_dist) reduction(max : t_iface)
-  for (long i = 0; i < n; ++i) {
-    if (B[i] != static_cast<std::uint8_t>(Body::Workpiece)) continue;
-    if (PX[i] < x0 || PX[i] > x1 || PY[i] < y0 || PY[i] > y1) continue;
-    double X, Y;
-    motion_.to_reference(t, PX[i], PY[i], X, Y);
-    const double dist = nearest_tool_distance(X, Y);
-    if (dist < s) {
-      ++contacts;
-      if (PT != nullptr) t_iface = std::max(t_iface, PT[i]);
+  const std::size_t n = p.size();
+  ContactScan all;
+  if (n < kParallelDiagnostics) {
+    all = contact_scan(p, t, 0, n);
+  } else {
+#pragma omp parallel
+    {
+      const std::size_t parts = static_cast<std::size_t>(omp_get_num_threads());
+      const std::size_t part = static_cast<std::size_t>(omp_get_thread_num());
+      const ContactScan mine = contact_scan(p, t, n * part / parts, n * (part + 1) / parts);
+#pragma omp critical(cc_sph_tool_scan)
+      all.add(mine);
     }
-    min_dist = std::min(min_dist, dist);
   }
-  // OpenMP starts each thread's min (max) at the largest (lowest) finite double, not at +-inf: map
-  // those back to "none found", as the serial loop left them
-  if (min_dist == std::numeric_limits<double>::max()) min_dist = std::numeric_limits<double>::infinity();
-  if (t_iface == std::numeric_limits<double>::lowest()) t_iface = -std::numeric_limits<double>::infinity();
-  d.contacts = contacts;
-  d.min_distance_m = min_dist;
+  d.contacts = all.contacts;
+  d.min_distance_m = all.min_dist;
   if (!std::isfinite(d.min_distance_m)) d.min_distance_m = s;
   d.min_distance_m = std::min(d.min_distance_m, s);
   d.max_penetration_m = std::max(0.0, 0.5 * dx_ - d.min_distance_m);
   diag_ = d;
-  T_iface_ = std::isfinite(t_iface) ? t_iface : nan;  // none within 2h, or no temperature
+  T_iface_ = std::isfinite(all.t_iface) ? all.t_iface : nan;  // none within 2h, or no temperature
 }
 
 }  // namespace cc::sph

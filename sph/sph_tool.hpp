@@ -9,6 +9,7 @@
 // Reaction: F_tool = sum over tool particles j of m_j a_j, where a_j is the solver's gather of the
 // same pair term over j's non-tool neighbours, i.e. minus the sum of the tool-workpiece pair forces on
 // the workpiece (Newton's third law; equal to round-off because the pair term is antisymmetric).
+#include <algorithm>
 #include <cstddef>
 #include <limits>
 #include <utility>
@@ -80,6 +81,19 @@ class SphTool : public Tool {
  private:
   void build_reference_grid();
   double nearest_tool_distance(double X, double Y) const;  // in the reference frame
+  // The contact diagnostics of the workpiece particles i0 .. i1 - 1 in the tool's box inflated by 2h:
+  // contacts (closer than 2h), the closest distance [m], the hottest contact [K] (-inf: none).
+  struct ContactScan {
+    long contacts = 0;
+    double min_dist = std::numeric_limits<double>::infinity();
+    double t_iface = -std::numeric_limits<double>::infinity();
+    void add(const ContactScan& o) {  // exact in any order
+      contacts += o.contacts;
+      min_dist = std::min(min_dist, o.min_dist);
+      t_iface = std::max(t_iface, o.t_iface);
+    }
+  };
+  ContactScan contact_scan(const Particles& p, double t, std::size_t i0, std::size_t i1) const;
 
   RigidMotion motion_;
   std::vector<double> X_, Y_;
