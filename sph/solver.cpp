@@ -1367,7 +1367,84 @@ void Solver::step() {
   lap(phase_.budgets_health);
 }
 
+// The checks in one pass over the particles: in one range per thread from kParallelHealth particles on
+// (the serial pass took ~1 % of a step at 10 600 particles on 2 threads, and read every other thread's
+// particles), the ranges' results combined exactly (flags, minimum with the first particle, maxima). A
+// failure anywhere, or a non-finite extreme, runs the serial pass in index order, which stops at the first
+// failing particle with the same message and the same recorded extremes as before.
+constexpr std::size_t kParallelHealth = 8192;
+
+Solver::HealthScan Solver::health_scan(std::size_t i0, std::size_t i1) const {
+  const double rho0 = mat_.rho0, sy = mat_.sigma_y;
+  HealthScan r;
+  for (std::size_t i = i0; i < i1; ++i) {
+    if (!(finite(p_.x[i]) && finite(p_.y[i]) && finite(p_.vx[i]) && finite(p_.vy[i]) &&
+          finite(p_.rho[i]) && finite(p_.p[i]) && finite(p_.sxx[i]) && finite(p_.syy[i]) &&
+          finite(p_.sxy[i]) && finite(p_.szz[i]) && finite(p_.e[i]))) {
+      r.fail = true;
+      return r;
+    }
+    if (p_.body[i] == kTool) continue;
+    const double ratio = p_.rho[i] / rho0;
+    const bool failed = !p_.damage.empty() && p_.damage[i] >= 1.0;
+    if (!failed && ratio < r.min_ratio) {
+      r.min_ratio = ratio;
+      r.particle_min = static_cast<long>(i);
+    }
+    r.max_ratio = std::max(r.max_ratio, ratio);
+    const double tr = p_.sxx[i] + p_.syy[i] + p_.szz[i];
+    if ((ratio < cfg_.rho_ratio_min && !failed) || ratio > cfg_.rho_ratio_max || std::abs(tr) > 1e-8 * sy) {
+      r.fail = true;
+      return r;
+    }
+    r.vmax = std::max(r.vmax, std::hypot(p_.vx[i], p_.vy[i]));
+  }
+  return r;
+}
+
 void Solver::check_health() {
+  const std::size_t n = p_.size();
+  std::vector<HealthScan>& parts = health_parts_;
+  if (n < kParallelHealth) {
+    parts.assign(1, health_scan(0, n));
+  } else {
+    parts.assign(static_cast<std::size_t>(std::max(1, omp_get_max_threads())), HealthScan{});
+#pragma omp parallel
+    {
+      const std::size_t np = static_cast<std::size_t>(omp_get_num_threads());
+      const std::size_t k = static_cast<std::size_t>(omp_get_thread_num());
+      if (k < parts.size()) {
+        const std::size_t m = std::min(np, parts.size());
+        parts[k] = health_scan(n * k / m, n * (k + 1) / m);  // threads beyond parts.size(): none expected
+      }
+    }
+  }
+  HealthScan all;
+  for (const HealthScan& r : parts) {  // in range order: the first particle of the smallest ratio
+    all.fail = all.fail || r.fail;
+    if (r.min_ratio < all.min_ratio) {
+      all.min_ratio = r.min_ratio;
+      all.particle_min = r.particle_min;
+    }
+    all.max_ratio = std::max(all.max_ratio, r.max_ratio);
+    all.vmax = std::max(all.vmax, r.vmax);
+  }
+  // the step must stay below twice the configured CFL number with the current speeds (as in the serial pass)
+  const double courant = dt_ * (mat_.c_p_wave() + all.vmax) / h_;
+  const bool cfl_fails = courant > 2.0 * cfg_.cfl + 1e-12 && cfg_.dt_override <= 0;
+  if (all.fail || cfl_fails || !std::isfinite(all.vmax)) {
+    check_health_in_order();  // throws at the first failure in index order (or 'CFL')
+    return;
+  }
+  if (all.min_ratio < rho_ext_.min_ratio) {
+    rho_ext_.min_ratio = all.min_ratio;
+    rho_ext_.t_min_s = t_;
+    rho_ext_.particle_min = all.particle_min;
+  }
+  rho_ext_.max_ratio = std::max(rho_ext_.max_ratio, all.max_ratio);
+}
+
+void Solver::check_health_in_order() {
   const std::size_t n = p_.size();
   const double rho0 = mat_.rho0, sy = mat_.sigma_y;
   auto fail = [&](const std::string& check, std::size_t i, const std::string& detail) {

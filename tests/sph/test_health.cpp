@@ -6,6 +6,7 @@
 #include <limits>
 #include <string>
 
+#include "one_thread.hpp"
 #include "sph/solver.hpp"
 #include "sph_test_util.hpp"
 
@@ -143,4 +144,49 @@ TEST(Health, LargeCflDetectedBeforeNaN) {
     if (s2.particles().body_of(i) == Body::Workpiece) s2.particles().vx[i] = 20.0;
   s2.initialize();
   EXPECT_NO_THROW(for (int k = 0; k < 300; ++k) s2.step());
+}
+
+// From 8 192 particles on, check_health scans one range per thread and combines the results; it must
+// report what the serial pass in index order reports: the first failing particle (not the first range's
+// to finish), and the first particle of the smallest density ratio when two particles share it. A
+// 96 x 96 block (9 216 particles: the parallel scan; on 2 threads particle 4 608 starts the second
+// range), checked on 1 and 2 threads without a step, so the planted ratios are exact.
+TEST(Health, ParallelScanReportsWhatTheSerialPassReports) {
+  const ElasticPlastic mat;
+  for (int threads : {1, 2}) {
+    SCOPED_TRACE(threads);
+    const cc::test::Threads use(threads);
+    SolverConfig cfg;
+    cfg.rho_ratio_min = 0.8;
+    Solver s(cfg, mat, kDx, -10 * kDx, 106 * kDx, -10 * kDx, 106 * kDx);
+    testutil::add_block(s.particles(), 96, 96, kDx, 0, 0, mat.rho0, Body::Workpiece);
+    s.initialize();
+    auto& p = s.particles();
+    ASSERT_EQ(p.size(), 9216u);
+    // a tie of the smallest ratio, one particle in each range: the first one is recorded
+    p.rho[9000] = 0.85 * mat.rho0;
+    p.rho[3000] = 0.85 * mat.rho0;
+    s.check_health();
+    EXPECT_EQ(s.density_extremes().particle_min, 3000);
+    EXPECT_DOUBLE_EQ(s.density_extremes().min_ratio, 0.85);
+    // two failures, the later one in the second range and of an earlier check (NaN): the first
+    // particle in index order is reported
+    p.vx[8000] = std::numeric_limits<double>::quiet_NaN();
+    p.rho[5000] = 1.15 * mat.rho0;
+    try {
+      s.check_health();
+      FAIL() << "failures not detected";
+    } catch (const UnstableError& e) {
+      expect_names(e, "density ratio");
+      EXPECT_EQ(e.particle(), 5000);
+    }
+    p.rho[5000] = mat.rho0;
+    try {
+      s.check_health();
+      FAIL() << "NaN not detected";
+    } catch (const UnstableError& e) {
+      expect_names(e, "NaN/Inf");
+      EXPECT_EQ(e.particle(), 8000);
+    }
+  }
 }
