@@ -467,6 +467,8 @@ void Simulation::after_step() {
 void Simulation::loop() {
   wall0_ = std::chrono::steady_clock::now();
   last_flush_ = wall0_;
+  // the idle cores while the run was set up (at least 20 ms of /proc/stat's 10 ms ticks, else unknown)
+  if (adapts()) governor_.start(idle_cores_.sample(0.02));
   try {
     while (solver_->time() < scene_.t_end_s - t_eps_) {
       if (const int sig = interrupt_signal().load()) {

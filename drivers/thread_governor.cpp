@@ -76,6 +76,12 @@ void ThreadGovernor::record(double step_s) {
   ++trials_;
 }
 
+void ThreadGovernor::start(double idle_cores) {
+  if (idle_cores >= 0.0) idle_ = idle_cores;
+  if (!set_.need_idle_cores || idle_cores < 0.0 || max_ == 1 || win_.steps > 0 || trial_ > 0 || switches_ > 0) return;
+  if (idle_cores < 0.5 * (max_ - 1)) current_ = 1;  // the rule of the trials: half a core per added thread
+}
+
 double ThreadGovernor::mean_threads() const {
   double n = 0, w = 0;
   for (std::size_t k = 0; k < steps_by_.size(); ++k) {

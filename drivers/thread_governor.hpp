@@ -48,6 +48,13 @@ class ThreadGovernor {
   void record(double step_s);
   // The idle cores (0 .. cores this process may use) measured over the last while, or < 0 if unknown.
   void set_idle_cores(double idle) { idle_ = idle; }
+  // Before the first step, the idle cores measured while the run was set up (< 0: unknown). With
+  // spinning waits (need_idle_cores), a machine without the idle time that max_threads - 1 added threads
+  // need (half a core each, the rule of the trials) starts at one thread instead of max_threads: its
+  // first window at all threads would run while the spinning threads wait for the other process (under
+  // one competing process, res 10 SPH.NO.F: ~3 % of the run). The trials then add threads when cores
+  // become idle. Unknown or enough idle time: max_threads, as before.
+  void start(double idle_cores);
 
   int max_threads() const { return max_; }
   long switches() const { return switches_; }  // changes of the chosen count

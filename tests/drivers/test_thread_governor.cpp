@@ -96,6 +96,42 @@ TEST(ThreadGovernor, NoiseDoesNotMakeItFlap) {
 
 // The machine becomes idle again: the governor, on one thread, goes back to two within the longest
 // trial interval (2 s) plus a few windows, once the idle-core count says a core is free.
+// Told before the first step that no core was idle while the run was set up (start()), the governor
+// begins at one thread: no window of spinning threads waiting for the other process (the fall-back above
+// spends one window and a confirming trial at two threads, > 20 ms here), no trial while the load stays,
+// and two threads once cores are idle again. An idle machine, or an unknown state (< 0), starts at all
+// threads as before; so does a governor whose waits sleep (need_idle_cores false).
+TEST(ThreadGovernor, StartsAtOneThreadWithoutIdleCores) {
+  {
+    ThreadGovernor g(2);
+    g.start(0.05);
+    EXPECT_EQ(g.threads(), 1);
+    const Outcome r = drive(g, 20'000, loaded_machine, 0.0, 0.05);
+    EXPECT_EQ(r.trials, 0);
+    EXPECT_EQ(r.switches, 0);
+    EXPECT_EQ(r.mean_threads, 1.0);
+    EXPECT_NEAR(r.wall_s, 20'000 * loaded_machine(1), 1e-9);  // every step at one thread (the sum's round-off only)
+    const Outcome back = drive(g, 3'500, idle_machine, 0.0, 1.0);
+    EXPECT_EQ(back.last, 2);
+  }
+  for (const double idle : {1.0, 0.6, -1.0}) {
+    ThreadGovernor g(2);
+    g.start(idle);
+    EXPECT_EQ(g.threads(), 2) << "idle " << idle;
+  }
+  ThreadGovernor::Settings sleeping;
+  sleeping.need_idle_cores = false;
+  ThreadGovernor g(2, sleeping);
+  g.start(0.0);
+  EXPECT_EQ(g.threads(), 2);
+  ThreadGovernor four(4);  // half a core per added thread: 3 added need 1.5
+  four.start(1.4);
+  EXPECT_EQ(four.threads(), 1);
+  ThreadGovernor four_b(4);
+  four_b.start(1.6);
+  EXPECT_EQ(four_b.threads(), 4);
+}
+
 TEST(ThreadGovernor, ReturnsToAllThreadsWhenTheLoadLeaves) {
   ThreadGovernor g(2);
   drive(g, 5'000, loaded_machine, 0.0, 0.0);
