@@ -66,7 +66,9 @@ class NeighbourList {
   // (total + per_particle n), fraction in [0, 1] (0 gives 0, 1 gives n).
   std::size_t work_split(double fraction, std::uint32_t per_particle) const;
   std::size_t bytes() const {
-    return offset_.capacity() * sizeof(std::uint32_t) + nbr_.capacity() * sizeof(std::uint32_t);
+    std::size_t b = offset_.capacity() * sizeof(std::uint32_t) + nbr_.capacity() * sizeof(std::uint32_t);
+    for (const Scratch& sc : scratch_) b += (sc.rows.capacity() + sc.seen.capacity()) * sizeof(std::uint32_t);
+    return b;
   }
   long builds() const { return builds_; }
 
