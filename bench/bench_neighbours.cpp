@@ -1,13 +1,16 @@
-// Neighbour search cost: cell-grid build (counting sort) and Verlet-list build (two passes over the
-// 3 x 3 cells, radius 2h + skin) on a jittered square lattice of side^2 particles, h = 1.5 dx.
-// BM_ClusterListBuild: the cluster rows. Arg 0: particles per side; Arg 1: OpenMP threads. Reported per particle [ns] via kIsRate inverse.
+// Neighbour search cost on a jittered square lattice of side^2 particles, h = 1.5 dx, list radius
+// 2h + skin = 2.2 h and grid cells of that size (as the solver builds them; the list refuses a radius
+// beyond the cell): the cell-grid build (counting sort), the Verlet list (two passes over the 3 x 3 cells)
+// and the cluster rows (PairList::Cluster, the scenes' default; one pass, the particles in tiles of
+// 4 x 2 sites as the scenes order them, drivers/scene.hpp). Arg 0: particles per side; Arg 1: OpenMP
+// threads. Reported per particle [ns] via kIsRate inverse.
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
 #include <algorithm>
 #include <cstdint>
-#include <utility>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "sph/neighbour_grid.hpp"
@@ -19,8 +22,9 @@ namespace {
 
 struct Lattice {
   std::vector<double> x, y;
+  int side = 0;
   double dx = 1e-5, h = 1.5e-5;
-  explicit Lattice(int side) {
+  explicit Lattice(int n_side) : side(n_side) {
     std::mt19937 rng(42);
     std::uniform_real_distribution<double> jit(-0.05, 0.05);
     for (int j = 0; j < side; ++j)
@@ -29,60 +33,60 @@ struct Lattice {
         y.push_back((j + 0.5 + jit(rng)) * dx);
       }
   }
+  double radius() const { return 2.2 * h; }
+  NeighbourGrid grid() const {
+    return NeighbourGrid(-2 * dx, (side + 2) * dx, -2 * dx, (side + 2) * dx, radius());
+  }
+  // the same sites in tiles of 4 x 2, tile rows from the bottom, row by row inside a tile
+  Lattice tiled() const {
+    std::vector<std::size_t> order(x.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    const auto tile = [&](std::size_t k) {
+      const long i = static_cast<long>(k % side), j = static_cast<long>(k / side);
+      return std::pair<long, long>{j / 2, i / 4};
+    };
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return tile(a) < tile(b); });
+    Lattice t = *this;
+    for (std::size_t k = 0; k < order.size(); ++k) t.x[k] = x[order[k]], t.y[k] = y[order[k]];
+    return t;
+  }
 };
 
+void count_particles(benchmark::State& state, std::size_t n) {
+  state.counters["particles"] = static_cast<double>(n);
+  state.counters["ns_per_particle"] = benchmark::Counter(static_cast<double>(n) * state.iterations() * 1e-9,
+                                                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+const auto never = [](std::size_t, std::size_t) { return false; };
+
 void BM_GridBuild(benchmark::State& state) {
-  const int side = static_cast<int>(state.range(0));
-  const Lattice l(side);
-  NeighbourGrid g(-2 * l.dx, (side + 2) * l.dx, -2 * l.dx, (side + 2) * l.dx, 2 * l.h);
+  const Lattice l(static_cast<int>(state.range(0)));
+  NeighbourGrid g = l.grid();
   for (auto _ : state) g.build(l.x, l.y);
-  state.counters["particles"] = static_cast<double>(l.x.size());
-  state.counters["ns_per_particle"] = benchmark::Counter(
-      static_cast<double>(l.x.size()) * state.iterations() * 1e-9,
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  count_particles(state, l.x.size());
 }
 
 void BM_ListBuild(benchmark::State& state) {
-  const int side = static_cast<int>(state.range(0));
   omp_set_num_threads(static_cast<int>(state.range(1)));
-  const Lattice l(side);
-  NeighbourGrid g(-2 * l.dx, (side + 2) * l.dx, -2 * l.dx, (side + 2) * l.dx, 2 * l.h);
+  const Lattice l(static_cast<int>(state.range(0)));
+  NeighbourGrid g = l.grid();
   g.build(l.x, l.y);
   NeighbourList nl;
-  const auto never = [](std::size_t, std::size_t) { return false; };
-  for (auto _ : state) nl.build(g, l.x.data(), l.y.data(), l.x.size(), 2.2 * l.h, never);
-  state.counters["particles"] = static_cast<double>(l.x.size());
+  for (auto _ : state) nl.build(g, l.x.data(), l.y.data(), l.x.size(), l.radius(), never);
+  count_particles(state, l.x.size());
   state.counters["entries_per_particle"] = static_cast<double>(nl.total()) / l.x.size();
-  state.counters["ns_per_particle"] = benchmark::Counter(
-      static_cast<double>(l.x.size()) * state.iterations() * 1e-9,
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
-// The cluster rows (PairList::Cluster, the scenes' default) of the same lattice, radius 2.2 h, with the
-// particles in tiles of 4 x 2 lattice sites as the scenes order them (drivers/scene.hpp).
 void BM_ClusterListBuild(benchmark::State& state) {
-  const int side = static_cast<int>(state.range(0));
   omp_set_num_threads(static_cast<int>(state.range(1)));
-  const Lattice lat(side);
-  std::vector<std::size_t> order(lat.x.size());
-  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-  const auto tile = [&](std::size_t k) {
-    const long i = static_cast<long>(k % side), j = static_cast<long>(k / side);
-    return std::pair<long, long>{j / 2, i / 4};
-  };
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return tile(a) < tile(b); });
-  Lattice l = lat;
-  for (std::size_t k = 0; k < order.size(); ++k) l.x[k] = lat.x[order[k]], l.y[k] = lat.y[order[k]];
-  NeighbourGrid g(-2 * l.dx, (side + 2) * l.dx, -2 * l.dx, (side + 2) * l.dx, 2.2 * l.h);
+  const Lattice l = Lattice(static_cast<int>(state.range(0))).tiled();
+  NeighbourGrid g = l.grid();
   g.build(l.x, l.y);
   NeighbourList nl;
-  const auto never = [](std::size_t, std::size_t) { return false; };
-  for (auto _ : state) nl.build_clusters(g, l.x.data(), l.y.data(), l.x.size(), 2.2 * l.h, never);
-  state.counters["particles"] = static_cast<double>(l.x.size());
+  for (auto _ : state) nl.build_clusters(g, l.x.data(), l.y.data(), l.x.size(), l.radius(), never);
+  count_particles(state, l.x.size());
   state.counters["clusters_per_row"] = static_cast<double>(nl.total()) / l.x.size();
-  state.counters["ns_per_particle"] = benchmark::Counter(
-      static_cast<double>(l.x.size()) * state.iterations() * 1e-9,
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 }  // namespace

@@ -77,9 +77,10 @@ void ThreadGovernor::record(double step_s) {
 }
 
 void ThreadGovernor::start(double idle_cores) {
-  if (idle_cores >= 0.0) idle_ = idle_cores;
-  if (!set_.need_idle_cores || idle_cores < 0.0 || max_ == 1 || win_.steps > 0 || trial_ > 0 || switches_ > 0) return;
-  if (idle_cores < 0.5 * (max_ - 1)) current_ = 1;  // the rule of the trials: half a core per added thread
+  if (idle_cores < 0.0) return;  // unknown: all threads
+  idle_ = idle_cores;
+  const bool stepped = std::any_of(steps_by_.begin(), steps_by_.end(), [](std::int64_t k) { return k > 0; });
+  if (set_.need_idle_cores && !stepped && idle_cores < 0.5 * (max_ - 1)) current_ = 1;  // the trials' rule
 }
 
 double ThreadGovernor::mean_threads() const {

@@ -53,7 +53,7 @@ class ThreadGovernor {
   // need (half a core each, the rule of the trials) starts at one thread instead of max_threads: its
   // first window at all threads would run while the spinning threads wait for the other process (under
   // one competing process, res 10 SPH.NO.F: ~3 % of the run). The trials then add threads when cores
-  // become idle. Unknown or enough idle time: max_threads, as before.
+  // become idle. Unknown or enough idle time: max_threads, as before; after the first record(): no change.
   void start(double idle_cores);
 
   int max_threads() const { return max_; }

@@ -1367,13 +1367,9 @@ void Solver::step() {
   lap(phase_.budgets_health);
 }
 
-// The checks in one pass over the particles: in one range per thread from kParallelHealth particles on
-// (the serial pass took ~1 % of a step at 10 600 particles on 2 threads, and read every other thread's
-// particles), the ranges' results combined exactly (flags, minimum with the first particle, maxima). A
-// failure anywhere, or a non-finite extreme, runs the serial pass in index order, which stops at the first
-// failing particle with the same message and the same recorded extremes as before.
-constexpr std::size_t kParallelHealth = 8192;
-
+// The checks over particles [i0, i1) in index order, up to the first failing particle: what the checks
+// record (the smallest density ratio with its first particle, the largest ratio, the largest speed) as
+// far as the scan got, and the failing particle and its check (fail_i < 0: none).
 Solver::HealthScan Solver::health_scan(std::size_t i0, std::size_t i1) const {
   const double rho0 = mat_.rho0, sy = mat_.sigma_y;
   HealthScan r;
@@ -1381,20 +1377,23 @@ Solver::HealthScan Solver::health_scan(std::size_t i0, std::size_t i1) const {
     if (!(finite(p_.x[i]) && finite(p_.y[i]) && finite(p_.vx[i]) && finite(p_.vy[i]) &&
           finite(p_.rho[i]) && finite(p_.p[i]) && finite(p_.sxx[i]) && finite(p_.syy[i]) &&
           finite(p_.sxy[i]) && finite(p_.szz[i]) && finite(p_.e[i]))) {
-      r.fail = true;
+      r.fail_i = static_cast<long>(i);
+      r.fail = HealthScan::NonFinite;
       return r;
     }
     if (p_.body[i] == kTool) continue;
     const double ratio = p_.rho[i] / rho0;
+    // Failed JC material (D >= 1) carries no tension, so it may expand freely: no lower density bound.
     const bool failed = !p_.damage.empty() && p_.damage[i] >= 1.0;
     if (!failed && ratio < r.min_ratio) {
       r.min_ratio = ratio;
       r.particle_min = static_cast<long>(i);
     }
     r.max_ratio = std::max(r.max_ratio, ratio);
-    const double tr = p_.sxx[i] + p_.syy[i] + p_.szz[i];
-    if ((ratio < cfg_.rho_ratio_min && !failed) || ratio > cfg_.rho_ratio_max || std::abs(tr) > 1e-8 * sy) {
-      r.fail = true;
+    const bool density = (ratio < cfg_.rho_ratio_min && !failed) || ratio > cfg_.rho_ratio_max;
+    if (density || std::abs(p_.sxx[i] + p_.syy[i] + p_.szz[i]) > 1e-8 * sy) {
+      r.fail_i = static_cast<long>(i);
+      r.fail = density ? HealthScan::Density : HealthScan::Trace;
       return r;
     }
     r.vmax = std::max(r.vmax, std::hypot(p_.vx[i], p_.vy[i]));
@@ -1402,39 +1401,34 @@ Solver::HealthScan Solver::health_scan(std::size_t i0, std::size_t i1) const {
   return r;
 }
 
+// Each thread scans its range of the step (thread_range, as every other pass: it reads its own
+// particles); the ranges' results are taken in range order up to the first one that failed, so the
+// recorded extremes and the reported particle are those of one pass in index order that stops at the
+// first failure, on any thread count.
 void Solver::check_health() {
-  const std::size_t n = p_.size();
   std::vector<HealthScan>& parts = health_parts_;
-  if (n < kParallelHealth) {
-    parts.assign(1, health_scan(0, n));
-  } else {
-    parts.assign(static_cast<std::size_t>(std::max(1, omp_get_max_threads())), HealthScan{});
 #pragma omp parallel
-    {
-      const std::size_t np = static_cast<std::size_t>(omp_get_num_threads());
-      const std::size_t k = static_cast<std::size_t>(omp_get_thread_num());
-      if (k < parts.size()) {
-        const std::size_t m = std::min(np, parts.size());
-        parts[k] = health_scan(n * k / m, n * (k + 1) / m);  // threads beyond parts.size(): none expected
-      }
-    }
+  {
+#pragma omp single
+    parts.assign(static_cast<std::size_t>(omp_get_num_threads()), HealthScan{});
+    // implicit barrier of single: parts is sized
+    const std::pair<long, long> range = thread_range(ranges_, p_.size());
+    parts[static_cast<std::size_t>(omp_get_thread_num())] =
+        health_scan(static_cast<std::size_t>(range.first), static_cast<std::size_t>(range.second));
   }
   HealthScan all;
-  for (const HealthScan& r : parts) {  // in range order: the first particle of the smallest ratio
-    all.fail = all.fail || r.fail;
-    if (r.min_ratio < all.min_ratio) {
+  for (const HealthScan& r : parts) {
+    if (r.min_ratio < all.min_ratio) {  // strict: the first particle of the smallest ratio
       all.min_ratio = r.min_ratio;
       all.particle_min = r.particle_min;
     }
     all.max_ratio = std::max(all.max_ratio, r.max_ratio);
     all.vmax = std::max(all.vmax, r.vmax);
-  }
-  // the step must stay below twice the configured CFL number with the current speeds (as in the serial pass)
-  const double courant = dt_ * (mat_.c_p_wave() + all.vmax) / h_;
-  const bool cfl_fails = courant > 2.0 * cfg_.cfl + 1e-12 && cfg_.dt_override <= 0;
-  if (all.fail || cfl_fails || !std::isfinite(all.vmax)) {
-    check_health_in_order();  // throws at the first failure in index order (or 'CFL')
-    return;
+    if (r.fail_i >= 0) {  // the ranges after it lie beyond the first failure
+      all.fail_i = r.fail_i;
+      all.fail = r.fail;
+      break;
+    }
   }
   if (all.min_ratio < rho_ext_.min_ratio) {
     rho_ext_.min_ratio = all.min_ratio;
@@ -1442,52 +1436,30 @@ void Solver::check_health() {
     rho_ext_.particle_min = all.particle_min;
   }
   rho_ext_.max_ratio = std::max(rho_ext_.max_ratio, all.max_ratio);
-}
-
-void Solver::check_health_in_order() {
-  const std::size_t n = p_.size();
-  const double rho0 = mat_.rho0, sy = mat_.sigma_y;
-  auto fail = [&](const std::string& check, std::size_t i, const std::string& detail) {
+  if (all.fail_i >= 0) {
+    const std::size_t i = static_cast<std::size_t>(all.fail_i);
+    std::ostringstream d;
+    const char* check = "NaN/Inf";
+    if (all.fail == HealthScan::NonFinite) {
+      d << "non-finite state";
+    } else if (all.fail == HealthScan::Density) {
+      check = "density ratio";
+      d << "density ratio " << p_.rho[i] / mat_.rho0 << " outside [" << cfg_.rho_ratio_min << ", "
+        << cfg_.rho_ratio_max << "]";
+    } else {
+      check = "stress trace";
+      d << "deviatoric trace " << p_.sxx[i] + p_.syy[i] + p_.szz[i] << " Pa exceeds 1e-8 sigma_y";
+    }
     std::ostringstream os;
-    os << "health check '" << check << "' failed at step " << step_ << " (t = " << t_
-       << " s), particle " << i << " (body " << int(p_.body[i]) << ", x = " << p_.x[i]
-       << " m, y = " << p_.y[i] << " m): " << detail;
-    throw UnstableError(check, static_cast<long>(i), step_, os.str());
-  };
-  double vmax = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!(finite(p_.x[i]) && finite(p_.y[i]) && finite(p_.vx[i]) && finite(p_.vy[i]) &&
-          finite(p_.rho[i]) && finite(p_.p[i]) && finite(p_.sxx[i]) && finite(p_.syy[i]) &&
-          finite(p_.sxy[i]) && finite(p_.szz[i]) && finite(p_.e[i])))
-      fail("NaN/Inf", i, "non-finite state");
-    if (p_.body[i] == kTool) continue;
-    const double ratio = p_.rho[i] / rho0;
-    // Failed JC material (D >= 1) carries no tension, so it may expand freely: no lower density bound.
-    const bool failed = !p_.damage.empty() && p_.damage[i] >= 1.0;
-    if (!failed && ratio < rho_ext_.min_ratio) {
-      rho_ext_.min_ratio = ratio;
-      rho_ext_.t_min_s = t_;
-      rho_ext_.particle_min = static_cast<long>(i);
-    }
-    rho_ext_.max_ratio = std::max(rho_ext_.max_ratio, ratio);
-    if ((ratio < cfg_.rho_ratio_min && !failed) || ratio > cfg_.rho_ratio_max) {
-      std::ostringstream d;
-      d << "density ratio " << ratio << " outside [" << cfg_.rho_ratio_min << ", " << cfg_.rho_ratio_max << "]";
-      fail("density ratio", i, d.str());
-    }
-    const double tr = p_.sxx[i] + p_.syy[i] + p_.szz[i];
-    if (std::abs(tr) > 1e-8 * sy) {
-      std::ostringstream d;
-      d << "deviatoric trace " << tr << " Pa exceeds 1e-8 sigma_y";
-      fail("stress trace", i, d.str());
-    }
-    vmax = std::max(vmax, std::hypot(p_.vx[i], p_.vy[i]));
+    os << "health check '" << check << "' failed at step " << step_ << " (t = " << t_ << " s), particle " << i
+       << " (body " << int(p_.body[i]) << ", x = " << p_.x[i] << " m, y = " << p_.y[i] << " m): " << d.str();
+    throw UnstableError(check, all.fail_i, step_, os.str());
   }
   // The step must stay below twice the configured CFL number with the current speeds.
-  const double courant = dt_ * (mat_.c_p_wave() + vmax) / h_;
+  const double courant = dt_ * (mat_.c_p_wave() + all.vmax) / h_;
   if (courant > 2.0 * cfg_.cfl + 1e-12 && cfg_.dt_override <= 0) {
     std::ostringstream os;
-    os << "health check 'CFL' failed at step " << step_ << ": max |v| = " << vmax
+    os << "health check 'CFL' failed at step " << step_ << ": max |v| = " << all.vmax
        << " m/s gives a Courant number " << courant << " > 2 x cfl = " << 2.0 * cfg_.cfl;
     throw UnstableError("CFL", -1, step_, os.str());
   }

@@ -233,18 +233,19 @@ class Solver {
   // Radius of the Verlet list, 2h + skin h [m] (also the grid's cell size).
   double list_radius() const { return (2.0 + std::max(0.0, cfg_.neighbour_skin)) * h_; }
   void build_neighbour_list_at_saved_positions();
-  // The health checks of particles [i0, i1) that do not stop the run: whether some particle fails one
-  // (check_health then runs the checks again in index order, which stops at the first failure), the
-  // smallest density ratio with the first particle that has it, the largest ratio and the largest speed.
+  // The health checks of particles [i0, i1) in index order up to the first failing particle (fail_i,
+  // -1 if none, and its check), and what they recorded that far: the smallest density ratio with the
+  // first particle that has it, the largest ratio and the largest speed (check_health).
   struct HealthScan {
-    bool fail = false;
+    enum Check { NonFinite, Density, Trace };
+    long fail_i = -1;
+    Check fail = NonFinite;
     double min_ratio = std::numeric_limits<double>::infinity();
     long particle_min = -1;
     double max_ratio = -std::numeric_limits<double>::infinity();
     double vmax = 0.0;
   };
   HealthScan health_scan(std::size_t i0, std::size_t i1) const;
-  void check_health_in_order();  // check_health's serial pass: throws UnstableError at the first failure
   // Cuts the particles into the step's thread ranges (sph/thread_ranges.hpp) for omp_get_max_threads()
   // threads: after every list build (force), and when the thread count or the particle count changed.
   void refresh_ranges(bool force);

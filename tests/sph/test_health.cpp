@@ -146,11 +146,11 @@ TEST(Health, LargeCflDetectedBeforeNaN) {
   EXPECT_NO_THROW(for (int k = 0; k < 300; ++k) s2.step());
 }
 
-// From 8 192 particles on, check_health scans one range per thread and combines the results; it must
-// report what the serial pass in index order reports: the first failing particle (not the first range's
-// to finish), and the first particle of the smallest density ratio when two particles share it. A
-// 96 x 96 block (9 216 particles: the parallel scan; on 2 threads particle 4 608 starts the second
-// range), checked on 1 and 2 threads without a step, so the planted ratios are exact.
+// check_health scans one range per thread (the step's thread ranges) and combines the results; it must
+// report what one pass in index order reports: the first failing particle (not a later range's), and the
+// first particle of the smallest density ratio when two particles share it. A 96 x 96 block (9 216
+// particles; on 2 threads the cut lies near the middle, 4 608), checked on 1 and 2 threads without a
+// step, so the planted ratios are exact; each pair of planted particles straddles the cut.
 TEST(Health, ParallelScanReportsWhatTheSerialPassReports) {
   const ElasticPlastic mat;
   for (int threads : {1, 2}) {
@@ -172,15 +172,15 @@ TEST(Health, ParallelScanReportsWhatTheSerialPassReports) {
     // two failures, the later one in the second range and of an earlier check (NaN): the first
     // particle in index order is reported
     p.vx[8000] = std::numeric_limits<double>::quiet_NaN();
-    p.rho[5000] = 1.15 * mat.rho0;
+    p.rho[2000] = 1.15 * mat.rho0;
     try {
       s.check_health();
       FAIL() << "failures not detected";
     } catch (const UnstableError& e) {
       expect_names(e, "density ratio");
-      EXPECT_EQ(e.particle(), 5000);
+      EXPECT_EQ(e.particle(), 2000);
     }
-    p.rho[5000] = mat.rho0;
+    p.rho[2000] = mat.rho0;
     try {
       s.check_health();
       FAIL() << "NaN not detected";
