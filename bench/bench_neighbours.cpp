@@ -67,27 +67,25 @@ void BM_GridBuild(benchmark::State& state) {
   count_particles(state, l.x.size());
 }
 
-void BM_ListBuild(benchmark::State& state) {
+// Clusters = false: the Verlet list of the lattice; true: the cluster rows of the tiled lattice.
+template <bool Clusters>
+void list_build(benchmark::State& state) {
   omp_set_num_threads(static_cast<int>(state.range(1)));
-  const Lattice l(static_cast<int>(state.range(0)));
+  const Lattice lat(static_cast<int>(state.range(0)));
+  const Lattice l = Clusters ? lat.tiled() : lat;
   NeighbourGrid g = l.grid();
   g.build(l.x, l.y);
   NeighbourList nl;
-  for (auto _ : state) nl.build(g, l.x.data(), l.y.data(), l.x.size(), l.radius(), never);
+  for (auto _ : state) {
+    if constexpr (Clusters) nl.build_clusters(g, l.x.data(), l.y.data(), l.x.size(), l.radius(), never);
+    else nl.build(g, l.x.data(), l.y.data(), l.x.size(), l.radius(), never);
+  }
   count_particles(state, l.x.size());
-  state.counters["entries_per_particle"] = static_cast<double>(nl.total()) / l.x.size();
+  state.counters[Clusters ? "clusters_per_row" : "entries_per_particle"] = static_cast<double>(nl.total()) / l.x.size();
 }
 
-void BM_ClusterListBuild(benchmark::State& state) {
-  omp_set_num_threads(static_cast<int>(state.range(1)));
-  const Lattice l = Lattice(static_cast<int>(state.range(0))).tiled();
-  NeighbourGrid g = l.grid();
-  g.build(l.x, l.y);
-  NeighbourList nl;
-  for (auto _ : state) nl.build_clusters(g, l.x.data(), l.y.data(), l.x.size(), l.radius(), never);
-  count_particles(state, l.x.size());
-  state.counters["clusters_per_row"] = static_cast<double>(nl.total()) / l.x.size();
-}
+void BM_ListBuild(benchmark::State& state) { list_build<false>(state); }
+void BM_ClusterListBuild(benchmark::State& state) { list_build<true>(state); }
 
 }  // namespace
 
