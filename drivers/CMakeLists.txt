@@ -11,3 +11,6 @@ add_custom_target(cc_git_commit
 add_dependencies(cc_drivers cc_git_commit)
 add_executable(cutcompare main.cpp)
 target_link_libraries(cutcompare PRIVATE cc_drivers)
+# docs/cli.md from the option table (the test front_door_cli_doc compares the two)
+add_executable(cutcompare-cli-doc cli_doc/main.cpp)
+target_link_libraries(cutcompare-cli-doc PRIVATE cc_drivers)

@@ -21,6 +21,7 @@
 #include "drivers/options.hpp"
 #include "drivers/output_h5.hpp"
 #include "drivers/run.hpp"
+#include "drivers/run_directory.hpp"
 #include "drivers/wait_policy.hpp"
 
 namespace {
@@ -83,6 +84,7 @@ int main(int argc, char** argv) {
   const std::vector<PlannedRun> runs = planned_runs(opt);
   // Every output location is checked before the first simulation starts.
   try {
+    if (!opt.run_dir.empty()) claim_run_directory(opt.run_dir);
     for (const auto& r : runs) {
       std::filesystem::path dir = std::filesystem::path(r.out_path).parent_path();
       if (!dir.empty() && !std::filesystem::exists(dir)) std::filesystem::create_directories(dir);
@@ -96,7 +98,15 @@ int main(int argc, char** argv) {
                                    "': exists; use --overwrite to replace it or choose another --out");
   } catch (const std::exception& e) {
     std::cerr << "cutcompare: " << e.what() << "\n";
+    if (!opt.run_dir.empty()) {
+      std::error_code ec;
+      std::filesystem::remove(opt.run_dir, ec);  // only if still empty: never a file of this or another run
+    }
     return kExitBadInput;
+  }
+  if (!opt.run_dir.empty()) {
+    if (const std::string w = point_latest(opt.run_dir); !w.empty() && !opt.quiet) std::cerr << "warning: " << w << "\n";
+    if (!opt.quiet) std::cout << "output directory " << opt.run_dir << "/ (" << kRunsRoot << "/latest points to it)\n";
   }
 
   std::vector<ComparisonRow> rows;

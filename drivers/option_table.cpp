@@ -225,7 +225,8 @@ void rotational_rows(TableBuilder& t) {
 void output_rows(TableBuilder& t) {
   t.group("Output");
   OptionSpec& out = t.row("out", OptionKind::Path, "path", "HDF5 output file (sph, fem) or directory (all)",
-                          "runs/<scene>_sph.h5, runs/<scene>_fem_cf<CF>.h5, or runs/ with --tool all");
+                          "a new directory runs/<scene>-<UTC time>/ (runs/latest points to it) holding <scene>_sph.h5 and "
+                          "<scene>_fem_cf<CF>.h5");
   out.set = [](Options& o, const OptionValue& v) {
     o.out_path = std::get<std::string>(v);
     o.out_given = true;

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -29,7 +30,9 @@
 #include <toml++/toml.h>
 
 #include "cutcompare_version.hpp"
+#include "drivers/cli_help.hpp"
 #include "drivers/option_table.hpp"
+#include "drivers/run_directory.hpp"
 #include "drivers/scene.hpp"
 #include "drivers/text.hpp"
 
@@ -95,29 +98,6 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
     std::swap(prev, cur);
   }
   return prev[b.size()];
-}
-
-std::string help_description(const OptionSpec& s) {
-  std::string d = s.what + " [" + s.unit + "]; default " + s.default_text;
-  if (s.kind == OptionKind::Real || s.kind == OptionKind::Integer || s.kind == OptionKind::CfList)
-    d += "; range " + range_text(s.range) + unit_suffix(s);
-  return d;
-}
-
-std::string type_name(const OptionSpec& s) {
-  switch (s.kind) {
-    case OptionKind::Real: return "X";
-    case OptionKind::Integer: return "N";
-    case OptionKind::Choice: {
-      std::string c;
-      for (std::size_t i = 0; i < s.choices.size(); ++i) c += (i ? "|" : "") + s.choices[i];
-      return c;
-    }
-    case OptionKind::Flag: return "";
-    case OptionKind::CfList: return "X[,X...]";
-    case OptionKind::Path: return "PATH";
-  }
-  return "";
 }
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -464,23 +444,14 @@ struct CliValues {
 
 void configure_cli(CLI::App& app, const std::vector<OptionSpec>& table, CliValues& cli) {
   app.set_help_flag("-h,--help", "print this help and exit [flag]");
-  app.get_formatter()->column_width(42);
-  app.footer(
-      "Every option can also be set in the --config TOML file under its name without dashes, e.g.\n"
-      "  resolution = 12\n  t-end-ms = 0.1\n  cf = [0, 0.17]\n"
-      "Command-line values override the file. Options of the other scene or of an unused tool are an error on\n"
-      "the command line and ignored (with a warning) in a config file.\n"
-      "Output: --tool sph|fem write one HDF5 file; --tool all writes <dir>/<scene>_sph.h5 and\n"
-      "<dir>/<scene>_fem_cf<CF>.h5 for each CF. Existing files need --overwrite.\n"
-      "Exit codes: 0 success, 2 bad input (nothing was simulated).");
   for (const auto& s : table) {
     CLI::Option* opt = nullptr;
     if (s.kind == OptionKind::Flag) {
       cli.flags[s.name] = false;
-      opt = app.add_flag("--" + s.name, cli.flags[s.name], help_description(s));
+      opt = app.add_flag("--" + s.name, cli.flags[s.name], option_description(s));
     } else {
-      opt = app.add_option("--" + s.name, cli.raw[s.name], help_description(s));
-      opt->type_name(type_name(s));
+      opt = app.add_option("--" + s.name, cli.raw[s.name], option_description(s));
+      opt->type_name(option_value_name(s));
     }
     opt->group(s.group);
     cli.option[s.name] = opt;
@@ -495,14 +466,13 @@ ParseResult exit_with(int code, std::string message) {
   return r;
 }
 
-// Runs CLI11 on argv; returns the help text as an exit, throws OptionError for a parse error.
-std::optional<ParseResult> run_cli(CLI::App& app, int argc, const char* const* argv) {
+// Runs CLI11 on argv; returns the help text (cli_help.hpp, wrapped to the terminal) as an exit, throws OptionError for a parse error.
+std::optional<ParseResult> run_cli(CLI::App& app, const std::vector<OptionSpec>& table, int argc,
+                                   const char* const* argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
-    return exit_with(0, app.help());
-  } catch (const CLI::CallForAllHelp&) {
-    return exit_with(0, app.help("", CLI::AppFormatMode::All));
+    return exit_with(0, help_text(table, terminal_width()));
   } catch (const CLI::ParseError& e) {
     std::string what = e.what();
     if (dynamic_cast<const CLI::ExtrasError*>(&e)) {
@@ -601,12 +571,13 @@ void resolve_defaults(const std::map<std::string, Given>& given, Options& o, std
     warnings.push_back("--threads " + std::to_string(o.threads) + " exceeds the " + std::to_string(hw_threads) +
                        " hardware threads of this machine: the threads then share cores and every step waits for "
                        "the ones the system has set aside, so the run is much slower (the results are the same)");
-  if (!o.out_given) {
+  if (!o.out_given) {  // a new directory for this run (run_directory.hpp); main creates it
+    o.run_dir = new_run_directory(kRunsRoot, o.scene, std::time(nullptr));
     if (o.tool == "all") {
-      o.out_path = "runs";
+      o.out_path = o.run_dir;
     } else {
       const ToolModel& m = *o.chosen_tools().front();
-      o.out_path = "runs/" + m.file_stem(o.scene, m.uses_cf ? o.cf_list.front() : 0.0) + ".h5";
+      o.out_path = o.run_dir + "/" + m.file_stem(o.scene, m.uses_cf ? o.cf_list.front() : 0.0) + ".h5";
     }
   }
 }
@@ -629,8 +600,8 @@ ParseResult parse_impl(int argc, const char* const* argv, const ToolRegistry& to
                "cutcompare"};
   CliValues cli;
   configure_cli(app, table, cli);
-  if (auto help = run_cli(app, argc, argv)) return *help;
-  if (cli.flags["version"]) return exit_with(0, "cutcompare " CUTCOMPARE_VERSION "\n");
+  if (auto help = run_cli(app, table, argc, argv)) return *help;
+  if (cli.flags["version"]) return exit_with(0, version_text());
 
   ParseResult result;
   Options o;

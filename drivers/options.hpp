@@ -18,10 +18,12 @@
 // ignored with a warning, so one config file can serve both scenes.
 //
 // Output naming (--out):
-//   --tool sph : PATH is the HDF5 file; default runs/<scene>_sph.h5
-//   --tool fem : PATH is the HDF5 file; default runs/<scene>_fem_cf<CF>.h5       (e.g. runs/orthogonal_fem_cf0.17.h5)
-//   --tool all : PATH is a directory;   default runs/ ; it receives <scene>_sph.h5 and one <scene>_fem_cf<CF>.h5
+//   --tool sph : PATH is the HDF5 file; default <run dir>/<scene>_sph.h5
+//   --tool fem : PATH is the HDF5 file; default <run dir>/<scene>_fem_cf<CF>.h5  (e.g. <run dir>/orthogonal_fem_cf0.17.h5)
+//   --tool all : PATH is a directory;   default <run dir>; it receives <scene>_sph.h5 and one <scene>_fem_cf<CF>.h5
 //                per coefficient of --cf. planned_runs() lists the runs and their files in the order to run them.
+//   <run dir> = runs/<scene>-<UTC time>, a directory no earlier run used (run_directory.hpp), so the same
+//   command runs again without --overwrite; runs/latest points to the newest.
 // An existing output file is an error unless --overwrite is given. Relative paths (--out, also in a config
 // file) are relative to the working directory, not to the config file.
 #include <cstdint>
@@ -90,6 +92,7 @@ struct Options {
   // --- output -------------------------------------------------------------------------------------------------
   std::string out_path;                   // --out HDF5 file (sph, fem) or directory (all); see the header comment
   bool out_given = false;
+  std::string run_dir;                    // without --out: the new directory runs/<scene>-<UTC time> ("" with --out)
   bool overwrite = false;                 // --overwrite replace existing output files
   int frames = 10;                        // --frames particle snapshots [count], 0..100000; the last state is
                                           //   always among them; 0 = none

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cctype>
+#include <cstdlib>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -15,7 +16,9 @@
 #include <thread>
 #include <vector>
 
+#include "cutcompare_git.hpp"
 #include "cutcompare_version.hpp"
+#include "drivers/cli_help.hpp"
 #include "drivers/options.hpp"
 #include "drivers/scene.hpp"
 
@@ -289,7 +292,9 @@ TEST_F(OptionsTest, OrthogonalDefaultsMatchScenesMd) {
   EXPECT_EQ(o.support, Support::RightBottom);
   EXPECT_EQ(o.sph_tool_state, cc::sph::ToolWallState::Evolved);
   EXPECT_TRUE(o.sph_tool_viscosity);
-  EXPECT_EQ(o.out_path, "runs");
+  EXPECT_FALSE(o.out_given);
+  EXPECT_EQ(o.out_path, o.run_dir);  // a new runs/<scene>-<UTC time> directory (RunDirectoryPerRun)
+  EXPECT_EQ(o.run_dir.rfind("runs/orthogonal-", 0), 0u) << o.run_dir;
   EXPECT_FALSE(o.overwrite);
   EXPECT_EQ(o.frames, 10);
   EXPECT_GE(o.threads, 1);
@@ -354,16 +359,19 @@ TEST_F(OptionsTest, ToolSpecificCfDefaults) {
 }
 
 TEST_F(OptionsTest, OutputNamesAndPlannedRuns) {
-  // Reason: the output naming is a public contract (README, scripts in validation/).
-  auto runs = cc::drivers::planned_runs(parse({"--tool", "fem"}).options);
+  // Reason: the output naming is a public contract (README, docs/cli.md, scripts in validation/).
+  const auto fem = parse({"--tool", "fem"}).options;
+  auto runs = cc::drivers::planned_runs(fem);
   ASSERT_EQ(runs.size(), 1u);
-  EXPECT_EQ(runs[0].out_path, "runs/orthogonal_fem_cf0.17.h5");
+  EXPECT_EQ(runs[0].out_path, fem.run_dir + "/orthogonal_fem_cf0.17.h5");
   EXPECT_EQ(runs[0].model->name, "fem");
   EXPECT_DOUBLE_EQ(runs[0].cf, 0.17);
 
-  runs = cc::drivers::planned_runs(parse({"--tool", "sph", "--scene", "rotational"}).options);
+  const auto rot = parse({"--tool", "sph", "--scene", "rotational"}).options;
+  runs = cc::drivers::planned_runs(rot);
   ASSERT_EQ(runs.size(), 1u);
-  EXPECT_EQ(runs[0].out_path, "runs/rotational_sph.h5");
+  EXPECT_EQ(rot.run_dir.rfind("runs/rotational-", 0), 0u) << rot.run_dir;
+  EXPECT_EQ(runs[0].out_path, rot.run_dir + "/rotational_sph.h5");
 
   runs = cc::drivers::planned_runs(parse({"--out", "study"}).options);
   ASSERT_EQ(runs.size(), 3u);
@@ -378,13 +386,15 @@ TEST_F(OptionsTest, ExistingOutputNeedsOverwrite) {
   // Reason: a finished run must not be destroyed by a repeated command.
   fs::create_directories("runs");
   std::ofstream("runs/orthogonal_sph.h5") << "x";
-  auto r = parse({"--tool", "sph"});
+  auto r = parse({"--tool", "sph", "--out", "runs/orthogonal_sph.h5"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.message.find("--overwrite"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("runs/orthogonal_sph.h5"), std::string::npos) << r.message;
-  EXPECT_EQ(parse({"--tool", "sph", "--overwrite"}).action, Action::Run);
+  EXPECT_EQ(parse({"--tool", "sph", "--out", "runs/orthogonal_sph.h5", "--overwrite"}).action, Action::Run);
   // --tool all checks every file of the directory.
-  EXPECT_EQ(parse({}).exit_code, 2);
+  EXPECT_EQ(parse({"--out", "runs"}).exit_code, 2);
+  // Without --out the run goes to a directory of its own: the existing file is not in its way.
+  EXPECT_EQ(parse({}).action, Action::Run);
   // A file where the directory should be.
   std::ofstream("plainfile") << "x";
   r = parse({"--out", "plainfile"});
@@ -407,18 +417,21 @@ TEST_F(OptionsTest, HelpListsEveryOptionWithUnitAndDefault) {
       "--h-over-dx", "--xsph", "--av-alpha", "--av-beta", "--art-stress", "--penalty-alpha", "--ramp-us",
       "--continuity", "--gradient-correction", "--health-every", "--rho-ratio-min", "--rho-ratio-max", "--threads", "--quiet", "--max-particles",
       "--config", "--print-config", "--version", "--help"};
-  std::istringstream in(r.message);
+  std::istringstream in(r.message.substr(0, r.message.find("\nConfig file:")));  // the option entries
   std::vector<std::string> lines;
   for (std::string l; std::getline(in, l);) lines.push_back(l);
   for (const auto& name : names) {
     SCOPED_TRACE(name);
     bool found = false;
-    for (const auto& l : lines) {
-      // An option line starts (after blanks, or after "-h,") with the name, followed by a blank or ','.
-      std::istringstream words(l);
-      std::string first;
-      words >> first;
-      if (first != name && first != name + "," && first != "-h," + name && first != "-h,"  + name + ",") continue;
+    for (std::size_t i = 0; i < lines.size(); ++i) {
+      // An option's entry starts (after two blanks, or after "-h, ") with the name; its description
+      // follows on the same line and the lines indented deeper.
+      std::istringstream words(lines[i]);
+      std::string first, second;
+      words >> first >> second;
+      if (first != name && !(first == "-h," && second == name)) continue;
+      std::string l = lines[i];
+      for (std::size_t k = i + 1; k < lines.size() && lines[k].rfind("    ", 0) == 0; ++k) l += " " + lines[k];
       found = true;
       EXPECT_NE(l.find('['), std::string::npos) << "no unit in: " << l;
       if (name != "--help" && name != "--version" && name != "--print-config") {
@@ -433,11 +446,53 @@ TEST_F(OptionsTest, HelpListsEveryOptionWithUnitAndDefault) {
 }
 
 TEST_F(OptionsTest, VersionText) {
-  // Reason: --version prints the CMake project version from the generated header.
+  // Reason: --version says which build made a result: the project version, the git commit the
+  // executable was built from (the run files' git_commit), the build type and the solver's ISA.
   const ParseResult r = parse({"--version"});
   EXPECT_EQ(r.action, Action::Exit);
   EXPECT_EQ(r.exit_code, 0);
-  EXPECT_EQ(r.message, std::string("cutcompare ") + CUTCOMPARE_VERSION + "\n");
+  EXPECT_EQ(r.message.rfind(std::string("cutcompare ") + CUTCOMPARE_VERSION + "\ncommit " + CUTCOMPARE_GIT_COMMIT +
+                                "\nbuild " + CUTCOMPARE_BUILD_TYPE + ", ", 0), 0u) << r.message;
+  EXPECT_NE(r.message.find("\ninstruction set "), std::string::npos) << r.message;
+}
+
+TEST_F(OptionsTest, HelpFitsTheTerminalAndListsEveryExitCode) {
+  // Reason: --help is read in an 80-120 column terminal: no line longer than the width it is wrapped to
+  // (the longest word, a path, is 40 columns, so 60 is a width it can keep), and the exit codes of
+  // run.hpp and options.hpp are all there.
+  const auto table = cc::drivers::option_table(cc::drivers::builtin_tool_models());
+  for (std::size_t width : {60u, 80u, 100u, 120u}) {
+    SCOPED_TRACE(width);
+    std::istringstream in(cc::drivers::help_text(table, width));
+    std::size_t n = 0;
+    for (std::string l; std::getline(in, l); ++n) EXPECT_LE(l.size(), width) << l;
+    EXPECT_GT(n, table.size());  // one entry per option at least
+  }
+  ::setenv("COLUMNS", "80", 1);
+  const ParseResult r = parse({"--help"});
+  ::unsetenv("COLUMNS");
+  std::istringstream in(r.message);
+  for (std::string l; std::getline(in, l);) EXPECT_LE(l.size(), 80u) << l;
+  const std::string codes = r.message.substr(r.message.find("\nExit codes:"));
+  for (const char* code : {"\n  0 ", "\n  2 ", "\n  3 ", "\n  4 ", "\n  130 ", "\n  143 "})
+    EXPECT_NE(codes.find(code), std::string::npos) << code << " missing in\n" << codes;
+}
+
+TEST_F(OptionsTest, RunDirectoryPerRun) {
+  // Reason: the README's main command must run twice: without --out every run gets a directory no
+  // earlier run used, so nothing is overwritten and no --overwrite is needed.
+  const auto a = parse({}).options;
+  ASSERT_FALSE(a.run_dir.empty());
+  fs::create_directories(a.run_dir);
+  std::ofstream(a.run_dir + "/orthogonal_sph.h5") << "x";
+  const auto b = parse({});
+  ASSERT_EQ(b.action, Action::Run) << b.message;
+  EXPECT_NE(b.options.run_dir, a.run_dir);
+  EXPECT_FALSE(fs::exists(b.options.run_dir));
+  // --out keeps its contract: the named place, nothing else
+  const auto c = parse({"--out", "mine"}).options;
+  EXPECT_TRUE(c.run_dir.empty());
+  EXPECT_EQ(c.out_path, "mine");
 }
 
 TEST_F(OptionsTest, ConfigValuesAndCommandLineOverride) {

@@ -125,7 +125,7 @@ TEST(ToolRegistry, TestModelJoinsChoicesPlansAndNames) {
   // the default output name follows the model's file stem
   const ParseResult one = parse_with(tools, {"--tool", "ghost", "--print-config"});
   EXPECT_EQ(one.exit_code, 0) << one.message;
-  EXPECT_EQ(one.options.out_path, "runs/orthogonal_ghost.h5");
+  EXPECT_EQ(one.options.out_path, one.options.run_dir + "/orthogonal_ghost.h5");
   EXPECT_NE(one.message.find("tool = \"ghost\""), std::string::npos) << one.message;
   // options another model owns are refused with this one, naming the owner
   const ParseResult fe = parse_with(tools, {"--tool", "ghost", "--penalty-alpha", "0.3"});
