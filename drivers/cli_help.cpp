@@ -188,7 +188,7 @@ std::string cli_markdown(const std::vector<OptionSpec>& table) {
   std::string out =
       "# cutcompare command line\n\n"
       "<!-- Generated from the option table (drivers/option_table.cpp) by build/drivers/cutcompare-cli-doc; "
-      "do not edit. Regenerate: build/drivers/cutcompare-cli-doc > docs/cli.md (the test front_door_cli_doc "
+      "do not edit. Regenerate: build/drivers/cutcompare-cli-doc > docs/cli.md (the test front_door_clidoc "
       "fails when this file differs from the table). -->\n\n"
       "`cutcompare [OPTIONS]`: the same list as `cutcompare --help`. Units in [brackets]; `-` is "
       "dimensionless, `count` a number of things, `flag` an option without a value. A range `(a, b]` excludes "

@@ -2,7 +2,7 @@
 // The user's text of the command line, all generated from the option table (option_table.hpp): --help
 // wrapped to a width, docs/cli.md (Markdown, written by the cutcompare-cli-doc program), the exit codes
 // and --version. One source, so the help, the reference page and the code never drift apart (the test
-// front_door_cli_doc fails when docs/cli.md differs from what the table gives).
+// front_door_clidoc fails when docs/cli.md differs from what the table gives).
 #include <cstddef>
 #include <span>
 #include <string>
