@@ -1,5 +1,6 @@
 #include "drivers/block_stats.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <vector>
@@ -75,6 +76,75 @@ MeanInterval block_mean_interval(std::span<const double> t, std::span<const doub
   for (std::size_t i = 0; i < t.size(); ++i)
     if (t[i] >= t0 && t[i] <= t1) w.push_back(y[i]);
   return block_mean_interval(w);
+}
+
+TrendInterval linear_trend_interval(std::span<const double> t, std::span<const double> y) {
+  if (t.size() != y.size()) throw std::invalid_argument("linear_trend_interval: t and y differ in length");
+  TrendInterval r;
+  const std::size_t n = y.size();
+  r.n = n;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(t[i]) || !std::isfinite(y[i])) return r;
+  if (n < 3) return r;
+  double tm = 0, ym = 0;
+  for (std::size_t i = 0; i < n; ++i) tm += t[i], ym += y[i];
+  tm /= static_cast<double>(n);
+  ym /= static_cast<double>(n);
+  double sxx = 0, sxy = 0;
+  for (std::size_t i = 0; i < n; ++i) sxx += (t[i] - tm) * (t[i] - tm), sxy += (t[i] - tm) * (y[i] - ym);
+  r.mean = ym;
+  r.span = t[n - 1] - t[0];
+  if (!(sxx > 0)) return r;
+  r.slope = sxy / sxx;
+  std::vector<double> res(n);
+  double rr = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    res[i] = y[i] - ym - r.slope * (t[i] - tm);
+    rr += res[i] * res[i];
+  }
+  r.tau_int = integrated_autocorrelation_time(res);
+  const double tau = 2.0 * r.tau_int;  // the safety factor of ls_interval (FIT_TAU_SAFETY)
+  r.n_corr = static_cast<std::size_t>(std::floor(static_cast<double>(n) / tau));
+  const double dof_samples = static_cast<double>(n) - 2.0 * tau;
+  if (r.n_corr < 3 || !(dof_samples > 0)) return r;
+  const double s2 = rr / dof_samples;
+  const double var = s2 * (static_cast<double>(n) / static_cast<double>(r.n_corr)) / sxx;
+  r.half_width = student_t975(r.n_corr - 2) * std::sqrt(var);
+  return r;
+}
+
+TrendInterval linear_trend_interval(std::span<const double> t, std::span<const double> y, double t0, double t1) {
+  if (t.size() != y.size()) throw std::invalid_argument("linear_trend_interval: t and y differ in length");
+  std::vector<double> tw, yw;
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (t[i] >= t0 && t[i] <= t1) tw.push_back(t[i]), yw.push_back(y[i]);
+  return linear_trend_interval(tw, yw);
+}
+
+const char* steadiness_text(Steadiness s) {
+  switch (s) {
+    case Steadiness::yes: return "yes";
+    case Steadiness::no: return "no";
+    case Steadiness::unknown: break;
+  }
+  return "n/a";
+}
+
+Steadiness component_steadiness(const TrendInterval& c, double scale) {
+  if (!std::isfinite(c.slope) || !std::isfinite(c.span) || !std::isfinite(scale)) return Steadiness::unknown;
+  const double drift = std::abs(c.slope) * c.span;
+  if (drift <= kSteadyDriftFraction * std::abs(scale)) return Steadiness::yes;
+  if (!std::isfinite(c.half_width)) return Steadiness::unknown;
+  return drift > c.half_width * c.span ? Steadiness::no : Steadiness::yes;
+}
+
+Steadiness window_steadiness(const TrendInterval& fc, const TrendInterval& ff) {
+  if (!std::isfinite(fc.mean) || !std::isfinite(ff.mean)) return Steadiness::unknown;
+  const double scale = std::max(std::abs(fc.mean), std::abs(ff.mean));
+  const Steadiness a = component_steadiness(fc, scale), b = component_steadiness(ff, scale);
+  if (a == Steadiness::no || b == Steadiness::no) return Steadiness::no;
+  if (a == Steadiness::unknown || b == Steadiness::unknown) return Steadiness::unknown;
+  return Steadiness::yes;
 }
 
 }  // namespace cc::drivers

@@ -39,4 +39,35 @@ MeanInterval block_mean_interval(std::span<const double> y);
 // The interval of the samples with t0 <= t <= t1 (as steady_stats selects them).
 MeanInterval block_mean_interval(std::span<const double> t, std::span<const double> y, double t0, double t1);
 
+// Least-squares slope of y(t) with a 95 % interval for autocorrelated residuals (the same estimator as
+// validation/cutlib.py ls_interval, docs/numerics.md §5.5): fit y = a + b (t - t_mean), residuals r,
+//   tau = 2 tau_int(r)  (the factor makes up for the low bias of tau_int, about 10 tau^2 / N),
+//   n_c = floor(N / tau) whole correlation times (nearly independent pieces),
+//   sigma^2 = r.r / (N - 2 tau),  var(b) = sigma^2 (N / n_c) / sum (t - t_mean)^2,
+//   half-width = t_{0.975, n_c - 2} sqrt(var(b)).
+// No interval (NaN) when n_c < 3; any non-finite sample or fewer than 3 samples: everything NaN.
+struct TrendInterval {
+  double slope = std::numeric_limits<double>::quiet_NaN();       // [unit of y per unit of t]
+  double half_width = std::numeric_limits<double>::quiet_NaN();  // 95 %: slope +- half_width
+  double mean = std::numeric_limits<double>::quiet_NaN();        // mean of y
+  double span = std::numeric_limits<double>::quiet_NaN();        // t_last - t_first [unit of t]
+  double tau_int = std::numeric_limits<double>::quiet_NaN();     // of the residuals [samples]
+  std::size_t n = 0;                                              // samples
+  std::size_t n_corr = 0;                                         // n_c
+};
+TrendInterval linear_trend_interval(std::span<const double> t, std::span<const double> y);
+// The same over the samples with t0 <= t <= t1.
+TrendInterval linear_trend_interval(std::span<const double> t, std::span<const double> y, double t0, double t1);
+
+// Is a window mean a steady value? (docs/numerics.md §5.5) A component drifts when its drift over the
+// window, |slope| x span, is larger than BOTH kSteadyDriftFraction of `scale` (the force's magnitude,
+// max(|mean Fc|, |mean Ff|)) AND its own 95 % interval (half_width x span), i.e. the drift is both
+// material and resolved. unknown: not drifting by the estimate, but larger than the fraction with no
+// interval to judge it. The window is steady (yes) when no component drifts or is unknown.
+enum class Steadiness { yes, no, unknown };
+inline constexpr double kSteadyDriftFraction = 0.02;
+const char* steadiness_text(Steadiness s);  // "yes", "no", "n/a"
+Steadiness component_steadiness(const TrendInterval& c, double scale);
+Steadiness window_steadiness(const TrendInterval& fc, const TrendInterval& ff);
+
 }  // namespace cc::drivers

@@ -59,8 +59,14 @@ constexpr Column kColumns[] = {
     {"depth_of_cut_error_um", "depth-of-cut error [um]", 1},
     {"rake_standoff_dx", "rake stand-off [dx]", 2},
     {"T_interface_max_K", "peak interface T [K]", 0},
+    {"Fc_slope_N_per_ms", "Fc slope [N/ms]", 0},
+    {"Fc_slope_ci95_N_per_ms", "Fc slope 95% CI +- [N/ms]", 0},
+    {"Ff_slope_N_per_ms", "Ff slope [N/ms]", 0},
+    {"Ff_slope_ci95_N_per_ms", "Ff slope 95% CI +- [N/ms]", 0},
+    {"steady", "steady", 0},
 };
-constexpr std::size_t kNumericColumns = std::size(kColumns) - 1;
+// model first and steady last are text; the numeric columns lie between
+constexpr std::size_t kNumericColumns = std::size(kColumns) - 2;
 constexpr std::size_t kParticlesColumn = 9;  // index of n_particles among the numeric columns
 
 std::vector<double> numeric_values(const ComparisonRow& r) {
@@ -80,7 +86,11 @@ std::vector<double> numeric_values(const ComparisonRow& r) {
           static_cast<double>(std::max(r.Fc_block_samples, r.Ff_block_samples)),
           r.depth_of_cut_error_um,
           r.rake_standoff_dx,
-          r.T_interface_max_K};
+          r.T_interface_max_K,
+          r.Fc_slope_N_per_ms,
+          r.Fc_slope_ci95_N_per_ms,
+          r.Ff_slope_N_per_ms,
+          r.Ff_slope_ci95_N_per_ms};
 }
 
 std::string fmt_fixed(double v, int precision, const char* nan_text) {
@@ -103,6 +113,7 @@ std::vector<std::vector<std::string>> human_cells(std::span<const ComparisonRow>
     for (std::size_t i = 0; i < kNumericColumns; ++i) {
       line.push_back(fmt_fixed(v[i], kColumns[i + 1].precision, nan_text));
     }
+    line.emplace_back(steadiness_text(r.steady));
     cells.push_back(line);
   }
   return cells;
@@ -148,6 +159,8 @@ std::string comparison_csv(std::span<const ComparisonRow> rows) {
       }
       out += buf;
     }
+    out += ',';
+    out += steadiness_text(r.steady);
     out += '\n';
   }
   return out;

@@ -10,13 +10,17 @@
 // Table formats (units in the column names):
 //   CSV       header: model,cf,Fc_mean_N,Fc_std_N,Ff_mean_N,Ff_std_N,chip_thickness_mm,
 //             chip_length_mm,contact_length_mm,max_penetration_um,n_particles,wall_s,Fc_ci95_N,Ff_ci95_N,
-//             ci_block_samples,depth_of_cut_error_um,rake_standoff_dx,T_interface_max_K (ci95: mean +- this is
+//             ci_block_samples,depth_of_cut_error_um,rake_standoff_dx,T_interface_max_K,Fc_slope_N_per_ms,
+//             Fc_slope_ci95_N_per_ms,Ff_slope_N_per_ms,Ff_slope_ci95_N_per_ms,steady (ci95: mean +- this is
 //             the 95 % confidence interval; ci_block_samples: the larger of the Fc and Ff block lengths;
 //             T_interface_max_K: the hottest workpiece particle in contact with the tool over the run, thermal
-//             runs only)
+//             runs only; slopes: least-squares drift of the force over the steady window [N/ms] with its 95 %
+//             half-width; steady: yes / no / n/a by the rule of docs/numerics.md §5.5)
 //             NaN is written as "nan" (cf of the SPH tool, metrics not measured).
 //   Markdown  "| model | CF | Fc mean [N] | Fc std [N] | ... |", NaN shown as "n/a".
 //   text      fixed-width columns for stdout, NaN shown as "-".
+#include "drivers/block_stats.hpp"
+
 #include <cstddef>
 #include <limits>
 #include <span>
@@ -54,6 +58,12 @@ struct ComparisonRow {
   long Fc_block_samples = 0, Ff_block_samples = 0;
   double depth_of_cut_error_um = nan;
   double rake_standoff_dx = nan;
+  // Stationarity of the steady window (drivers/block_stats.hpp linear_trend_interval, docs/numerics.md
+  // §5.5): least-squares slopes of Fc and Ff over the window with their 95 % half-widths [N/ms], and the
+  // verdict: is the window mean a steady value?
+  double Fc_slope_N_per_ms = nan, Fc_slope_ci95_N_per_ms = nan;
+  double Ff_slope_N_per_ms = nan, Ff_slope_ci95_N_per_ms = nan;
+  Steadiness steady = Steadiness::unknown;
 };
 
 // The run's summary of the mean forces for the console, e.g. "Fc 850.1 N, Ff 12.3 N", or, where a

@@ -237,6 +237,24 @@ void write_solver_statistics(RunWriter& out, const cc::sph::Solver& solver) {
   set_if_finite(out, "rho_ratio_max_seen", de.max_ratio);
 }
 
+// Stationarity of the steady window (docs/numerics.md §5.5): the slopes of Fc and Ff with their 95 %
+// intervals [N/ms] and the verdict, into the row and the file's root attributes.
+void write_window_trend(RunWriter& out, ComparisonRow& row, const ForceSeries& f, double t0, double t1) {
+  const TrendInterval tc = linear_trend_interval(f.t_s, f.Fc_N, t0, t1);
+  const TrendInterval tf = linear_trend_interval(f.t_s, f.Ff_N, t0, t1);
+  constexpr double per_ms = 1e-3;  // N/s -> N/ms
+  row.Fc_slope_N_per_ms = tc.slope * per_ms;
+  row.Fc_slope_ci95_N_per_ms = tc.half_width * per_ms;
+  row.Ff_slope_N_per_ms = tf.slope * per_ms;
+  row.Ff_slope_ci95_N_per_ms = tf.half_width * per_ms;
+  row.steady = window_steadiness(tc, tf);
+  set_if_finite(out, "Fc_slope_N_per_ms", row.Fc_slope_N_per_ms);
+  set_if_finite(out, "Fc_slope_ci95_N_per_ms", row.Fc_slope_ci95_N_per_ms);
+  set_if_finite(out, "Ff_slope_N_per_ms", row.Ff_slope_N_per_ms);
+  set_if_finite(out, "Ff_slope_ci95_N_per_ms", row.Ff_slope_ci95_N_per_ms);
+  if (row.steady_samples > 0) out.set_attribute("steady", std::string(steadiness_text(row.steady)));
+}
+
 // The steady-window statistics of the force series into the row and the file: means, standard
 // deviations and 95 % confidence intervals by block averaging (drivers/block_stats.hpp).
 void write_window_statistics(RunWriter& out, ComparisonRow& row, const ForceSeries& f, const SceneSetup& scene) {
@@ -258,6 +276,7 @@ void write_window_statistics(RunWriter& out, ComparisonRow& row, const ForceSeri
   set_if_finite(out, "Ff_ci95_N", jf.half_width);
   if (ic.block_length > 0) out.set_attribute("Fc_ci95_block_samples", static_cast<long>(ic.block_length));
   if (jf.block_length > 0) out.set_attribute("Ff_ci95_block_samples", static_cast<long>(jf.block_length));
+  write_window_trend(out, row, f, t0, t1);
 }
 
 // Chip thickness, chip length, contact length and rake stand-off of the final state.

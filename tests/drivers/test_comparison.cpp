@@ -60,6 +60,8 @@ std::vector<ComparisonRow> sample_rows() {
   fe.cf = 0.17;
   fe.T_interface_max_K = 612.5;  // a thermal run's peak tool-chip interface temperature [K]
   fe.max_penetration_um = 0.75;
+  fe.Fc_slope_N_per_ms = 40.0;
+  fe.steady = cc::drivers::Steadiness::yes;
   return {sph, fe};
 }
 
@@ -120,10 +122,14 @@ TEST(ComparisonTable, CsvHeaderUnitsAndValues) {
   EXPECT_EQ(lines[0],
             "model,cf,Fc_mean_N,Fc_std_N,Ff_mean_N,Ff_std_N,chip_thickness_mm,chip_length_mm,"
             "contact_length_mm,max_penetration_um,n_particles,wall_s,Fc_ci95_N,Ff_ci95_N,ci_block_samples,"
-            "depth_of_cut_error_um,rake_standoff_dx,T_interface_max_K");
+            "depth_of_cut_error_um,rake_standoff_dx,T_interface_max_K,Fc_slope_N_per_ms,Fc_slope_ci95_N_per_ms,"
+            "Ff_slope_N_per_ms,Ff_slope_ci95_N_per_ms,steady");
   const auto sph = split(lines[1], ','), fe = split(lines[2], ',');
-  ASSERT_EQ(sph.size(), 18u);
-  ASSERT_EQ(fe.size(), 18u);
+  ASSERT_EQ(sph.size(), 23u);
+  ASSERT_EQ(fe.size(), 23u);
+  EXPECT_EQ(sph[22], "n/a");  // steadiness not set: unknown
+  EXPECT_EQ(fe[22], "yes");
+  EXPECT_EQ(std::stod(fe[18]), 40.0);  // Fc slope [N/ms]
   EXPECT_EQ(sph[17], "nan");  // no thermal mode: no interface temperature
   EXPECT_EQ(std::stod(fe[17]), 612.5);
   EXPECT_EQ(std::stod(sph[12]), 12.5);  // the confidence half-width and its block length
@@ -147,10 +153,11 @@ TEST(ComparisonTable, MarkdownAndTextLayout) {
   EXPECT_NE(md[0].find("chip thickness [mm]"), std::string::npos);
   EXPECT_NE(md[0].find("max penetration [um]"), std::string::npos);
   for (const auto& l : md) {
-    EXPECT_EQ(split(l, '|').size(), 20u) << l;  // 18 cells between 19 pipes
+    EXPECT_EQ(split(l, '|').size(), 25u) << l;  // 23 cells between 24 pipes
   }
   EXPECT_NE(md[2].find("| SPH.NO.F | n/a | 612.3 |"), std::string::npos) << md[2];
   EXPECT_NE(md[3].find("| FE CF=0.17 | 0.17 |"), std::string::npos) << md[3];
+  EXPECT_NE(md[3].find("| 40 | n/a | n/a | n/a | yes |"), std::string::npos) << md[3];  // slopes, steady last
 
   const auto txt = split_lines(comparison_text(rows));
   ASSERT_EQ(txt.size(), 4u);  // header, rule, 2 rows
