@@ -93,6 +93,12 @@ PASS, FAIL, NOT_CHECKED = "PASS", "FAIL", "NOT CHECKED"
 # A comparison whose outcome flips inside the 95 % intervals of the numbers compared (see "Significance"
 # above and docs/numerics.md §5.4).
 NOT_RESOLVED = "NOT RESOLVED"
+# A comparison that uses a window mean whose window is not shown steady (trend_estimate, window_steadiness;
+# docs/numerics.md §5.5): the mean depends on where the window lies, so it is neither PASS nor FAIL.
+NOT_STEADY = "NOT STEADY"
+# window_steadiness: a component drifts when |slope| x span exceeds this fraction of the force's magnitude
+# AND its own 95 % interval (as drivers/block_stats.hpp kSteadyDriftFraction).
+STEADY_DRIFT_FRACTION = 0.02
 SIGNIFICANCE_RULE = ("Significance (claims 2, 4): each comparison is judged on 95 % intervals (difference of two runs: "
                      "sqrt(h_a^2 + h_b^2)); PASS if the whole interval satisfies it, FAIL if none of it does, else "
                      "NOT RESOLVED; no interval -> NOT RESOLVED (docs/numerics.md 5.4).")
@@ -273,6 +279,52 @@ def ls_interval(X, y, g):
     return hw[0] if np.ndim(g) == 1 else hw
 
 
+def trend_estimate(t, y):
+    """Least-squares slope of y(t) over the samples given [unit of y per s] with its 95 % half-width for
+    autocorrelated residuals: ls_interval on the design [t - t_mean, 1] (the driver's linear_trend_interval,
+    drivers/block_stats.hpp). Returns dict(slope, half_width, mean, span, n); NaN where undefined (fewer than
+    3 samples, a non-finite one; half_width also with fewer than 3 correlation times)."""
+    t = np.asarray(t, dtype=float).reshape(-1)
+    y = np.asarray(y, dtype=float).reshape(-1)
+    nan = float("nan")
+    out = {"slope": nan, "half_width": nan, "mean": nan, "span": nan, "n": int(y.size)}
+    if t.size != y.size or y.size < 3 or not (np.all(np.isfinite(t)) and np.all(np.isfinite(y))):
+        return out
+    X = np.column_stack([t - t.mean(), np.ones_like(t)])
+    out.update({"mean": float(y.mean()), "span": float(t[-1] - t[0])})
+    if not np.any(X[:, 0] != 0.0):
+        return out
+    beta, *_ = np.linalg.lstsq(X, y, rcond=None)
+    out["slope"] = float(beta[0])
+    out["half_width"] = ls_interval(X, y, np.array([1.0, 0.0]))
+    return out
+
+
+def component_steadiness(tr, scale):
+    """'yes' / 'no' / 'n/a' for one component's trend_estimate against the force scale [N]: 'no' when the drift
+    |slope| x span is larger than both STEADY_DRIFT_FRACTION x scale and its 95 % interval (a material and
+    resolved drift); 'n/a' when it is larger than the fraction but has no interval; else 'yes'."""
+    vals = (tr["slope"], tr["span"], scale)
+    if not all(math.isfinite(v) for v in vals):
+        return "n/a"
+    drift = abs(tr["slope"]) * tr["span"]
+    if drift <= STEADY_DRIFT_FRACTION * abs(scale):
+        return "yes"
+    if not math.isfinite(tr["half_width"]):
+        return "n/a"
+    return "no" if drift > tr["half_width"] * tr["span"] else "yes"
+
+
+def window_steadiness(tr_c, tr_f):
+    """The window's verdict from the Fc and Ff trend_estimate()s (the driver's window_steadiness): 'no' if a
+    component drifts, else 'n/a' if one is undecided, else 'yes'. The scale is max(|mean Fc|, |mean Ff|)."""
+    if not (math.isfinite(tr_c["mean"]) and math.isfinite(tr_f["mean"])):
+        return "n/a"
+    scale = max(abs(tr_c["mean"]), abs(tr_f["mean"]))
+    v = (component_steadiness(tr_c, scale), component_steadiness(tr_f, scale))
+    return "no" if "no" in v else ("n/a" if "n/a" in v else "yes")
+
+
 def fallback_mean_interval(y):
     """The conservative 95 % half-width of the mean of y where block averaging has fewer than CI_MIN_BLOCKS
     blocks (the driver then writes none): each of the driver's blocks (b = ceil(5 tau_int) samples, long
@@ -294,8 +346,15 @@ class Estimate:
     """A number (a mean force [N], a time [s], ...) with its 95 % half-width (same unit; NaN: none) and where
     the half-width comes from (``source``, printed with the verdicts)."""
 
-    def __init__(self, value, ci95=float("nan"), source=""):
+    def __init__(self, value, ci95=float("nan"), source="", steady=None):
         self.value, self.ci95, self.source = float(value), float(ci95), source
+        # is the window of this mean steady? 'yes' / 'no' / 'n/a' (window_steadiness), None: not assessed
+        self.steady = steady
+
+    @property
+    def not_steady(self):
+        """True when the window was assessed and not shown steady ('no' or 'n/a')."""
+        return self.steady is not None and self.steady != "yes"
 
     @property
     def has_ci(self):
@@ -700,10 +759,10 @@ def _fmt(v):
 
 
 def all_of(verdicts):
-    """The verdict of 'all of these hold': any FAIL -> FAIL; else any NOT RESOLVED -> NOT RESOLVED; else any
-    NOT CHECKED -> NOT CHECKED; else PASS (also for no verdicts)."""
+    """The verdict of 'all of these hold': any FAIL -> FAIL; else any NOT STEADY -> NOT STEADY; else any NOT
+    RESOLVED -> NOT RESOLVED; else any NOT CHECKED -> NOT CHECKED; else PASS (also for no verdicts)."""
     verdicts = list(verdicts)
-    for v in (FAIL, NOT_RESOLVED, NOT_CHECKED):
+    for v in (FAIL, NOT_STEADY, NOT_RESOLVED, NOT_CHECKED):
         if v in verdicts:
             return v
     return PASS
@@ -756,6 +815,18 @@ def verdict_inside(x, hw, lo, hi):
     if x + hw < lo or x - hw > hi:
         return FAIL
     return NOT_RESOLVED
+
+
+def if_steady(verdict, *estimates):
+    """``verdict``, or NOT_STEADY when any of the estimates it judges is a mean over a window not shown steady
+    (Estimate.not_steady): such a mean depends on where the window lies (docs/numerics.md §5.5)."""
+    return NOT_STEADY if any(e is not None and e.not_steady for e in estimates) else verdict
+
+
+def _steady_detail(named):
+    """'; not steady: label (steady no)' for the estimates whose window is not shown steady, else ''."""
+    bad = ["%s (steady %s)" % (label, e.steady) for label, e in named if e is not None and e.not_steady]
+    return ("; window NOT STEADY for " + ", ".join(bad)) if bad else ""
 
 
 def _ci_detail(named):
@@ -832,10 +903,11 @@ def check_claim2(fc_sph, fc_cf0, fc_cf017, reference=None, tol=APPROX_EQUAL_REL)
         parts.append(_missing("2a", "Fc grows from CF=0 to CF=0.17", "CF=0 or CF=0.17 force"))
     else:
         d, h = y.value - z.value, diff_ci(y.ci95, z.ci95)
-        parts.append(Check("2a", "Fc grows from CF=0 to CF=0.17", verdict_greater(d, h),
+        parts.append(Check("2a", "Fc grows from CF=0 to CF=0.17", if_steady(verdict_greater(d, h), z, y),
                            {"Fc_cf0_N": z.value, "Fc_cf017_N": y.value,
                             "ratio": y.value / z.value if z.value else float("nan"), "diff_N": d, "diff_ci95_N": h},
-                           detail=_ci_detail([("CF=0", z, 1, "N"), ("CF=0.17", y, 1, "N")])))
+                           detail=_ci_detail([("CF=0", z, 1, "N"), ("CF=0.17", y, 1, "N")])
+                           + _steady_detail([("CF=0", z), ("CF=0.17", y)])))
     if z is None or s is None:
         parts.append(_missing("2b", "CF=0 and SPH.NO.F agree", "CF=0 or SPH.NO.F force"))
     else:
@@ -843,10 +915,11 @@ def check_claim2(fc_sph, fc_cf0, fc_cf017, reference=None, tol=APPROX_EQUAL_REL)
         ref = max(abs(s.value), abs(z.value))
         lo, hi = _lo_hi(d, h, ref) if ref else (float("nan"), float("nan"))
         parts.append(Check("2b", "CF=0 and SPH.NO.F agree (within %g %%)" % (tol * 100),
-                           verdict_within(d, h, tol * ref),
+                           if_steady(verdict_within(d, h, tol * ref), s, z),
                            {"Fc_sph_N": s.value, "Fc_cf0_N": z.value, "rel_diff": rel_diff(s.value, z.value),
                             "rel_diff_ci95": "%.3g-%.3g" % (lo, hi)},
-                           detail=_ci_detail([("SPH.NO.F", s, 1, "N"), ("CF=0", z, 1, "N")])))
+                           detail=_ci_detail([("SPH.NO.F", s, 1, "N"), ("CF=0", z, 1, "N")])
+                           + _steady_detail([("SPH.NO.F", s), ("CF=0", z)])))
     if reference is None:
         parts.append(_missing("2c", "CF=0 and SPH.NO.F agree with the experiment", "experimental value and band"))
     elif z is None or s is None:
@@ -854,19 +927,22 @@ def check_claim2(fc_sph, fc_cf0, fc_cf017, reference=None, tol=APPROX_EQUAL_REL)
     elif reference["kind"] == "experiment":
         e = reference["value"]
         r0, rs = rel_diff(z.value, e, e), rel_diff(s.value, e, e)
-        v = all_of([verdict_within(z.value - e, z.ci95, tol * abs(e)), verdict_within(s.value - e, s.ci95, tol * abs(e))])
+        v = if_steady(all_of([verdict_within(z.value - e, z.ci95, tol * abs(e)),
+                              verdict_within(s.value - e, s.ci95, tol * abs(e))]), z, s)
         parts.append(Check("2c", "CF=0 and SPH.NO.F agree with the EXPERIMENT (within %g %% of %.4g N)"
                            % (tol * 100, e), v, {"Fc_exp_N": e, "rel_diff_cf0": r0, "rel_diff_sph": rs},
                            detail="source: " + reference.get("source", "experiment") + "; experiment taken as "
-                           "exact; " + _ci_detail([("CF=0", z, 1, "N"), ("SPH.NO.F", s, 1, "N")])))
+                           "exact; " + _ci_detail([("CF=0", z, 1, "N"), ("SPH.NO.F", s, 1, "N")])
+                           + _steady_detail([("CF=0", z), ("SPH.NO.F", s)])))
     else:
         (l0, h0), (ls, hs) = reference["cf0"], reference["sph"]
-        v = all_of([verdict_inside(z.value, z.ci95, l0, h0), verdict_inside(s.value, s.ci95, ls, hs)])
+        v = if_steady(all_of([verdict_inside(z.value, z.ci95, l0, h0), verdict_inside(s.value, s.ci95, ls, hs)]), z, s)
         what = reference.get("what", "")
         parts.append(Check("2c", "no experimental value: CF=0 in [%.4g, %.4g] N and SPH.NO.F in [%.4g, %.4g] N, "
                            "the ANALYTICAL band (not experimental)" % (l0, h0, ls, hs), v,
                            {"Fc_cf0_N": z.value, "ci95_cf0_N": z.ci95, "Fc_sph_N": s.value, "ci95_sph_N": s.ci95},
-                           detail=(what + "; " if what else "") + _ci_detail([("CF=0", z, 1, "N"), ("SPH.NO.F", s, 1, "N")])))
+                           detail=(what + "; " if what else "") + _ci_detail([("CF=0", z, 1, "N"), ("SPH.NO.F", s, 1, "N")])
+                           + _steady_detail([("CF=0", z), ("SPH.NO.F", s)])))
     return _combine("claim2", text, parts)
 
 

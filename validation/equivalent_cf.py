@@ -93,6 +93,13 @@ def verdict(cf_values):
     return ("equivalent" if spread <= AGREE_CF + 1e-12 else "not equivalent"), spread
 
 
+def not_steady_runs(labelled):
+    """The labels of the runs whose steady window is not shown steady: the driver's root attribute `steady`
+    (docs/numerics.md §5.5) is not 'yes' ('no', 'n/a', or absent in a file written before it existed)."""
+    return ["%s: steady %s" % (label, a.get("steady", "not measured")) for label, a in labelled
+            if str(a.get("steady", "")) != "yes"]
+
+
 def _num(attrs, key):
     return cclib.finite(attrs.get(key))
 
@@ -118,6 +125,9 @@ def analyse(runs):
             per[name]["target"] = target
             per[name]["target_ci"] = _num(r.attrs, ci_key) if ci_key else None
         v, spread = verdict([per[q[2]]["cf"] if per[q[2]] else None for q in QUANTITIES])
+        unsteady = not_steady_runs([(label, r.attrs)] + [("FE CF=%g" % cf, a) for cf, a in fe])
+        if unsteady:  # a mean of a window not shown steady depends on the window: no verdict on it
+            v = "not steady (%s)" % ", ".join(unsteady)
         out.append((label, r.attrs, per, v, spread))
     return {"fe": fe, "sph": out, "cfs": cfs}
 
@@ -173,7 +183,9 @@ def report_section(a):
     lines += ["", "### SPH.NO.F and the CF at which the FE tool matches it", "",
               "CF: linear interpolation between the sampled CFs; [lo, hi]: where the FE mean lies within the "
               "combined 95 %% confidence half-width of the two means; no interval for the chip thickness (no CI). "
-              "Equivalent = all three CFs exist and agree within %.2f." % AGREE_CF, ""]
+              "Equivalent = all three CFs exist and agree within %.2f; not steady = the window of the SPH.NO.F run or "
+              "of an FE run is not shown steady (root attribute `steady`, docs/numerics.md §5.5), so no verdict."
+              % AGREE_CF, ""]
     rows = []
     for label, at, per, v, spread in a["sph"]:
         rows.append([label] + [_value_cell(at, q[0], q[1], q[3]) for q in QUANTITIES]

@@ -251,7 +251,7 @@ def analysed(result, model_keys, needed):
     return [m for m in (result["models"].get(k) for k in model_keys) if m is not None and needed in m]
 
 
-VERDICTS = ("PASS", "FAIL", "NOT RESOLVED", "NOT CHECKED")  # cutlib.PASS, FAIL, NOT_RESOLVED, NOT_CHECKED
+VERDICTS = ("PASS", "FAIL", "NOT STEADY", "NOT RESOLVED", "NOT CHECKED")  # cutlib.PASS, FAIL, NOT_STEADY, ...
 
 
 def verdict_counts(claims):

@@ -15,6 +15,7 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 if HERE not in sys.path:
     sys.path.insert(0, HERE)
+import cutlib  # noqa: E402
 
 ORTHO = {"speed_m_min": 800.0, "feed_mm": 0.4, "rake_deg": 17.5, "clearance_deg": 7.0, "width_mm": 4.0,
          "length_mm": 3.0, "height_mm": 1.0}
@@ -169,6 +170,9 @@ def write_orthogonal(out_dir, resolution=4, variant="pass", t_end=0.2e-3, frame_
             a["status"] = status
         a["Fc_mean_N"] = float(finf)
         a["chip_length_m"] = float(clen)
+        # the driver's stationarity verdict over its window (the second half of the run)
+        w = (t >= t_end / 2) & (t <= t_end)
+        a["steady"] = cutlib.window_steadiness(cutlib.trend_estimate(t[w], fc[w]), cutlib.trend_estimate(t[w], ff[w]))
         _more_attrs(a, attrs, key)
         name = "orthogonal_%s.h5" % ("sph" if key[0] == "sph" else "fem_cf%g" % key[1])
         p = os.path.join(out_dir, name)

@@ -14,6 +14,7 @@ Exit codes: 0 ok; 1 a check the user asked to enforce failed (--strict: every cl
 figures; the claims are printed but not enforced); 2 bad input (no driver, unreadable or non-contract files,
 bad experiment CSV, bad options).
 """
+import math
 import os
 import sys
 
@@ -90,6 +91,11 @@ def analyse_model(run, opts):
     # block averaging, else the stated fallback); the block averaging alone, for the cross-check
     inside = w.mask(t)
     res["Fc_est"], res["Ff_est"] = cutlib.mean_estimate(fc[inside]), cutlib.mean_estimate(ff[inside])
+    # is the window steady? slopes of Fc and Ff over it (docs/numerics.md §5.5); a claim that uses a mean of a
+    # window not shown steady is NOT STEADY, never PASS or FAIL
+    res["Fc_trend"], res["Ff_trend"] = cutlib.trend_estimate(t[inside], fc[inside]), cutlib.trend_estimate(t[inside], ff[inside])
+    res["steady"] = cutlib.window_steadiness(res["Fc_trend"], res["Ff_trend"])
+    res["Fc_est"].steady = res["Ff_est"].steady = res["steady"]
     res["Fc_block"], res["Ff_block"] = cutlib.block_mean_interval(fc[inside]), cutlib.block_mean_interval(ff[inside])
     try:
         res["fit"] = cutlib.fit_saturating_exp(t, fc)
@@ -146,7 +152,8 @@ def analyse_model(run, opts):
 # the driver's own summary numbers (optional attributes), cross-checked against this independent analysis
 DRIVER_NUMBERS = ("Fc_mean_N", "Ff_mean_N", "Fc_ci95_N", "Ff_ci95_N", "Fc_ci95_block_samples",
                   "Ff_ci95_block_samples", "chip_thickness_m", "chip_length_m", "steady_window_start_s",
-                  "steady_window_end_s")
+                  "steady_window_end_s", "Fc_slope_N_per_ms", "Fc_slope_ci95_N_per_ms", "Ff_slope_N_per_ms",
+                  "Ff_slope_ci95_N_per_ms")
 
 
 def crosscheck_rows(result):
@@ -163,6 +170,10 @@ def crosscheck_rows(result):
                 "chip_length_m": (m.get("chip") or {}).get("length_m"),
                 "steady_window_start_s": m["window"].t0 if m.get("window") else None,
                 "steady_window_end_s": m["window"].t1 if m.get("window") else None}
+        for q in ("Fc", "Ff"):  # N/s -> N/ms
+            tr = m.get(q + "_trend") or {}
+            mine[q + "_slope_N_per_ms"] = tr.get("slope", float("nan")) * 1e-3 if tr else None
+            mine[q + "_slope_ci95_N_per_ms"] = tr.get("half_width", float("nan")) * 1e-3 if tr else None
         for k in DRIVER_NUMBERS:
             if k in d:
                 v = mine.get(k)
@@ -258,8 +269,17 @@ def model_rows(result):
                      cclib.num(m["run"].attr("contact_length_m"), "%.3f", 1e3, "-"),
                      "%.2f" % (m.get("standoff") or {}).get("median_dx", float("nan")),
                      cclib.num(m.get("corner_dy"), "%.3f", 1e3, "-"),
-                     cclib.num(m["run"].attr("wall_s"), "%.3g")))
+                     cclib.num(m["run"].attr("wall_s"), "%.3g"),
+                     slope_cell(m.get("Fc_trend")), m.get("steady", "n/a")))
     return rows
+
+
+def slope_cell(tr):
+    """'slope +- half-width' of a trend_estimate in N/ms ('-' where undefined)."""
+    if not tr or not math.isfinite(tr["slope"]):
+        return "-"
+    hw = tr["half_width"]
+    return "%+.0f" % (tr["slope"] * 1e-3) + (" +- %.0f" % (hw * 1e-3) if math.isfinite(hw) else " (no CI)")
 
 
 def ci_cell(e):
@@ -272,7 +292,7 @@ def ci_cell(e):
 MODEL_HEADER = ("model", "res", "particles", "window [ms]", "Fc mean+-std [N]", "Fc mean 95 % CI [N]", "fit F_inf [N]",
                 "fit tau [ms]",
                 "Ff mean+-std [N]", "Merchant/L-S Fc [N]", "band (analytical) [N]", "chip t / L [mm]", "contact (driver) [mm]", "rake standoff [dx]",
-                "corner dy [mm]", "wall [s]")
+                "corner dy [mm]", "wall [s]", "Fc slope [N/ms]", "steady")
 
 
 def make_figures(result, fig_dir, colour_field="von_mises_Pa", tag=""):

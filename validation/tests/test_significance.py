@@ -154,7 +154,7 @@ class CombineTest(unittest.TestCase):
         n = pipeline.verdict_counts(claims)
         self.assertEqual(n["claims"][NR], 1)
         self.assertEqual(n["claims"][F], 1)
-        self.assertEqual(n["parts"], {P: 1, F: 1, NR: 1, NC: 0})
+        self.assertEqual(n["parts"], {P: 1, F: 1, cutlib.NOT_STEADY: 0, NR: 1, NC: 0})
         self.assertIn("1 NOT RESOLVED", pipeline.counts_line(claims))
 
 
