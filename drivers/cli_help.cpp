@@ -9,6 +9,7 @@
 
 #include "cutcompare_git.hpp"
 #include "cutcompare_version.hpp"
+#include "drivers/text.hpp"
 
 namespace cc::drivers {
 
@@ -114,38 +115,6 @@ std::string option_value_name(const OptionSpec& s) {
     case OptionKind::Path: return "PATH";
   }
   return "";
-}
-
-std::string wrap(const std::string& text, std::size_t width, std::size_t indent, std::size_t first_column) {
-  std::string out;
-  std::size_t col = first_column;
-  bool line_empty = true;
-  std::istringstream paragraphs(text);
-  bool first_paragraph = true;
-  for (std::string para; std::getline(paragraphs, para);) {
-    if (!first_paragraph) {
-      out += "\n" + std::string(indent, ' ');
-      col = indent;
-      line_empty = true;
-    }
-    first_paragraph = false;
-    std::istringstream words(para);
-    for (std::string w; words >> w;) {
-      if (!line_empty && col + 1 + w.size() > width) {
-        out += "\n" + std::string(indent, ' ');
-        col = indent;
-        line_empty = true;
-      }
-      if (!line_empty) {
-        out += ' ';
-        ++col;
-      }
-      out += w;
-      col += w.size();
-      line_empty = false;
-    }
-  }
-  return out;
 }
 
 std::size_t terminal_width() {

@@ -25,9 +25,6 @@ std::string option_description(const OptionSpec& s);
 // The value placeholder after the name: "X", "N", "a|b|c", "X[,X...]", "PATH", "" for a flag.
 std::string option_value_name(const OptionSpec& s);
 
-// `text` broken into lines of at most `width` columns (longer words stay whole), every line after the
-// first indented by `indent` blanks, the first continuing at column `first_column`.
-std::string wrap(const std::string& text, std::size_t width, std::size_t indent, std::size_t first_column = 0);
 // The width --help wraps to: COLUMNS when it holds a number, else the terminal of stdout, else 100;
 // at least 40.
 std::size_t terminal_width();

@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "drivers/text.hpp"
+
 namespace cc::drivers {
 
 SeriesStats steady_stats(std::span<const double> t, std::span<const double> y, double t0,
@@ -189,28 +191,101 @@ std::string comparison_markdown(std::span<const ComparisonRow> rows) {
   return out;
 }
 
+namespace {
+
+// The console table's footnotes: one number per distinct text, in the order they are first used.
+class Footnotes {
+ public:
+  std::string mark(const std::string& text) {
+    auto it = std::find(texts_.begin(), texts_.end(), text);
+    if (it == texts_.end()) it = texts_.insert(texts_.end(), text);
+    return " [" + std::to_string(it - texts_.begin() + 1) + "]";
+  }
+  const std::vector<std::string>& texts() const { return texts_; }
+
+ private:
+  std::vector<std::string> texts_;
+};
+
+// Why a window mean has no 95 % interval (block_stats.hpp: the blocks are 5 correlation times long,
+// and an interval needs 4 of them).
+std::string missing_interval(const ComparisonRow& r, const char* force, double mean, long block_samples) {
+  const std::string who = r.model + " " + force + ": ";
+  if (r.steady_samples == 0) return who + "no force sample in the steady window (the run ended before it)";
+  if (!std::isfinite(mean)) return who + "a non-finite force sample in the steady window";
+  return who + "no interval: a block of 5 correlation times is " + std::to_string(block_samples) +
+         " samples, and the steady window's " + std::to_string(r.steady_samples) +
+         " samples make fewer than the 4 blocks an interval needs";
+}
+
+std::string force_cell(const ComparisonRow& r, const char* force, double mean, double ci, long block,
+                       Footnotes& notes) {
+  const std::string m = fmt_fixed(mean, 1, "-");
+  if (std::isfinite(mean) && std::isfinite(ci)) return m + " +- " + fmt_fixed(ci, 1, "-");
+  return m + notes.mark(missing_interval(r, force, mean, block));
+}
+
+// A console column: its header, its cells, and whether any row has a value for it.
+struct ConsoleColumn {
+  const char* header;
+  std::vector<std::string> cells;
+  bool any = false;
+  void add(std::string cell, bool has_value) {
+    cells.push_back(std::move(cell));
+    any = any || has_value;
+  }
+};
+
+std::vector<ConsoleColumn> console_columns(std::span<const ComparisonRow> rows, Footnotes& notes) {
+  std::vector<ConsoleColumn> cols = {{"model"},        {"Fc [N]"}, {"Ff [N]"},  {"chip [mm]"},
+                                     {"contact [mm]"}, {"steady"}, {"wall [s]"}};
+  const auto add_value = [](ConsoleColumn& c, double v, int precision) {
+    c.add(fmt_fixed(v, precision, "-"), std::isfinite(v));
+  };
+  for (const ComparisonRow& r : rows) {
+    cols[0].add(r.model, true);
+    cols[1].add(force_cell(r, "Fc", r.Fc_mean_N, r.Fc_ci95_N, r.Fc_block_samples, notes), true);
+    cols[2].add(force_cell(r, "Ff", r.Ff_mean_N, r.Ff_ci95_N, r.Ff_block_samples, notes), true);
+    add_value(cols[3], r.chip_thickness_mm, 3);
+    add_value(cols[4], r.contact_length_mm, 3);
+    cols[5].add(steadiness_text(r.steady), r.steady != Steadiness::unknown);
+    add_value(cols[6], r.wall_s, 1);
+  }
+  std::erase_if(cols, [](const ConsoleColumn& c) { return !c.any; });  // no row has a value for it
+  return cols;
+}
+
+}  // namespace
+
 std::string comparison_text(std::span<const ComparisonRow> rows) {
-  const auto cells = human_cells(rows, "-");
-  std::vector<std::size_t> width(cells[0].size(), 0);
-  for (const auto& line : cells) {
-    for (std::size_t i = 0; i < line.size(); ++i) width[i] = std::max(width[i], line[i].size());
+  Footnotes notes;
+  const std::vector<ConsoleColumn> cols = console_columns(rows, notes);
+  std::vector<std::size_t> width;
+  for (const ConsoleColumn& c : cols) {
+    std::size_t w = std::string(c.header).size();
+    for (const std::string& v : c.cells) w = std::max(w, v.size());
+    width.push_back(w);
   }
-  std::string out;
-  for (std::size_t k = 0; k < cells.size(); ++k) {
-    for (std::size_t i = 0; i < cells[k].size(); ++i) {
-      const std::string& c = cells[k][i];
+  const auto line = [&](const auto& cell) {
+    std::string out;
+    for (std::size_t i = 0; i < cols.size(); ++i) {
+      const std::string c = cell(i);
       const std::string pad(width[i] - c.size(), ' ');
-      if (i) out += "  ";
-      out += (i == 0) ? c + pad : pad + c;  // model left-aligned, numbers right-aligned
+      out += (i ? "  " : "") + (i == 0 ? c + pad : pad + c);  // model left-aligned, the rest right-aligned
     }
-    out += '\n';
-    if (k == 0) {
-      std::size_t total = 0;
-      for (std::size_t i = 0; i < width.size(); ++i) total += width[i] + (i ? 2 : 0);
-      out += std::string(total, '-') + '\n';
-    }
+    return out + "\n";
+  };
+  std::string out = line([&](std::size_t i) { return std::string(cols[i].header); });
+  out += std::string(out.size() - 1, '-') + "\n";
+  for (std::size_t k = 0; k < rows.size(); ++k) out += line([&](std::size_t i) { return cols[i].cells[k]; });
+  std::string legend = "+- = 95 % interval of the mean over the steady window; chip = chip thickness, contact = "
+                       "tool-chip contact length; steady = whether that mean is a steady value (docs/numerics.md "
+                       "§5.5). Every column: the .md and .csv beside the run files.";
+  for (std::size_t i = 0; i < notes.texts().size(); ++i) {
+    const std::string mark = "[" + std::to_string(i + 1) + "] ";
+    out += mark + wrap(notes.texts()[i], kConsoleColumns, mark.size(), mark.size()) + "\n";
   }
-  return out;
+  return out + wrap(legend, kConsoleColumns, 0) + "\n";
 }
 
 std::string mean_forces_text(const ComparisonRow& r) {

@@ -18,7 +18,7 @@
 //             half-width; steady: yes / no / n/a by the rule of docs/numerics.md §5.5)
 //             NaN is written as "nan" (cf of the SPH tool, metrics not measured).
 //   Markdown  "| model | CF | Fc mean [N] | Fc std [N] | ... |", NaN shown as "n/a".
-//   text      fixed-width columns for stdout, NaN shown as "-".
+//   text      the short form for stdout (comparison_text below), NaN shown as "-".
 #include "drivers/block_stats.hpp"
 
 #include <cstddef>
@@ -73,6 +73,10 @@ std::string mean_forces_text(const ComparisonRow& row);
 
 std::string comparison_csv(std::span<const ComparisonRow> rows);
 std::string comparison_markdown(std::span<const ComparisonRow> rows);
+// The console's short form: model, Fc and Ff with their 95 % intervals, chip thickness, contact length,
+// steady, wall time; a column no row has a value for is left out, a missing interval gets a footnote with
+// the reason. At most kConsoleColumns wide for rows of the driver's models and the scenes' force ranges.
+inline constexpr std::size_t kConsoleColumns = 100;
 std::string comparison_text(std::span<const ComparisonRow> rows);
 // Write the CSV / Markdown form to `path` (replacing it). Throws std::runtime_error on failure.
 void write_comparison_csv(const std::string& path, std::span<const ComparisonRow> rows);

@@ -65,4 +65,36 @@ std::string escape_xml(const std::string& s) {
   });
 }
 
+std::string wrap(const std::string& text, std::size_t width, std::size_t indent, std::size_t first_column) {
+  std::string out;
+  std::size_t col = first_column;
+  bool line_empty = true;
+  std::istringstream paragraphs(text);
+  bool first_paragraph = true;
+  for (std::string para; std::getline(paragraphs, para);) {
+    if (!first_paragraph) {
+      out += "\n" + std::string(indent, ' ');
+      col = indent;
+      line_empty = true;
+    }
+    first_paragraph = false;
+    std::istringstream words(para);
+    for (std::string w; words >> w;) {
+      if (!line_empty && col + 1 + w.size() > width) {
+        out += "\n" + std::string(indent, ' ');
+        col = indent;
+        line_empty = true;
+      }
+      if (!line_empty) {
+        out += ' ';
+        ++col;
+      }
+      out += w;
+      col += w.size();
+      line_empty = false;
+    }
+  }
+  return out;
+}
+
 }  // namespace cc::drivers

@@ -1,5 +1,6 @@
 #pragma once
 // Small text helpers shared by the options, the scenes' geometry messages and the writers.
+#include <cstddef>
 #include <string>
 
 namespace cc::drivers {
@@ -12,5 +13,9 @@ std::string approx(double v, int digits = 4);
 std::string toml_quote(const std::string& s);
 // `s` with the five XML special characters written as entities (&amp; &lt; &gt; &quot; &apos;).
 std::string escape_xml(const std::string& s);
+// `text` broken into lines of at most `width` columns (longer words stay whole; a '\n' starts a new
+// line), every line after the first indented by `indent` blanks, the first continuing at column
+// `first_column`.
+std::string wrap(const std::string& text, std::size_t width, std::size_t indent, std::size_t first_column = 0);
 
 }  // namespace cc::drivers

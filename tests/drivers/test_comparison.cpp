@@ -160,13 +160,48 @@ TEST(ComparisonTable, MarkdownAndTextLayout) {
   EXPECT_NE(md[3].find("| 40 | n/a | n/a | n/a | yes |"), std::string::npos) << md[3];  // slopes, steady last
 
   const auto txt = split_lines(comparison_text(rows));
-  ASSERT_EQ(txt.size(), 4u);  // header, rule, 2 rows
+  ASSERT_GE(txt.size(), 4u);  // header, rule, 2 rows, then footnotes and the legend
   EXPECT_EQ(txt[1].find_first_not_of('-'), std::string::npos);
-  // Fixed width: every line has the same length, columns right-aligned.
+  // Fixed width: header, rule and rows have the same length, columns right-aligned.
   EXPECT_EQ(txt[0].size(), txt[1].size());
   EXPECT_EQ(txt[2].size(), txt[1].size());
   EXPECT_EQ(txt[3].size(), txt[1].size());
-  EXPECT_NE(txt[2].find(" - "), std::string::npos);  // NaN cf shown as "-"
+  EXPECT_NE(txt[2].find("612.3 +- 12.5"), std::string::npos) << txt[2];  // the mean with its interval
+}
+
+// The console table is read in an 80-120 column terminal: at most 100 columns with the widest values the
+// scenes give (forces of 4 digits with 3-digit intervals, a CF of 3 decimals, an hour of wall time), the
+// columns no row has a value for left out, and a footnote that says why an interval is missing.
+TEST(ComparisonTable, ConsoleTableFitsAndExplainsWhatIsMissing) {
+  auto rows = sample_rows();
+  rows[0].steady_samples = rows[1].steady_samples = 200;
+  rows[0].Fc_ci95_N = std::numeric_limits<double>::quiet_NaN();
+  rows[0].Fc_block_samples = 143;
+  rows[0].Ff_mean_N = -1234.5;
+  rows[0].Ff_ci95_N = 999.9;
+  rows[1].model = "FE CF=0.175";
+  rows[1].Fc_mean_N = 12345.6;
+  rows[1].Fc_ci95_N = 999.9;
+  rows[1].Ff_ci95_N = 88.8;
+  rows[1].wall_s = 99999.9;
+  rows[0].contact_length_mm = rows[1].contact_length_mm = std::numeric_limits<double>::quiet_NaN();
+  const std::string text = comparison_text(rows);
+  for (const auto& l : split_lines(text)) EXPECT_LE(l.size(), cc::drivers::kConsoleColumns) << l;
+  const auto txt = split_lines(text);
+  EXPECT_EQ(txt[0].find("contact"), std::string::npos) << txt[0];  // no row has a contact length
+  EXPECT_NE(txt[0].find("chip [mm]"), std::string::npos) << txt[0];
+  EXPECT_NE(txt[0].find("steady"), std::string::npos) << txt[0];
+  EXPECT_NE(txt[2].find("612.3 [1]"), std::string::npos) << txt[2];
+  EXPECT_NE(txt[2].find(" n/a "), std::string::npos) << txt[2];  // steadiness unknown for this row
+  EXPECT_NE(txt[3].find(" yes "), std::string::npos) << txt[3];
+  EXPECT_NE(text.find("[1] SPH.NO.F Fc: no interval: a block of 5 correlation times is 143 samples, and the"),
+            std::string::npos) << text;
+  EXPECT_NE(text.find("200 samples make fewer than the 4 blocks"), std::string::npos) << text;
+  // the full table keeps every column
+  EXPECT_NE(comparison_markdown(rows).find("contact length [mm]"), std::string::npos);
+  // a run that ended before its window: the footnote says so
+  rows[0].steady_samples = 0;
+  EXPECT_NE(comparison_text(rows).find("no force sample in the steady window"), std::string::npos);
 }
 
 TEST(ComparisonTable, WritesFiles) {

@@ -165,6 +165,8 @@ class Rerun(unittest.TestCase):
             before = tree_digest(os.path.join(cwd, "runs", dirs[0]))
             self.assertTrue({"orthogonal_sph.h5", "orthogonal_fem_cf0.h5", "orthogonal_fem_cf0.17.h5",
                              "orthogonal_comparison.csv", "orthogonal_comparison.png"} <= set(before), before)
+            table = console_table(first.stdout)
+            self.assertLessEqual(max(len(l) for l in table), TABLE_COLUMNS, "\n".join(table))
 
             second = run(driver + " && " + plot, cwd=cwd, shell=True, env={"MPLBACKEND": "Agg"})
             self.assertEqual(second.returncode, 0, second.stdout + second.stderr)
