@@ -127,10 +127,10 @@ int main(int argc, char** argv) {
       return kExitOutputError;
     }
     rows.push_back(res.row);
-    std::printf("%s %s: %s, %ld steps, dt %.3g s, %.3g particle-steps/s, %s, wall %.1f s -> %s\n",
+    // two lines, so that each fits a terminal: the run, then its forces and its file
+    std::printf("%s %s: %s, %ld steps of %.3g s, %.3g particle-steps/s, wall %.1f s\n  %s -> %s\n",
                 opt.scene.c_str(), res.row.model.c_str(), res.status.c_str(), res.n_steps, res.dt_s,
-                res.particle_steps_per_s, mean_forces_text(res.row).c_str(), res.row.wall_s,
-                res.h5_path.c_str());
+                res.particle_steps_per_s, res.row.wall_s, mean_forces_text(res.row).c_str(), res.h5_path.c_str());
     std::fflush(stdout);
     if (res.exit_code != 0) {
       worst = res.exit_code;
@@ -143,7 +143,7 @@ int main(int argc, char** argv) {
     try {
       write_comparison_csv(stem + ".csv", rows);
       write_comparison_markdown(stem + ".md", rows);
-      std::cout << "comparison written to " << stem << ".csv and " << stem << ".md\n";
+      std::cout << "comparison (every column) written to " << stem << ".csv and .md\n";
     } catch (const std::exception& e) {
       std::cerr << "cutcompare: " << e.what() << "\n";
       if (worst == 0) worst = kExitOutputError;

@@ -135,10 +135,10 @@ def tree_digest(directory):
 
 
 def console_table(stdout):
-    """The comparison table the driver prints: from its header line to the line before 'comparison written'."""
+    """The comparison table the driver prints: from its header line to the line before 'comparison ... written'."""
     lines = stdout.split("\n")
     start = next(i for i, l in enumerate(lines) if l.startswith("model "))
-    end = next(i for i, l in enumerate(lines) if l.startswith("comparison written"))
+    end = next(i for i, l in enumerate(lines) if l.startswith("comparison (every column) written"))
     return lines[start:end]
 
 
