@@ -17,11 +17,13 @@
 #include <vector>
 
 #include "drivers/checkpoint.hpp"
+#include "drivers/cli_help.hpp"
 #include "drivers/comparison.hpp"
 #include "drivers/options.hpp"
 #include "drivers/output_h5.hpp"
 #include "drivers/run.hpp"
 #include "drivers/run_directory.hpp"
+#include "drivers/text.hpp"
 #include "drivers/wait_policy.hpp"
 
 namespace {
@@ -69,7 +71,7 @@ int main(int argc, char** argv) {
   // wait_policy.hpp). The adaptive policy keeps the library's spinning waits and drops threads under load.
   if (opt.threads > 1 && opt.thread_policy == ThreadPolicy::Fixed) apply_wait_policy(argv);
   if (!opt.quiet)
-    for (const auto& w : pr.warnings) std::cerr << "warning: " << w << "\n";
+    for (const auto& w : pr.warnings) std::cerr << wrap("warning: " + w, terminal_width(), 2) << "\n";
   omp_set_num_threads(opt.threads);
   // SIGINT/SIGTERM: the run finishes its step, writes a restart file, flushes, sets status
   // "interrupted" and exits 130/143. SA_RESETHAND: a second signal ends the process at once (the
