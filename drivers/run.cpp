@@ -415,6 +415,9 @@ void Simulation::schedule() {
 }
 
 void Simulation::write_frame() {
+  // the tool particles' state as the next pair loop sees it: with --sph-tool-state extrapolated the
+  // continuity update of the step leaves a density there that no step uses
+  solver_->apply_tool_particle_state();
   const auto& p = solver_->particles();
   out_->write_frame(solver_->time(), p, tb_.tool->outline_m());  // incl. T_K, damage where the model has them
 }

@@ -1305,6 +1305,12 @@ void Solver::conduct_full_step() {
   }
 }
 
+void Solver::apply_tool_particle_state() {
+  const ParticleStateContext wall{p_, wall_neighbours(), cfg_.kernel, h_, mat_.K(), mat_.rho0,
+                                  c_.data(), vol_.data(), sexx_.data(), seyy_.data()};
+  for (auto* tool : tools_) tool->update_particle_state(wall);
+}
+
 void Solver::step() {
   const double dt = dt_, half = 0.5 * dt_;
   using clock = std::chrono::steady_clock;
@@ -1327,9 +1333,7 @@ void Solver::step() {
   rebuild_neighbour_list_if(moved);
   lap(phase_.neighbours);
   // particle tools set their own particles' state by their wall-state rule (Tool::update_particle_state)
-  const ParticleStateContext wall{p_, wall_neighbours(), cfg_.kernel, h_, mat_.K(), mat_.rho0,
-                                  c_.data(), vol_.data(), sexx_.data(), seyy_.data()};
-  for (auto* tool : tools_) tool->update_particle_state(wall);
+  apply_tool_particle_state();
   lap(phase_.prepare);
   // 5. fused pair loop with the Jaumann rate
   dispatch_pair_loop();

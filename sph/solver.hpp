@@ -166,6 +166,11 @@ class Solver {
   void initialize();
   // Advances one step. Throws UnstableError when a health check fails.
   void step();
+  // Applies the particle tools' wall-state rules (Tool::update_particle_state) to the current state: what
+  // a step does before its pair loop. Between steps (before writing a frame) it makes the tool particles'
+  // p and rho in the output those of the state the workpiece feels; a rule of A1 (evolved) changes
+  // nothing, and no rule changes a workpiece value or a later step (each step applies the rule again).
+  void apply_tool_particle_state();
   // Runs all health checks now (also called every cfg.health_every steps).
   void check_health();
 
