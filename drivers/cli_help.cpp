@@ -83,7 +83,7 @@ std::string help_entry(const std::string& head, const std::string& description, 
                        std::size_t column) {
   std::string out = "  " + head;
   if (out.size() + 2 > column) {
-    out += "\n" + std::string(column, ' ');
+    out.append(1, '\n').append(column, ' ');
   } else {
     out += std::string(column - out.size(), ' ');
   }
@@ -139,12 +139,12 @@ std::string help_text(const std::vector<OptionSpec>& table, std::size_t width) {
   for (const OptionSpec& s : table) {
     if (s.group != group) {
       group = s.group;
-      out += "\n" + wrap(group + ":", width, 2) + "\n";
+      out.append(1, '\n').append(wrap(group + ":", width, 2)).append(1, '\n');
     }
     out += help_entry(option_head(s), option_description(s), width, column);
   }
   for (const Note& n : kNotes) {
-    out += "\n" + std::string(n.heading) + ":\n  " + wrap(n.text, width, 2, 2) + "\n";
+    out.append(1, '\n').append(n.heading).append(":\n  ").append(wrap(n.text, width, 2, 2)).append(1, '\n');
     if (std::string(n.heading) != "Exit codes") continue;
     for (const ExitCode& e : kExitCodes)
       out += help_entry(e.code, std::string(e.meaning) + (e.status == std::string("-") ? "" : std::string(" (status ") + e.status + ")"),

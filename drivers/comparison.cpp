@@ -199,7 +199,7 @@ class Footnotes {
   std::string mark(const std::string& text) {
     auto it = std::find(texts_.begin(), texts_.end(), text);
     if (it == texts_.end()) it = texts_.insert(texts_.end(), text);
-    return " [" + std::to_string(it - texts_.begin() + 1) + "]";
+    return std::string(" [").append(std::to_string(it - texts_.begin() + 1)).append("]");
   }
   const std::vector<std::string>& texts() const { return texts_; }
 
@@ -237,8 +237,9 @@ struct ConsoleColumn {
 };
 
 std::vector<ConsoleColumn> console_columns(std::span<const ComparisonRow> rows, Footnotes& notes) {
-  std::vector<ConsoleColumn> cols = {{"model"},        {"Fc [N]"}, {"Ff [N]"},  {"chip [mm]"},
-                                     {"contact [mm]"}, {"steady"}, {"wall [s]"}};
+  std::vector<ConsoleColumn> cols;
+  for (const char* h : {"model", "Fc [N]", "Ff [N]", "chip [mm]", "contact [mm]", "steady", "wall [s]"})
+    cols.push_back({h, {}, false});
   const auto add_value = [](ConsoleColumn& c, double v, int precision) {
     c.add(fmt_fixed(v, precision, "-"), std::isfinite(v));
   };
@@ -282,8 +283,8 @@ std::string comparison_text(std::span<const ComparisonRow> rows) {
                        "tool-chip contact length; steady = whether that mean is a steady value (docs/numerics.md "
                        "§5.5). Every column: the .md and .csv beside the run files.";
   for (std::size_t i = 0; i < notes.texts().size(); ++i) {
-    const std::string mark = "[" + std::to_string(i + 1) + "] ";
-    out += mark + wrap(notes.texts()[i], kConsoleColumns, mark.size(), mark.size()) + "\n";
+    const std::string mark = std::string(1, '[').append(std::to_string(i + 1)).append("] ");
+    out.append(mark).append(wrap(notes.texts()[i], kConsoleColumns, mark.size(), mark.size())).append(1, '\n');
   }
   return out + wrap(legend, kConsoleColumns, 0) + "\n";
 }

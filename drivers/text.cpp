@@ -73,7 +73,7 @@ std::string wrap(const std::string& text, std::size_t width, std::size_t indent,
   bool first_paragraph = true;
   for (std::string para; std::getline(paragraphs, para);) {
     if (!first_paragraph) {
-      out += "\n" + std::string(indent, ' ');
+      out.append(1, '\n').append(indent, ' ');
       col = indent;
       line_empty = true;
     }
@@ -81,7 +81,7 @@ std::string wrap(const std::string& text, std::size_t width, std::size_t indent,
     std::istringstream words(para);
     for (std::string w; words >> w;) {
       if (!line_empty && col + 1 + w.size() > width) {
-        out += "\n" + std::string(indent, ' ');
+        out.append(1, '\n').append(indent, ' ');
         col = indent;
         line_empty = true;
       }
