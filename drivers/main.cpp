@@ -1,5 +1,5 @@
 // cutcompare: runs the orthogonal or rotational cut with the SPH tool (SPH.NO.F), the FE tool, or
-// all of them, and prints a side-by-side comparison. See README.md for the options and file format.
+// all of them, and prints a side-by-side comparison. Options: docs/cli.md; file format: docs/output.md.
 #include <fcntl.h>
 #include <omp.h>
 #include <signal.h>

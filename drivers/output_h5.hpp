@@ -1,7 +1,7 @@
 #pragma once
 // Run output: one HDF5 file per run, an XDMF companion for ParaView and a CSV of the force series.
 //
-// FILE CONTRACT (public; names are fixed, change them only on purpose with README and tests)
+// FILE CONTRACT (public; names are fixed, change them only on purpose with docs/output.md and tests)
 //   <stem>.h5
 //     root attributes   cutcompare_version, build_isa, git_commit, body_codes (kBodyCodes), status ("running" while the run is going, then
 //                       "completed", "interrupted" or "unstable: <reason>"), and everything the

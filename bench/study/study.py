@@ -7,7 +7,7 @@
     /usr/bin/python3 bench/study/study.py collect STUDY.toml          # the table and figures from what exists
     /usr/bin/python3 bench/study/study.py compare A/study.csv B/study.csv  # equal results? (exit 1 if not)
 
-The study file format is in studylib.py's docstring and README "Studies". Every job is one driver run in its
+The study file format is in studylib.py's docstring and docs/studies.md. Every job is one driver run in its
 own directory <out>/<job>/ with job.json (what runs), driver.log, run.h5 (the driver's file),
 segments.json (every invocation: exit code, elapsed time, CPU time, peak RSS) and, once it has an outcome,
 result.json (command, executable sha256, git commits, exit code, status, the run file's results). Both

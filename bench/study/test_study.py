@@ -186,7 +186,7 @@ options = { length-mm = 3.2 }
         self.assertEqual(sl.value_text(0.1 + 0.2), "0.30000000000000004")  # shortest round trip, not %g
 
     def test_example_studies_parse(self):
-        # the examples: their job counts are part of what README says about them
+        # the examples: their job counts are part of what docs/studies.md says about them
         counts = {"resolution.toml": 42, "cf_rake.toml": 15, "equivalent_cf.toml": 9, "materials.toml": 6,
                   "wall_state.toml": 11, "sph_density_bound.toml": 2}
         for f, n in counts.items():
