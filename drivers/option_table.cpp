@@ -367,7 +367,8 @@ void run_rows(TableBuilder& t) {
          "write the restart file <out stem>.restart every this much simulated time; 0 = only when "
          "interrupted (SIGINT/SIGTERM)", "0", closed(0, 100));
   t.cli_only("restart", OptionKind::Path, "path", "continue the run saved in this restart file (same scene, tool and "
-             "solver options; --tool sph or fem); the output goes to a new --out");
+             "solver options; --tool sph or fem); the output goes to a new --out, or without one to a new run "
+             "directory");
   t.real("max-particles", &Options::max_particles, "count",
          "refuse runs whose estimated particle count exceeds this", "2e7", closed(1, 1e12));
   t.cli_only("config", OptionKind::Path, "path", "TOML file with options (key = option name without dashes); "
