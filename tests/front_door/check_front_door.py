@@ -28,6 +28,7 @@ import unittest
 ARGS = None
 MAX_README_LINES = 250  # the bound: a README read in five minutes
 TABLE_COLUMNS = 100     # the console table and --help at COLUMNS=100 fit an 100-column terminal
+SCREENFUL = 60          # lines
 
 
 def readme():
@@ -60,6 +61,15 @@ class Readme(unittest.TestCase):
         for n, line in enumerate(lines, 1):
             for rx, what in rules:
                 self.assertIsNone(rx.search(line), "README line %d holds %s: %s" % (n, what, line))
+
+    def test_commands_and_results_in_the_first_screenful(self):
+        # the "first screenful": both commands (with their times just below) and the results
+        # table within the first 60 lines, what a 60-line terminal or one page of the rendered file shows
+        lines = readme().split("\n")
+        first = "\n".join(lines[:SCREENFUL])
+        for needle in ("bash .ci/setup && build/drivers/cutcompare", "bash .ci/setup && ctest ", "## Results in brief",
+                       "| SPH.NO.F |"):
+            self.assertIn(needle, first, "not in the first %d lines of the README" % SCREENFUL)
 
     def test_test_command_is_what_ci_runs(self):
         block = code_block_with(readme(), "ctest ")
