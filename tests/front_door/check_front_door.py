@@ -12,8 +12,8 @@ Terminal  --help fits 100 and 80 columns and lists every exit code; --version na
           checkout, the build type and the instruction set.
 Rerun     the README's main command (with a small resolution and time, so it takes seconds) run twice in
           an empty directory: both succeed, each keeps its own results, runs/latest follows the newest,
-          the comparison table printed to the console is at most 100 columns, and an explicit --out that
-          holds a result is still refused without touching it.
+          the comparison table printed to the console is at most 100 columns, the README's h5py example
+          reads runs/latest, and an explicit --out that holds a result is still refused without touching it.
 """
 import argparse
 import hashlib
@@ -186,6 +186,13 @@ class Rerun(unittest.TestCase):
             newest = [d for d in dirs2 if d != dirs[0]][0]
             self.assertEqual(os.readlink(os.path.join(cwd, "runs", "latest")), newest)
             self.assertIn("orthogonal_comparison.png", os.listdir(os.path.join(cwd, "runs", newest)))
+
+            # the README's h5py example reads the newest run (runs/latest) as it stands
+            example = re.search(r"```python\n(.*?)```", readme(), re.S).group(1)
+            ex = subprocess.run(["/usr/bin/python3", "-c", example], cwd=cwd, capture_output=True, text=True,
+                                timeout=120)
+            self.assertEqual(ex.returncode, 0, ex.stderr)
+            self.assertTrue(ex.stdout.startswith("completed "), ex.stdout)
 
             # an explicit --out keeps its contract: a result there is refused (exit 2) and stays as it was
             explicit = run(driver + " --out runs/" + dirs[0], cwd=cwd, shell=True)
