@@ -169,7 +169,7 @@ void scene_and_tool_rows(TableBuilder& t, const ToolRegistry& tools) {
             "particles across the uncut chip thickness (orthogonal) or the radial depth (rotational)", "10",
             closed(4, 200));
   // t-end-ms also records that it was given (the rotational default depends on it).
-  t.real("t-end-ms", &Options::t_end_ms, "ms", "simulated time", "0.2 (orthogonal), whole engagement (rotational)",
+  t.real("t-end-ms", &Options::t_end_ms, "ms", "simulated time", "0.3 (orthogonal), whole engagement (rotational)",
          open_lo(0, 100), &Options::t_end_given);
 }
 
@@ -202,14 +202,16 @@ void sph_tool_rows(TableBuilder& t) {
   t.group("SPH.NO.F tool (--tool sph or all)");
   using cc::sph::ToolWallState;
   t.named<ToolWallState>(
-      "sph-tool-state", {{"evolved", ToolWallState::Evolved}, {"extrapolated", ToolWallState::Extrapolated}},
-      "SPH.NO.F wall state: evolved = tool density from the continuity equation, p = max(0, K(rho/rho0 - 1)) "
-      "(rule A1); extrapolated = p from the workpiece neighbours plus the acceleration term (Adami, Hu & "
-      "Adams 2012), p >= 0, density from the EOS inverse, p = 0 without workpiece neighbours",
-      "evolved", &Options::sph_tool_state);
+      "sph-tool-state", {{"extrapolated", ToolWallState::Extrapolated}, {"evolved", ToolWallState::Evolved}},
+      "SPH.NO.F wall state: extrapolated = p from the workpiece neighbours plus the acceleration term (Adami, "
+      "Hu & Adams 2012), p >= 0, density from the EOS inverse, p = 0 without workpiece neighbours (steady "
+      "force); evolved = tool density from the continuity equation, p = max(0, K(rho/rho0 - 1)) (the paper's "
+      "rule A1; its force keeps rising as a layer stagnates on the rake face, docs/numerics.md 5.2)",
+      "extrapolated", &Options::sph_tool_state);
   t.named<bool>("sph-tool-viscosity", {{"on", true}, {"off", false}},
-                "SPH.NO.F: artificial viscosity on tool-workpiece particle pairs (workpiece pairs keep it either way)",
-                "on", &Options::sph_tool_viscosity);
+                "SPH.NO.F: artificial viscosity on tool-workpiece particle pairs (workpiece pairs keep it either way; "
+                "the paper's momentum equation has none, and off gives the steadier force, docs/numerics.md 5.2)",
+                "off", &Options::sph_tool_viscosity);
 }
 
 void rotational_rows(TableBuilder& t) {

@@ -46,6 +46,11 @@ const char* to_string(cc::sph::ToolWallState s);     // "evolved" | "extrapolate
 
 // Every field carries its unit in the name (or in the comment where it is a count or dimensionless).
 // Defaults marked (assumption) are values the paper does not give (docs/scenes.md).
+// Default simulated time of the orthogonal scene [ms]: the run's steady window is its second half, and the
+// default SPH.NO.F force settles by about 0.15 ms (docs/numerics.md §5.2), so 0.3 ms gives a window that is
+// steady for every tool model (0.2 ms left SPH.NO.F still rising through the window).
+inline constexpr double kOrthogonalTEndMs = 0.3;
+
 struct Options {
   // --- scene and tool -----------------------------------------------------------------------------------------
   std::string scene = "orthogonal";      // --scene: a name of the scene table (scene_models(), scene.hpp)
@@ -57,7 +62,7 @@ struct Options {
   bool cf_given = false;                  // --cf came from the command line or the config file
   int resolution = 10;                    // --resolution particles across the uncut chip thickness (orthogonal)
                                           //   or the radial depth (rotational) [count], 4..200
-  double t_end_ms = 0.2;                  // --t-end-ms simulated time [ms], (0, 100]. Orthogonal default 0.2;
+  double t_end_ms = kOrthogonalTEndMs;    // --t-end-ms simulated time [ms], (0, 100]. Orthogonal default 0.3;
                                           //   rotational default NaN = unset: the whole engagement (scene computes)
   bool t_end_given = false;
 
@@ -79,8 +84,8 @@ struct Options {
   bool width_given = false;
 
   // --- SPH.NO.F tool ------------------------------------------------------------------------------------------
-  cc::sph::ToolWallState sph_tool_state = cc::sph::ToolWallState::Evolved;  // --sph-tool-state evolved|extrapolated
-  bool sph_tool_viscosity = true;         // --sph-tool-viscosity on|off: artificial viscosity on tool-workpiece pairs
+  cc::sph::ToolWallState sph_tool_state = cc::sph::ToolWallState::Extrapolated;  // --sph-tool-state extrapolated|evolved
+  bool sph_tool_viscosity = false;        // --sph-tool-viscosity on|off: artificial viscosity on tool-workpiece pairs
 
   // --- rotational scene ---------------------------------------------------------------------------------------
   double tip_speed_m_s = 19.89;           // --tip-speed-m-s tangential speed of the tool tip [m/s], (0, 1000]

@@ -68,7 +68,7 @@ SceneSetup build_orthogonal(const Options& o) {
   s.feed_m = f;
   s.y_surface_m = H;
   s.v_ref_m_s = V;
-  s.t_end_s = (o.t_end_given ? o.t_end_ms : 0.2) * 1e-3;
+  s.t_end_s = (o.t_end_given ? o.t_end_ms : kOrthogonalTEndMs) * 1e-3;
   const cc::contact::ToolProfileParams pp = tool_profile_params(o);
   s.set_tool_profile(pp);
   const int nx = static_cast<int>(std::lround(L / s.dx_m)), ny = static_cast<int>(std::lround(H / s.dx_m));

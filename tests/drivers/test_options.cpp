@@ -76,10 +76,10 @@ const std::vector<Row> kTable = {
     {{"--tool", "fem", "--cf", "2"}, Action::Run, 0, {}, "CF = 2 is the upper bound, inclusive"},
     {{"--tool", "all", "--cf", "0,0.17,0.5"}, Action::Run, 0, {}, "a comma list of CFs with --tool all"},
     {{"--cf", " 0 , 0.3 "}, Action::Run, 0, {}, "blanks around list entries are tolerated"},
-    {{"--resolution", "4", "--length-mm", "3.6"}, Action::Run, 0, {}, "lowest resolution (coarse dx needs a longer block)"},
+    {{"--resolution", "4", "--length-mm", "4.8"}, Action::Run, 0, {}, "lowest resolution (coarse dx needs a longer block)"},
     {{"--resolution", "200"}, Action::Run, 0, {}, "highest allowed resolution still passes the size guard"},
     {{"--cfl", "2"}, Action::Run, 0, {}, "CFL past the stable limit is accepted for the stability study"},
-    {{"--kernel", "wendland", "--h-over-dx", "2.5", "--length-mm", "3.2"}, Action::Run, 0, {}, "other kernel, widest h/dx"},
+    {{"--kernel", "wendland", "--h-over-dx", "2.5", "--length-mm", "4.6"}, Action::Run, 0, {}, "other kernel, widest h/dx"},
     {{"--h-over-dx", "1.0"}, Action::Run, 0, {}, "narrowest h/dx is inclusive"},
     {{"--feed-mm=0.2"}, Action::Run, 0, {}, "--opt=value spelling"},
     {{"--feed-mm", "+0.3"}, Action::Run, 0, {}, "explicit plus sign"},
@@ -275,20 +275,20 @@ TEST_F(OptionsTest, OrthogonalDefaultsMatchScenesMd) {
   EXPECT_EQ(o.cf_list, (std::vector<double>{0.0, 0.17}));
   EXPECT_FALSE(o.cf_given);
   EXPECT_EQ(o.resolution, 10);
-  EXPECT_DOUBLE_EQ(o.t_end_ms, 0.2);
+  EXPECT_DOUBLE_EQ(o.t_end_ms, 0.3);
   EXPECT_DOUBLE_EQ(o.speed_m_min, 800.0);
   EXPECT_DOUBLE_EQ(o.feed_mm, 0.4);
   EXPECT_DOUBLE_EQ(o.rake_deg, 17.5);
   EXPECT_DOUBLE_EQ(o.clearance_deg, 7.0);
   EXPECT_DOUBLE_EQ(o.edge_radius_um, 0.0);
   EXPECT_DOUBLE_EQ(o.width_mm, 4.0);
-  // the length follows the cut: tip end 2.653 - 0.04 mm + 2.5 feed + 3 h + 3 dx = 3.913 -> 4.0 mm
-  EXPECT_DOUBLE_EQ(o.length_mm, 4.0);
+  // the length follows the cut: tip end 3.987 - 0.04 mm + 2.5 feed + 3 h + 3 dx = 5.247 -> 5.3 mm
+  EXPECT_DOUBLE_EQ(o.length_mm, 5.3);
   EXPECT_FALSE(o.length_given);
   EXPECT_DOUBLE_EQ(o.height_mm, 1.0);
   EXPECT_EQ(o.support, Support::RightBottom);
-  EXPECT_EQ(o.sph_tool_state, cc::sph::ToolWallState::Evolved);
-  EXPECT_TRUE(o.sph_tool_viscosity);
+  EXPECT_EQ(o.sph_tool_state, cc::sph::ToolWallState::Extrapolated);  // steady (docs/numerics.md 5.2)
+  EXPECT_FALSE(o.sph_tool_viscosity);  // the paper's momentum equation (Eq. 13) has no viscosity
   EXPECT_EQ(o.out_path, "runs");
   EXPECT_FALSE(o.overwrite);
   EXPECT_EQ(o.frames, 10);
@@ -609,8 +609,8 @@ TEST_F(OptionsTest, ProvenanceTomlMentionsUnusedOptionsAsComments) {
 TEST_F(OptionsTest, SizeEstimate) {
   // Reason: the size guard's estimate follows the documented formula.
   const Options o = parse({}).options;
-  // (4 mm (the default length, following the cut) / 0.04 + 6) (1 mm / 0.04 + 3) + (3*10 + 3)^2 = 106 * 28 + 1089
-  EXPECT_NEAR(cc::drivers::estimate_particles(o), 106.0 * 28.0 + 1089.0, 1e-6);
+  // (5.3 mm (the default length, following the cut) / 0.04 + 6) (1 mm / 0.04 + 3) + (3*10 + 3)^2 = 138.5 * 28 + 1089
+  EXPECT_NEAR(cc::drivers::estimate_particles(o), 138.5 * 28.0 + 1089.0, 1e-6);
   EXPECT_DOUBLE_EQ(o.estimated_particles, cc::drivers::estimate_particles(o));
   EXPECT_DOUBLE_EQ(o.estimated_memory_bytes, o.estimated_particles * 1024.0);
   const Options rot = parse({"--scene", "rotational"}).options;

@@ -54,7 +54,7 @@ TEST_P(SceneBox, HoldsAChipAsLongAsTheCutAndTheSwing) {
 INSTANTIATE_TEST_SUITE_P(
     Orthogonal, SceneBox,
     ::testing::Values(BoxCase{{}},                                                // defaults (length follows the cut)
-                      BoxCase{{"--resolution", "28", "--length-mm", "3.3"}},      // the sweep's r28 jobs
+                      BoxCase{{"--resolution", "28", "--length-mm", "3.3", "--t-end-ms", "0.2"}},  // the sweep's r28 jobs
                       BoxCase{{"--support", "right", "--resolution", "14"}},      // the paper's clamp
                       BoxCase{{"--rake-deg", "-20", "--t-end-ms", "0.3", "--length-mm", "5"}}));
 }  // namespace
