@@ -179,7 +179,7 @@ void orthogonal_rows(TableBuilder& t) {
   t.real("feed-mm", &Options::feed_mm, "mm", "feed = uncut chip thickness", "0.4", open_lo(0, 10));
   t.real("length-mm", &Options::length_mm, "mm",
          "workpiece length L (assumption); the default follows the cut: tool travel + 2.5 feed (the depth-of-cut "
-         "band ahead of the tool) + 3 h + 3 dx, rounded up to 0.1 mm (4.0 at the defaults)",
+         "band ahead of the tool) + 3 h + 3 dx, rounded up to 0.1 mm (5.3 at the defaults)",
          "follows the cut", open_lo(0, 1000), &Options::length_given);
   t.real("height-mm", &Options::height_mm, "mm", "workpiece height H (assumption)", "1", open_lo(0, 1000));
   t.named<Support>("support", {{"right", Support::Right}, {"right-bottom", Support::RightBottom}},
