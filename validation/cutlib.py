@@ -78,7 +78,9 @@ APPROX_EQUAL_REL = 0.10
 SAME_TIME_FRAC = 0.10
 EARLIER_MIN_FRAC = 0.02
 ENTRY_FEEDS = 3.0
-DEFAULT_WINDOW_S = (0.1e-3, 0.2e-3)
+# the driver's steady window of its default orthogonal run: the second half of 0.3 ms (drivers/options.hpp
+# kOrthogonalTEndMs; the default SPH.NO.F force settles by about 0.15 ms, docs/numerics.md §5.2)
+DEFAULT_WINDOW_S = (0.15e-3, 0.3e-3)
 ENGAGE_FRAC = 0.02
 # Plausibility band around Merchant (docs/numerics.md §8): 0.9 ... 1.4 x Merchant Fc.
 BAND_LOW_FACTOR = 0.9

@@ -555,7 +555,7 @@ def write_report(path, a, directory, res, sig, fig, rcs, exp_text, messages):
         L.append("Driver exit status: %s.\n" % ", ".join("%s %s" % (k, v) for k, v in sorted(rcs.items())))
     L.append("![forces](%s)\n" % os.path.relpath(fig, os.path.dirname(path)))
     L.append("## Runs, forces and cost\n")
-    L.append("Fc, Ff: the driver's means over its steady window (`Fc_mean_N`, `Ff_mean_N`; 0.1-0.2 ms); chip "
+    L.append("Fc, Ff: the driver's means over its steady window (`Fc_mean_N`, `Ff_mean_N`; the second half of each run); chip "
              "thickness: `chip_thickness_m` (the driver's definition, README 'Output'); chip t, cutlib at common t: "
              "cutlib.chip_metrics (the definition of REPORT.md) on each run's frame nearest the earliest last-frame "
              "time of all runs, so that all runs share one definition and one time - the tool-model chip "

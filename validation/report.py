@@ -45,9 +45,9 @@ DEFAULT_OUT = os.path.join(HERE, "report")
 # regenerates the same runs if a default changes); "paper" = the paper's own set-up: the workpiece clamped at
 # its right end only (its free end swings, README "Workpiece support") with SPH.NO.F's rule A1 wall state.
 SETUPS = {
-    "default": {"title": "default (support right-bottom, SPH.NO.F wall state evolved, tool AV on)",
+    "default": {"title": "default (support right-bottom, SPH.NO.F wall state extrapolated, tool AV off)",
                 "orthogonal": {"support": "right-bottom"},
-                "sph": {"sph-tool-state": "evolved", "sph-tool-viscosity": "on"}},
+                "sph": {"sph-tool-state": "extrapolated", "sph-tool-viscosity": "off"}},
     "paper": {"title": "paper (support right: right end only, SPH.NO.F wall state evolved, tool AV on)",
               "orthogonal": {"support": "right"},
               "sph": {"sph-tool-state": "evolved", "sph-tool-viscosity": "on"}},
@@ -138,7 +138,7 @@ def collect(a, resolutions, scenes, setups=("default",)):
                {"t-end-ms": a.rot_t_end_ms, "rho-ratio-min": a.rot_rho_ratio_min}) for s in scenes}
     variants = {s: {tool: [setup_options(n, s, tool) for n in setups] for tool in ("sph", "fem")} for s in scenes}
     st = pipeline.scenes_study("validation-report", per, a.cf, a.frames, a.threads,
-                               job_dir="{scene}_r{resolution}/{tool}{cf}_{support}", variants=variants)
+                               job_dir="{scene}_r{resolution}/{tool}{cf}_{support}{sph-tool-state}", variants=variants)
     _, done = pipeline.run_study(a.driver, st, a.runs_dir, jobs=a.jobs)
     found = group_by_setup([h5io.Run(d["file"]) for d in done if d["file"]], scenes, resolutions, setups)
     rcs = {}
@@ -183,10 +183,13 @@ def _flatten(checks):
 MODEL_DIFFERENCES = [
     ("tool body", "rigid particles on the workpiece lattice spacing dx (boundary-conforming layered fill, sharp "
                   "tip), moved rigidly, never integrated", "rigid profile mesh (segments), moved rigidly"),
-    ("tool-workpiece interaction", "SPH continuity + momentum sums and the artificial viscosity between tool and "
-                                   "workpiece particles (paper Eqs. 10, 14); no friction model, no coefficient",
+    ("tool-workpiece interaction", "SPH continuity + momentum sums between tool and workpiece particles (paper "
+                                   "Eqs. 10, 14), with the artificial viscosity where sph_tool_viscosity = on; no "
+                                   "friction model, no coefficient",
      "penalty contact (stiffness scale penalty_alpha) + Coulomb friction with coefficient CF"),
-    ("tool particle state", "rule A1: density from the volume-form continuity, p = max(0, K(rho/rho0 - 1)), "
+    ("tool particle state", "sph_tool_state = extrapolated (the default set-up): p from the workpiece neighbours "
+                            "(Adami, Hu & Adams 2012), p >= 0, rho from the EOS inverse; evolved (the paper set-up, "
+                            "rule A1): density from the volume-form continuity, p = max(0, K(rho/rho0 - 1)); both: "
                             "deviatoric stress 0, mass rho0_wp dx^2 (aluminium properties)", "-"),
     ("contact offset", "none (kernel support 2h)", "r_c = dx/2: contact when the particle centre is closer than "
                                                    "dx/2 to the profile"),
@@ -660,7 +663,7 @@ def main(argv=None):
     ap.add_argument("--from", dest="from_dir", metavar="DIR", help="classify existing *.h5 under DIR")
     ap.add_argument("--driver", default=pipeline.DEFAULT_DRIVER)
     ap.add_argument("--runs-dir", default=os.path.join(pipeline.PROJECT_ROOT, "runs"))
-    ap.add_argument("--t-end-ms", type=float, default=0.2, help="orthogonal simulated time (default 0.2)")
+    ap.add_argument("--t-end-ms", type=float, default=0.3, help="orthogonal simulated time (default 0.3, the driver's)")
     ap.add_argument("--rot-t-end-ms", type=float, help="rotational simulated time (default: the driver's, the whole "
                     "engagement)")
     ap.add_argument("--length-mm", type=float, help="orthogonal workpiece length L for the driver (default: the "

@@ -63,7 +63,7 @@ def _common_attrs(scene, key, resolution, dx, n, t_end, nsteps, extra):
         a["contact_penalty_factor"] = 1.0
     else:
         a["tool_particle_layers"] = 3
-        a["sph_tool_state"], a["sph_tool_viscosity"] = "evolved", "on"  # the driver's defaults
+        a["sph_tool_state"], a["sph_tool_viscosity"] = "extrapolated", "off"  # the driver's defaults
     if scene == "orthogonal":
         a["support"] = "right-bottom"  # the driver's default
     a.update(extra)

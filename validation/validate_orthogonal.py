@@ -355,7 +355,9 @@ def build_parser():
                      help="workpiece length L passed to the driver (an assumption of the scene; default: the "
                           "driver's). L must exceed the tool travel + 5 h, e.g. 3.2 mm for 0.2 ms at resolution >= 6")
     an = ap.add_argument_group("analysis")
-    an.add_argument("--window-ms", default="0.1,0.2", help="steady window start,end in ms (default 0.1,0.2)")
+    an.add_argument("--window-ms", default="%g,%g" % tuple(x * 1e3 for x in cutlib.DEFAULT_WINDOW_S),
+                    help="steady window start,end in ms (default %g,%g: the driver's window of its default run)"
+                    % tuple(x * 1e3 for x in cutlib.DEFAULT_WINDOW_S))
     an.add_argument("--entry-feeds", type=float, default=cutlib.ENTRY_FEEDS,
                     help="entry transient in feeds of cut length (default %(default)s)")
     an.add_argument("--colour", choices=["von_mises", "eps_p"], default="von_mises", help="Fig. 5 colouring")

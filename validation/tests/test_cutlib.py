@@ -38,7 +38,7 @@ class WindowTest(unittest.TestCase):
         i = np.arange(201)
         t = i * 1e-6
         f = np.where(i < 100, 0.0, 500.0) + np.where(i % 2 == 0, 50.0, -50.0)
-        w = cutlib.steady_window(t)
+        w = cutlib.steady_window(t, (0.1e-3, 0.2e-3))
         self.assertFalse(w.fallback)
         self.assertAlmostEqual(w.t0, 0.1e-3)
         s = cutlib.window_stats(t, f, w)
