@@ -56,7 +56,7 @@ KEEP_ATTRS = ("status", "cutcompare_version", "git_commit", "build_isa", "scene"
               "Ff_mean_N", "chip_thickness_m", "chip_length_m", "contact_length_m", "energy_error",
               "max_penetration_m", "steady_window_start_s", "steady_window_end_s", "t_end_ms", "length_mm",
               "rho_ratio_min_seen", "command_line", "material", "time_step_total_s", "time_pair_loop_s",
-              "time_tool_s", "time_neighbours_s")
+              "time_tool_s", "time_neighbours_s", "Fc_slope_N_per_ms", "Ff_slope_N_per_ms", "steady")
 
 
 class BadInput(Exception):

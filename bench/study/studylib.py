@@ -66,6 +66,9 @@ RESULT_ATTRS = (("Fc_N", "Fc_mean_N", "mean cutting force over the steady window
                 ("chip_length_mm", "chip_length_m", "chip length, final state [mm]"),
                 ("contact_length_mm", "contact_length_m", "tool-chip contact length, final state [mm]"),
                 ("rake_standoff_mm", "rake_standoff_m", "median gap chip - rake face, final state [mm]"),
+                ("Fc_slope_N_per_ms", "Fc_slope_N_per_ms", "least-squares drift of Fc over the steady window [N/ms]"),
+                ("Ff_slope_N_per_ms", "Ff_slope_N_per_ms", "least-squares drift of Ff over the steady window [N/ms]"),
+                ("steady", "steady", "is the window mean a steady value: yes / no / n/a (docs/numerics.md §5.5)"),
                 ("n_particles", "n_particles", "particles [count]"),
                 ("n_steps", "n_steps", "time steps [count]"),
                 ("force_sha256", None, "sha256 of the force series t_s, Fc_N, Ff_N (bit identity)"))
