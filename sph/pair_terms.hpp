@@ -39,6 +39,36 @@ inline Tensor2 weighted_outer(double w, double ax, double ay, double gx, double 
   return {w * ax * gx, w * ax * gy, w * ay * gx, w * ay * gy};
 }
 
+// Smallest eigenvalue of the symmetric part of the correction matrix N_i (docs/numerics.md §3.4): how much of the
+// kernel's second moment survives in the worst direction (1 in the bulk, 0.50 on a flat free surface, 0.24 at
+// a 90 degree corner of a square lattice at h/dx = 1.5; lambda_min^-1 is the largest amplification of L N^-1).
+inline double correction_matrix_lambda_min(const Tensor2& n) {
+  const double mean = 0.5 * (n.xx + n.yy), half = 0.5 * (n.xx - n.yy), off = 0.5 * (n.xy + n.yx);
+  return mean - std::sqrt(half * half + off * off);
+}
+
+// Weight theta of the corrected velocity gradient, docs/numerics.md §3.4: 0 for lambda_min <= lo (a support cut
+// more than by a flat free surface: corners, a particle carried at the edge of an FE tool), 1 for
+// lambda_min >= hi, linear between (so L changes continuously as a particle's support shrinks).
+inline double correction_weight(double lambda_min, double lo, double hi) {
+  if (lambda_min >= hi) return 1.0;
+  if (lambda_min <= lo) return 0.0;
+  return (lambda_min - lo) / (hi - lo);
+}
+
+// The guarded Randles & Libersky (1996) / Bonet & Lok (1999) gradient, docs/numerics.md §3.4:
+// L + theta (L N^-1 - L), theta = correction_weight(lambda_min(N)); theta = 1 gives L N^-1 itself.
+inline Tensor2 guarded_corrected_gradient(const Tensor2& l, const Tensor2& n, double lo, double hi) {
+  const double theta = correction_weight(correction_matrix_lambda_min(n), lo, hi);
+  if (theta <= 0.0) return l;
+  const double det = n.xx * n.yy - n.xy * n.yx;  // > 0: lambda_min(N) > lo > 0
+  const double ixx = n.yy / det, ixy = -n.xy / det, iyx = -n.yx / det, iyy = n.xx / det;
+  const Tensor2 c{l.xx * ixx + l.xy * iyx, l.xx * ixy + l.xy * iyy, l.yx * ixx + l.yy * iyx, l.yx * ixy + l.yy * iyy};
+  if (theta >= 1.0) return c;
+  return {l.xx + theta * (c.xx - l.xx), l.xy + theta * (c.xy - l.xy), l.yx + theta * (c.yx - l.yx),
+          l.yy + theta * (c.yy - l.yy)};
+}
+
 // (v_j - v_i).grad_i W_ij, the velocity-divergence factor of the mass-form continuity term. Always inlined:
 // the cluster lane loop calls it directly, and an out-of-line call there runs lane by lane (2.5 x slower).
 [[gnu::always_inline]] inline double relative_velocity_divergence(double dvx, double dvy, double gx, double gy) {

@@ -357,6 +357,7 @@ struct Solver::PairView {
   double k2_wp, k2_tool, k_mix, eta2;       // conduction: pair conductivities 2k (same body), Cleary-Monaghan
                                             //   value across workpiece-tool, (eta h)^2 [W/(m K)], [m^2]
   bool mass_form;
+  double gc_lo, gc_hi;  // gradient-correction guard: lambda_min(N) of no and of full correction (§3.4)
   const double *X, *Y, *VX, *VY, *RHO, *M, *VOL, *SEXX, *SEYY, *SXX, *SYY, *SXY, *C, *RXX, *RYY, *RXY, *WP, *TL;
   const std::uint8_t* B;
   const double* CBOX;      // cluster list with the skip: the clusters' bounding boxes (Solver::cluster_boxes),
@@ -377,6 +378,7 @@ Solver::PairView Solver::pair_view() {
                   2.0 * cfg_.heat.k_wp, 2.0 * cfg_.heat.k_tool, pair::pair_conductivity(cfg_.heat.k_wp, cfg_.heat.k_tool),
                   cfg_.heat.eta * cfg_.heat.eta * h * h,
                   cfg_.continuity == ContinuityForm::Mass,
+                  cfg_.gradient_correction_lambda_off, cfg_.gradient_correction_lambda_full,
                   p_.x.data(), p_.y.data(), p_.vx.data(), p_.vy.data(), p_.rho.data(), p_.m.data(), vol_.data(),
                   sexx_.data(), seyy_.data(), p_.sxx.data(), p_.syy.data(), p_.sxy.data(), c_.data(), rxx_.data(),
                   ryy_.data(), rxy_.data(), wp_.data(), tl_.data(),
@@ -513,14 +515,10 @@ template <class K, bool AsN4, bool Corr, bool Heat, bool MaskToolPairs, class Vi
 template <bool Corr, bool Heat, class View>
 inline void finish_particle(const View& v, std::size_t i, PairSums s) {
   const bool tool_i = v.B[i] == kTool;
-  if (Corr && !tool_i) {
-    const double det = s.nxx * s.nyy - s.nxy * s.nyx;
-    if (det > 0.1) {  // guard: near-singular N at isolated particles, docs/numerics.md §2.1
-      const double ixx = s.nyy / det, ixy = -s.nxy / det, iyx = -s.nyx / det, iyy = s.nxx / det;
-      const double l0 = s.lxx * ixx + s.lxy * iyx, l1 = s.lxx * ixy + s.lxy * iyy;
-      const double l2 = s.lyx * ixx + s.lyy * iyx, l3 = s.lyx * ixy + s.lyy * iyy;
-      s.lxx = l0; s.lxy = l1; s.lyx = l2; s.lyy = l3;
-    }
+  if (Corr && !tool_i) {  // L N^-1 where N is well conditioned, L where the support is cut (docs/numerics.md §3.4)
+    const pair::Tensor2 l = pair::guarded_corrected_gradient({s.lxx, s.lxy, s.lyx, s.lyy}, {s.nxx, s.nxy, s.nyx, s.nyy},
+                                                             v.gc_lo, v.gc_hi);
+    s.lxx = l.xx; s.lxy = l.xy; s.lyx = l.yx; s.lyy = l.yy;
   }
   const StressRate sr = jaumann_rate(v.G, s.lxx, s.lxy, s.lyx, s.lyy, v.SXX[i], v.SYY[i], v.SXY[i]);
   v.DSXX[i] = tool_i ? 0.0 : sr.xx;

@@ -57,6 +57,9 @@ struct SolverConfig {
   double as_n = 4.0;
   double xsph_eps = 0.0;           // XSPH (docs/numerics.md §3.3); 0 = off. Production scenes use 0.5.
   bool gradient_correction = false;  // Randles-Libersky correction of grad v (docs/numerics.md §3.4)
+  // Its guard: no correction where the smallest eigenvalue of N is <= lambda_off, full from lambda_full on,
+  // linear between (0.5: a flat free surface is corrected in full; docs/numerics.md §3.4).
+  double gradient_correction_lambda_off = 0.4, gradient_correction_lambda_full = 0.5;
   // Verlet-list skin as a fraction of h [-]: the list holds pairs closer than 2h + skin h and is
   // rebuilt once a particle has moved more than skin h / 2 since the last build; 0 = every step.
   double neighbour_skin = 0.2;
