@@ -65,15 +65,21 @@ def with_t_end(args, t):
 CASES = []
 
 
+FLAGS = ("--gradient-correction",)  # options without a value
+
+
 def merged(args):
     """Every option once: a later value replaces an earlier one (the driver refuses repeats)."""
     keys, vals = [], {}
-    for i in range(0, len(args), 2):
-        k, v = args[i], args[i + 1]
+    i = 0
+    while i < len(args):
+        k = args[i]
+        v = None if k in FLAGS else args[i + 1]
+        i += 1 if v is None else 2
         if k not in vals:
             keys.append(k)
         vals[k] = v
-    return [x for k in keys for x in (k, vals[k])]
+    return [x for k in keys for x in ((k,) if vals[k] is None else (k, vals[k]))]
 
 
 def case(name, axis, args, fast=False, expect=None):
@@ -136,6 +142,15 @@ case("corner fem cf 0.17, resolution 10, 8000 m/min, rake 40", "corner",
      with_t_end(O, 0.015) + FEM + opt(resolution=10, speed_m_min=8000, rake_deg=40))
 case("corner rotational radius 50 mm, cf 1.0, rake -10", "corner", R + fem(1.0) + opt(tool_radius_mm=50, rake_deg=-10))
 case("corner rotational radius 1 mm, sph, rake 40, cfl 1.0", "corner", R + SPH + opt(tool_radius_mm=1, rake_deg=40, cfl=1.0))
+# --- numerics options (issue 32): each non-default solver option x both tools x both scenes ---------
+NUMERICS = (("gradient correction", ["--gradient-correction"]), ("wendland", opt(kernel="wendland")),
+            ("continuity mass", opt(continuity="mass")), ("pair list half", opt(pair_list="half")),
+            ("pair list full", opt(pair_list="full")), ("xsph 0", opt(xsph=0)), ("art stress 0", opt(art_stress=0)))
+for label, extra in NUMERICS:
+    for scene, base in (("orthogonal", O), ("rotational", R)):
+        for tool, targs in (("sph", SPH), ("fem", FEM)):
+            case(f"numerics {label}, {scene} {tool}", "numerics", base + targs + extra,
+                 fast=(label == "gradient correction" and scene == "orthogonal" and tool == "fem"))
 
 
 def arg(args, key, default):
@@ -242,7 +257,7 @@ TABLE_HEADER = ("case", "axis", "arguments (plus `--out F --overwrite --quiet`)"
                 "reason / message / result", "max abs Fc [N]", "energy_error", "max pen. / dx")
 
 
-def write_table(path, results, command, cases=None):
+def write_table(path, results, command, cases=None, section=None):
     rows = []
     if cases is not None:  # cases not finished (yet) are listed as such
         results = [r if r is not None else dict(name=c[0], axis=c[1], args=c[2], rc="", outcome="not run",
@@ -252,7 +267,8 @@ def write_table(path, results, command, cases=None):
         rows.append((r["name"], r["axis"], f"`{' '.join(r['args'])}`", r["rc"], f"**{r['outcome']}**",
                      r["detail"].replace("|", "/"), fmt(r["fc_max"], ".4g"), fmt(r["ee"], ".2e"), fmt(r["pen"], ".3f")))
     n = {k: sum(r["outcome"] == k for r in results) for k in ("stable", "detected", "refused", "FAIL")}
-    begin, end = "<!-- BEGIN extremes table (generated) -->", "<!-- END extremes table (generated) -->"
+    sec = f" {section}" if section else ""
+    begin, end = f"<!-- BEGIN extremes table{sec} (generated) -->", f"<!-- END extremes table{sec} (generated) -->"
     table = "\n".join([
         begin,
         f"Generated {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M UTC} by `{command}`; "
@@ -277,7 +293,8 @@ def write_table(path, results, command, cases=None):
 
 def table_command(a):
     return ("/usr/bin/python3 tests/regression/extremes.py --driver build/drivers/cutcompare"
-            + (" --full" if a.full else "") + f" --jobs {a.jobs} --table {a.table}")
+            + (" --full" if a.full else "") + (f" --only '{a.only}'" if a.only else "")
+            + f" --jobs {a.jobs} --table {a.table}" + (f" --section {a.section}" if a.section else ""))
 
 
 def main():
@@ -287,6 +304,8 @@ def main():
     ap.add_argument("--jobs", type=int, default=2, help="runs side by side (each uses --threads 1)")
     ap.add_argument("--table", help="write the envelope table into this markdown file")
     ap.add_argument("--only", help="only cases whose name contains this text")
+    ap.add_argument("--section", help="write the table between the markers of this named section (a subset's "
+                                      "own table, e.g. --only numerics --section numerics), not the main one")
     ap.add_argument("--timeout", type=float, default=900, help="seconds per run before it counts as FAIL")
     a = ap.parse_args()
     driver = os.path.abspath(a.driver)
@@ -299,12 +318,12 @@ def main():
                 r = fut.result()
                 results[futs[fut]] = r
                 if a.table:  # rewritten after every run, so an interrupted sweep still leaves a table
-                    write_table(a.table, results, table_command(a), cases)
+                    write_table(a.table, results, table_command(a), cases, a.section)
                 print(f"{r['outcome']:8s} exit {r['rc']}  {r['wall']:6.1f} s  {r['name']}: {r['detail']}", flush=True)
                 if r["outcome"] == "FAIL":
                     print("    command: " + cclib.command_string(r["args"]) + "\n    output:\n" + r["text"])
     if a.table:
-        write_table(a.table, results, table_command(a))
+        write_table(a.table, results, table_command(a), section=a.section)
     nfail = sum(r["outcome"] == "FAIL" for r in results)
     print(f"{len(results)} runs, {nfail} FAIL")
     return 1 if nfail else 0
