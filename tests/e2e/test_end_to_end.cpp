@@ -133,6 +133,21 @@ INSTANTIATE_TEST_SUITE_P(
       return s;
     });
 
+// Issue 32: with --gradient-correction the orthogonal FE CF 0.17 run at resolution 10 passes the time at
+// which the former guard (det N > 0.1) let the density bound stop it: 27 us, a surface particle carried under
+// the tool's edge with its support cut by the tool (docs/numerics.md §3.4). This command exits 3 with that
+// guard (checked); the 4 mm workpiece is the default run's (a shorter t_end would shorten it).
+TEST(EndToEndGradientCorrection, OrthogonalFemPassesTheToolEdge) {
+  const fs::path dir = fresh_dir("gradient_correction");
+  const std::string out = (dir / "run.h5").string();
+  ASSERT_EQ(run("--scene orthogonal --tool fem --cf 0.17 --resolution 10 --t-end-ms 0.035 --length-mm 4 "
+                "--gradient-correction --frames 0 --out " + out),
+            0);
+  cc::drivers::RunReader r(out);
+  EXPECT_EQ(r.attribute_string("status"), "completed");
+  EXPECT_LE(r.attribute_double("rho_ratio_max_seen"), 1.1);
+}
+
 // An existing result is never overwritten without --overwrite, and stays byte-identical.
 TEST(EndToEndSafety, ExistingOutputIsRefusedAndKept) {
   const fs::path dir = fresh_dir("overwrite");
