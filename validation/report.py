@@ -399,7 +399,7 @@ def _summary_lines(summary, missing=()):
             else:
                 row.append(d[i].verdict if i in d else "-")
         rows.append(row)
-    count = ["claims PASS / FAIL / NOT RESOLVED / NOT CHECKED"]
+    count = ["claims " + " / ".join(pipeline.VERDICTS)]
     for sr in cols:
         d = summary[sr]
         if d is None:
@@ -413,9 +413,10 @@ def _summary_lines(summary, missing=()):
             "Columns: scene, resolution, set-up (%s)." % "; ".join("**%s** = %s" % (t, setup_title(t)) for t in tags),
             "", cclib.md_table(hdr, rows), "",
             "A claim PASSes only if every part PASSes; a part of claim 2 or 4 is NOT RESOLVED where its outcome flips "
-            "inside the 95 % intervals (Definitions, *Significance*); a claim with a FAIL part FAILs, else one with "
-            "a NOT RESOLVED part is NOT RESOLVED. Each part's numbers and intervals are in the per-resolution "
-            "sections below.",
+            "inside the 95 % intervals (Definitions, *Significance*) and NOT STEADY where it uses a window mean whose "
+            "window is not shown steady (docs/numerics.md §5.5); a claim with a FAIL part FAILs, else one with a NOT "
+            "STEADY part is NOT STEADY, else one with a NOT RESOLVED part is NOT RESOLVED. Each part's numbers and "
+            "intervals are in the per-resolution sections below.",
             ""]
 
 
@@ -528,9 +529,11 @@ def _reference_lines(opts):
 def _definition_lines():
     """How windows, fits, chips and thresholds are defined (the numbers come from cutlib)."""
     return ["## Definitions", "",
-            "- Steady window: default [0.1, 0.2] ms, start raised to the entry time %g f / Vc (chip formed), clipped "
-            "to the run; a run too short for it uses its last half (flagged *fallback*: transient not excluded)."
-            % cutlib.ENTRY_FEEDS,
+            "- Steady window: default [%g, %g] ms (the driver's window of its default run), start raised to the entry "
+            "time %g f / Vc (chip formed), clipped to the run; a run too short for it uses its last half (flagged "
+            "*fallback*: transient not excluded). Its stationarity: the slope of Fc and Ff over it with a 95 %% "
+            "interval, `steady` yes / no / n/a (docs/numerics.md §5.5)."
+            % (cutlib.DEFAULT_WINDOW_S[0] * 1e3, cutlib.DEFAULT_WINDOW_S[1] * 1e3, cutlib.ENTRY_FEEDS),
             "- Claim 2 compares the steady-window mean of the raw Fc; the averaged curve of Fig. 6 is the "
             "least-squares saturating exponential F(t) = F_inf (1 - exp(-(t - t0)/tau)) (rise from entry to a plateau; F_inf = "
             "steady averaged force, tau = chip-formation time), printed next to it.",
