@@ -52,9 +52,9 @@ MeanInterval block_mean_interval(std::span<const double> y) {
   for (double v : y) mean += v;
   r.mean = mean / static_cast<double>(y.size());
   r.tau_int = integrated_autocorrelation_time(y);
-  r.block_length = static_cast<std::size_t>(std::ceil(5.0 * r.tau_int));
+  r.block_length = static_cast<std::size_t>(std::ceil(kBlockCorrelationTimes * r.tau_int));
   r.n_blocks = y.size() / r.block_length;
-  if (r.n_blocks < 4) return r;
+  if (r.n_blocks < kMinBlocks) return r;
   std::vector<double> bm(r.n_blocks, 0.0);
   for (std::size_t b = 0; b < r.n_blocks; ++b) {
     for (std::size_t i = 0; i < r.block_length; ++i) bm[b] += y[b * r.block_length + i];
@@ -103,9 +103,9 @@ TrendInterval linear_trend_interval(std::span<const double> t, std::span<const d
     rr += res[i] * res[i];
   }
   r.tau_int = integrated_autocorrelation_time(res);
-  const double tau = 2.0 * r.tau_int;  // the safety factor of ls_interval (FIT_TAU_SAFETY)
+  const double tau = kTrendTauSafety * r.tau_int;
   r.n_corr = static_cast<std::size_t>(std::floor(static_cast<double>(n) / tau));
-  const double dof_samples = static_cast<double>(n) - 2.0 * tau;
+  const double dof_samples = static_cast<double>(n) - 2.0 * tau;  // N - k tau, k = 2 fitted parameters
   if (r.n_corr < 3 || !(dof_samples > 0)) return r;
   const double s2 = rr / dof_samples;
   const double var = s2 * (static_cast<double>(n) / static_cast<double>(r.n_corr)) / sxx;

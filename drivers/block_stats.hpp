@@ -19,6 +19,13 @@
 
 namespace cc::drivers {
 
+// The block averaging's two numbers (above; validation/cutlib.py CI_BLOCK_TAUS, CI_MIN_BLOCKS): block length in
+// integrated autocorrelation times, and the fewest blocks that give an interval.
+inline constexpr double kBlockCorrelationTimes = 5.0;
+inline constexpr std::size_t kMinBlocks = 4;
+// linear_trend_interval counts this many tau_int per independent piece (validation's FIT_TAU_SAFETY).
+inline constexpr double kTrendTauSafety = 2.0;
+
 struct MeanInterval {
   double mean = std::numeric_limits<double>::quiet_NaN();
   double half_width = std::numeric_limits<double>::quiet_NaN();  // 95 %: mean +- half_width

@@ -207,15 +207,15 @@ class Footnotes {
   std::vector<std::string> texts_;
 };
 
-// Why a window mean has no 95 % interval (block_stats.hpp: the blocks are 5 correlation times long,
-// and an interval needs 4 of them).
+// Why a window mean has no 95 % interval (block_stats.hpp: the blocks are kBlockCorrelationTimes
+// correlation times long, and an interval needs kMinBlocks of them).
 std::string missing_interval(const ComparisonRow& r, const char* force, double mean, long block_samples) {
   const std::string who = r.model + " " + force + ": ";
   if (r.steady_samples == 0) return who + "no force sample in the steady window (the run ended before it)";
   if (!std::isfinite(mean)) return who + "a non-finite force sample in the steady window";
-  return who + "no interval: a block of 5 correlation times is " + std::to_string(block_samples) +
-         " samples, and the steady window's " + std::to_string(r.steady_samples) +
-         " samples make fewer than the 4 blocks an interval needs";
+  return who + "no interval: a block of " + fmt_fixed(kBlockCorrelationTimes, 0, "?") + " correlation times is " +
+         std::to_string(block_samples) + " samples, and the steady window's " + std::to_string(r.steady_samples) +
+         " samples make fewer than the " + std::to_string(kMinBlocks) + " blocks an interval needs";
 }
 
 std::string force_cell(const ComparisonRow& r, const char* force, double mean, double ci, long block,
