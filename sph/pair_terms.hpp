@@ -56,17 +56,32 @@ inline double correction_weight(double lambda_min, double lo, double hi) {
   return (lambda_min - lo) / (hi - lo);
 }
 
-// The guarded Randles & Libersky (1996) / Bonet & Lok (1999) gradient, docs/numerics.md §3.4:
-// L + theta (L N^-1 - L), theta = correction_weight(lambda_min(N)); theta = 1 gives L N^-1 itself.
-inline Tensor2 guarded_corrected_gradient(const Tensor2& l, const Tensor2& n, double lo, double hi) {
-  const double theta = correction_weight(correction_matrix_lambda_min(n), lo, hi);
+// Weight of the corrected velocity gradient by the tool's share of the support, docs/numerics.md §3.4:
+// s = sum over rigid tool neighbours j of V_j W_ij (0 away from a particle tool, about 1 inside it);
+// 1 - s / s_off, clamped to [0, 1]: no correction across the tool interface, where the velocity jumps and
+// the linear field that N^-1 makes exact does not exist.
+inline double tool_share_weight(double s, double s_off) {
+  if (!(s > 0.0)) return 1.0;
+  if (s >= s_off) return 0.0;
+  return 1.0 - s / s_off;
+}
+
+// The Randles & Libersky (1996) / Bonet & Lok (1999) gradient blended with weight theta in [0, 1],
+// docs/numerics.md §3.4: L + theta (L N^-1 - L); theta = 1 gives L N^-1 itself, theta = 0 gives L.
+// N must be invertible where theta > 0 (the guard's lambda_min(N) > lo > 0).
+inline Tensor2 blended_corrected_gradient(const Tensor2& l, const Tensor2& n, double theta) {
   if (theta <= 0.0) return l;
-  const double det = n.xx * n.yy - n.xy * n.yx;  // > 0: lambda_min(N) > lo > 0
+  const double det = n.xx * n.yy - n.xy * n.yx;  // > 0: lambda_min(N) > lo > 0 where theta > 0
   const double ixx = n.yy / det, ixy = -n.xy / det, iyx = -n.yx / det, iyy = n.xx / det;
   const Tensor2 c{l.xx * ixx + l.xy * iyx, l.xx * ixy + l.xy * iyy, l.yx * ixx + l.yy * iyx, l.yx * ixy + l.yy * iyy};
   if (theta >= 1.0) return c;
   return {l.xx + theta * (c.xx - l.xx), l.xy + theta * (c.xy - l.xy), l.yx + theta * (c.yx - l.yx),
           l.yy + theta * (c.yy - l.yy)};
+}
+
+// The guarded gradient, docs/numerics.md §3.4: the blend with theta = correction_weight(lambda_min(N)).
+inline Tensor2 guarded_corrected_gradient(const Tensor2& l, const Tensor2& n, double lo, double hi) {
+  return blended_corrected_gradient(l, n, correction_weight(correction_matrix_lambda_min(n), lo, hi));
 }
 
 // (v_j - v_i).grad_i W_ij, the velocity-divergence factor of the mass-form continuity term. Always inlined:

@@ -111,6 +111,10 @@ void Solver::initialize() {
                   &seyy_, &wp_, &tl_})
     v->assign(n, 0.0);
   nnb_.assign(n, 0);
+  if (cfg_.gradient_correction && std::any_of(p_.body.begin(), p_.body.end(), [](std::uint8_t b) { return b == kTool; }))
+    tool_share_.assign(n, 0.0);
+  else
+    Field().swap(tool_share_);
   const std::size_t lanes = NeighbourList::kClusterLanes;
   if (cfg_.pair_list == PairList::Cluster && cfg_.skip_clusters_outside_support) {
     cluster_box_.assign(4 * ((n + lanes - 1) / lanes), 0.0);
@@ -358,6 +362,8 @@ struct Solver::PairView {
                                             //   value across workpiece-tool, (eta h)^2 [W/(m K)], [m^2]
   bool mass_form;
   double gc_lo, gc_hi;  // gradient-correction guard: lambda_min(N) of no and of full correction (§3.4)
+  double gc_share_off;  //   and the tool share of the support with no correction
+  const double* TSH;    //   the tool share per particle (gradient correction with tool particles, else nullptr)
   const double *X, *Y, *VX, *VY, *RHO, *M, *VOL, *SEXX, *SEYY, *SXX, *SYY, *SXY, *C, *RXX, *RYY, *RXY, *WP, *TL;
   const std::uint8_t* B;
   const double* CBOX;      // cluster list with the skip: the clusters' bounding boxes (Solver::cluster_boxes),
@@ -379,6 +385,7 @@ Solver::PairView Solver::pair_view() {
                   cfg_.heat.eta * cfg_.heat.eta * h * h,
                   cfg_.continuity == ContinuityForm::Mass,
                   cfg_.gradient_correction_lambda_off, cfg_.gradient_correction_lambda_full,
+                  cfg_.gradient_correction_tool_share_off, tool_share_.empty() ? nullptr : tool_share_.data(),
                   p_.x.data(), p_.y.data(), p_.vx.data(), p_.vy.data(), p_.rho.data(), p_.m.data(), vol_.data(),
                   sexx_.data(), seyy_.data(), p_.sxx.data(), p_.syy.data(), p_.sxy.data(), c_.data(), rxx_.data(),
                   ryy_.data(), rxy_.data(), wp_.data(), tl_.data(),
@@ -515,9 +522,11 @@ template <class K, bool AsN4, bool Corr, bool Heat, bool MaskToolPairs, class Vi
 template <bool Corr, bool Heat, class View>
 inline void finish_particle(const View& v, std::size_t i, PairSums s) {
   const bool tool_i = v.B[i] == kTool;
-  if (Corr && !tool_i) {  // L N^-1 where N is well conditioned, L where the support is cut (docs/numerics.md §3.4)
-    const pair::Tensor2 l = pair::guarded_corrected_gradient({s.lxx, s.lxy, s.lyx, s.lyy}, {s.nxx, s.nxy, s.nyx, s.nyy},
-                                                             v.gc_lo, v.gc_hi);
+  if (Corr && !tool_i) {  // L N^-1 where N is well conditioned, L where the support is cut or holds the tool
+    const pair::Tensor2 n{s.nxx, s.nxy, s.nyx, s.nyy};  // (docs/numerics.md §3.4)
+    double theta = pair::correction_weight(pair::correction_matrix_lambda_min(n), v.gc_lo, v.gc_hi);
+    if (v.TSH != nullptr) theta *= pair::tool_share_weight(v.TSH[i], v.gc_share_off);
+    const pair::Tensor2 l = pair::blended_corrected_gradient({s.lxx, s.lxy, s.lyx, s.lyy}, n, theta);
     s.lxx = l.xx; s.lxy = l.xy; s.lyx = l.yx; s.lyy = l.yy;
   }
   const StressRate sr = jaumann_rate(v.G, s.lxx, s.lxy, s.lyx, s.lyy, v.SXX[i], v.SYY[i], v.SXY[i]);
@@ -937,7 +946,8 @@ void Solver::build_neighbour_list_at_saved_positions() {
 const NeighbourList& Solver::wall_neighbours() {
   if (cfg_.pair_list == PairList::Full) return nlist_;
   if (tool_rows_.size() != p_.size() &&
-      std::any_of(tools_.begin(), tools_.end(), [](const Tool* t) { return t->reads_neighbours(); })) {
+      (!tool_share_.empty() ||
+       std::any_of(tools_.begin(), tools_.end(), [](const Tool* t) { return t->reads_neighbours(); }))) {
     const IsTool is_tool{p_.body.data()};
     if (cfg_.pair_list == PairList::Half)
       tool_rows_.build_full_rows(nlist_, is_tool);
@@ -1309,6 +1319,26 @@ void Solver::apply_tool_particle_state() {
   for (auto* tool : tools_) tool->update_particle_state(wall);
 }
 
+// Serial over the tool particles in index order (each adds to its workpiece and fixed neighbours), so the
+// sums do not depend on the thread count; a few tool rows, a small cost next to the pair loop.
+void Solver::update_tool_share() {
+  if (tool_share_.empty()) return;
+  std::fill(tool_share_.begin(), tool_share_.end(), 0.0);
+  const NeighbourList& rows = wall_neighbours();
+  const double supp2 = 4.0 * h_ * h_;
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    if (p_.body[i] != kTool) continue;
+    const std::uint32_t* nb = rows.list(i);
+    for (std::uint32_t k = 0, nc = rows.count(i); k < nc; ++k) {
+      const std::uint32_t j = nb[k];
+      if (p_.body[j] == kTool) continue;
+      const double dx = p_.x[i] - p_.x[j], dy = p_.y[i] - p_.y[j];
+      const double r2 = dx * dx + dy * dy;
+      if (r2 < supp2) tool_share_[j] += vol_[i] * kernel_W(cfg_.kernel, h_, std::sqrt(r2));
+    }
+  }
+}
+
 void Solver::step() {
   const double dt = dt_, half = 0.5 * dt_;
   using clock = std::chrono::steady_clock;
@@ -1332,6 +1362,7 @@ void Solver::step() {
   lap(phase_.neighbours);
   // particle tools set their own particles' state by their wall-state rule (Tool::update_particle_state)
   apply_tool_particle_state();
+  update_tool_share();
   lap(phase_.prepare);
   // 5. fused pair loop with the Jaumann rate
   dispatch_pair_loop();
@@ -1503,7 +1534,7 @@ std::size_t Solver::memory_bytes() const {
   for (const ParticleField& f : kParticleFields) b += (p_.*f.member).capacity() * sizeof(double);
   for (const auto* v : {&x0_, &y0_, &vx0_, &vy0_, &rho0_, &sxx0_, &syy0_, &sxy0_, &szz0_, &e0_, &dxdt_, &dydt_,
                         &dsxx_, &dsyy_, &dsxy_, &dszz_, &c_, &rxx_, &ryy_, &rxy_, &vol_, &sexx_, &seyy_, &wp_, &tl_,
-                        &xb_, &yb_, &inv_mc_, &dq_plastic_, &T0_, &thg_, &cluster_box_})
+                        &xb_, &yb_, &inv_mc_, &dq_plastic_, &T0_, &thg_, &cluster_box_, &tool_share_})
     b += v->capacity() * sizeof(double);
   b += p_.body.capacity() + nnb_.capacity() * sizeof(int) + grid_.bytes() + nlist_.bytes() + tool_rows_.bytes();
   b += pair_acc_.capacity() * sizeof(double) + pair_blocks_.bytes();

@@ -60,6 +60,9 @@ struct SolverConfig {
   // Its guard: no correction where the smallest eigenvalue of N is <= lambda_off, full from lambda_full on,
   // linear between (0.5: a flat free surface is corrected in full; docs/numerics.md §3.4).
   double gradient_correction_lambda_off = 0.4, gradient_correction_lambda_full = 0.5;
+  // and no correction where rigid tool particles fill this share of the support (sum of V_j W_ij over them),
+  // linearly less from 0 on (docs/numerics.md §3.4; particle tools only)
+  double gradient_correction_tool_share_off = 0.1;
   // Verlet-list skin as a fraction of h [-]: the list holds pairs closer than 2h + skin h and is
   // rebuilt once a particle has moved more than skin h / 2 since the last build; 0 = every step.
   double neighbour_skin = 0.2;
@@ -281,6 +284,8 @@ class Solver {
   long size_budget_chunks(long blocks);
   void corrector();
   template <class Return> void corrector_impl(const Return& plastic_return);
+  // tool_share_ at the pair loop's positions (the gradient correction's tool guard, docs/numerics.md §3.4)
+  void update_tool_share();
 
   SolverConfig cfg_;
   ElasticPlastic mat_;
@@ -305,6 +310,7 @@ class Solver {
   Field vol_, sexx_, seyy_, wp_, tl_;    // m/rho, S - p I (xx, yy), 1 for workpiece, 1 for tool
                                                        //   (double, so the pair loops load no bytes)
   std::vector<int> nnb_;
+  Field tool_share_;  // gradient correction with tool particles: sum over tool neighbours of V_j W_ij [-]; else empty
   Field cluster_box_;  // cluster list: per cluster of kClusterLanes particles x_min, x_max, y_min, y_max [m]
   std::vector<std::uint32_t> cluster_skips_;  // cluster list: clusters of i's row the last pair loop skipped
   // heat (thermal modes only, else empty): 1/(m c) per particle, plastic heat of the step [J/m], T^n

@@ -46,12 +46,12 @@ MODELS = {
 DEFAULT_MODELS = ("sph", "fem0", "fem0.17")
 
 # One problem per scene: the same settings at every resolution, so that the sequence converges to one value.
-#  orthogonal: the driver's default 0.2 ms cut (the tool travels 2.65 mm) on a 3.3 mm workpiece instead of the
-#    default 3 mm: below 10 particles across the chip 3 mm is refused (the tool would come within 3 h of the
-#    fixed right end; resolution 5 needs >= 3.253 mm). 3.3 mm is the shortest round length valid at every
-#    resolution >= 5, i.e. the closest to the default problem. (A longer piece is not a neutral choice: only
-#    the right end is clamped, the piece bends like a cantilever, and in a trial at 4 mm, resolution 5, the
-#    SPH.NO.F run left the neighbour grid at 0.184 ms with its free corner 0.72 mm down.)
+#  orthogonal: the driver's default problem (0.3 ms cut, the tool travels 4.0 mm, on the default 5.3 mm
+#    workpiece; steady window 0.15-0.3 ms, issue 32: the default SPH.NO.F force rises until about 0.15 ms, so
+#    the earlier 0.2 ms cut on 3.3 mm, window 0.1-0.2 ms, was not steady for it). Below resolution 10 the
+#    long piece is not a neutral choice: only the right end is clamped, the piece bends like a cantilever (a
+#    trial at 4 mm, resolution 5, SPH.NO.F, left the neighbour grid at 0.184 ms with its free corner 0.72 mm
+#    down), so the orthogonal sequence starts at 10 (docs/speed-accuracy.md).
 #  rotational: the driver's default covers the engagement plus 3 dx of arc before and after, so its length
 #    depends on dx; a fixed 0.214 ms covers the whole engagement (0.2014 ms) plus the lead-in and lead-out at
 #    every resolution >= 5 (0.2135 ms at resolution 5). The steady window (middle half of the engagement) is
@@ -61,16 +61,17 @@ DEFAULT_MODELS = ("sph", "fem0", "fem0.17")
 #    dips to 0.82-0.89 and recovers (validation/report/findings.md, finding 7); the bound decides only when
 #    a run stops, not its forces.
 SCENE_ARGS = {  # as in the study file's [[set]] blocks (checked by the tests)
-    "orthogonal": ["--t-end-ms", "0.2", "--length-mm", "3.3"],
+    "orthogonal": ["--t-end-ms", "0.3"],
     "rotational": ["--t-end-ms", "0.214", "--rho-ratio-min", "0.5"],
 }
 COMMON_ARGS = ["--threads", "1", "--frames", "1", "--quiet"]  # the study file's [base]
 # Rough single-core cost at resolution 5 [s], used only to order jobs and to estimate what was not run
 # while the sweep directory holds no result of the scene (cost ~ resolution^3: N ~ dx^-2, steps ~ dx^-1).
 # From resolution-10 jobs of FE CF 0.17 on the 2-core machine (2026-12-23, commit 727c91b, one thread):
-# orthogonal 38.5 s, rotational 222 s, divided by 2^3. (The 2026-12-15 values, 20 and 150 s, were of
+# orthogonal 38.5 s, rotational 222 s, divided by 2^3; orthogonal times 2.4 since the problem is 0.3 ms on
+# 5.3 mm (1.5 x the steps, 1.6 x the particles; an estimate, not measured). (The 2026-12-15 values, 20 and 150 s, were of
 # slower builds: they put the rotational r20 job at 9 600 s against the 1 424 s it took on 2026-12-22.)
-CALIBRATION_R5_S = {"orthogonal": 4.8, "rotational": 27.8}
+CALIBRATION_R5_S = {"orthogonal": 11.5, "rotational": 27.8}
 ENV_DEADLINE = runner.ENV_DEADLINE
 ENV_FORCE = runner.ENV_FORCE
 read_json, write_json = runner.read_json, runner.write_json

@@ -212,8 +212,8 @@ class Pipeline(unittest.TestCase):
         j = jobs[0]
         self.sweep.write_job_files(jobs, os.path.join(self.tmp, "out"))
         self.sweep.write_json(os.path.join(j["dir"], "result.json"), {
-            "args": ["--scene", "orthogonal", "--tool", "sph", "--resolution", "5", "--t-end-ms", "0.2",
-                     "--length-mm", "3.3", "--threads", "1", "--frames", "1", "--quiet"],
+            "args": ["--scene", "orthogonal", "--tool", "sph", "--resolution", "5", "--t-end-ms", "0.3",
+                     "--threads", "1", "--frames", "1", "--quiet"],
             "rc": 0, "final": True, "status": "completed", "Fc_mean_N": 1000.0, "dx_m": 8e-5, "wall_s": 3.0,
             "scene": "orthogonal", "model": "sph", "resolution": 5})
         self.assertEqual(self.sweep.job_state(j), "done")

@@ -148,6 +148,22 @@ TEST(EndToEndGradientCorrection, OrthogonalFemPassesTheToolEdge) {
   EXPECT_LE(r.attribute_double("rho_ratio_max_seen"), 1.1);
 }
 
+// Issue 32: with --gradient-correction the rotational SPH.NO.F run (default wall state) at resolution 6 passes
+// 30 us, where without the tool guard (the correction across the tool interface, docs/numerics.md §3.4) a
+// surface particle at the tool's entry went into tension, was drawn into the tool's particles and stopped
+// the run on the upper density bound (rho/rho0 = 1.116 at 29.98 us; this command exits 3 with
+// tool_share_weight returning 1, checked).
+TEST(EndToEndGradientCorrection, RotationalSphPassesTheEntry) {
+  const fs::path dir = fresh_dir("gradient_correction_rotational_sph");
+  const std::string out = (dir / "run.h5").string();
+  ASSERT_EQ(run("--scene rotational --tool sph --resolution 6 --t-end-ms 0.035 --gradient-correction "
+                "--frames 0 --out " + out),
+            0);
+  cc::drivers::RunReader r(out);
+  EXPECT_EQ(r.attribute_string("status"), "completed");
+  EXPECT_LE(r.attribute_double("rho_ratio_max_seen"), 1.1);
+}
+
 // An existing result is never overwritten without --overwrite, and stays byte-identical.
 TEST(EndToEndSafety, ExistingOutputIsRefusedAndKept) {
   const fs::path dir = fresh_dir("overwrite");

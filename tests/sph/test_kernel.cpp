@@ -248,3 +248,20 @@ TEST(Kernel, CorrectionGuardPieces) {
   EXPECT_NEAR(b.xx, 1.0 + 0.5 * (1.0 / 0.45 - 1.0), 1e-14);
   EXPECT_NEAR(b.xy, 2.0, 1e-14);
 }
+
+// The tool guard's ramp (docs/numerics.md §3.4): full correction without tool neighbours, none from the share
+// s_off on, linear between, so that L changes continuously as a tool particle enters the support (W = 0 at 2h).
+TEST(Kernel, CorrectionToolShareRamp) {
+  EXPECT_EQ(pair::tool_share_weight(0.0, 0.1), 1.0);
+  EXPECT_EQ(pair::tool_share_weight(-1e-300, 0.1), 1.0);
+  EXPECT_NEAR(pair::tool_share_weight(0.025, 0.1), 0.75, 1e-15);
+  EXPECT_NEAR(pair::tool_share_weight(0.05, 0.1), 0.5, 1e-15);
+  EXPECT_EQ(pair::tool_share_weight(0.1, 0.1), 0.0);
+  EXPECT_EQ(pair::tool_share_weight(1.0, 0.1), 0.0);
+  // the blend with theta = 0.5 lies half way between L and L N^-1
+  const pair::Tensor2 l{1.0, 2.0, 3.0, 4.0}, n{0.5, 0.0, 0.0, 1.0};
+  const pair::Tensor2 b = pair::blended_corrected_gradient(l, n, 0.5);
+  EXPECT_EQ(b.xx, 1.5);
+  EXPECT_EQ(b.yx, 4.5);
+  EXPECT_EQ(b.xy, 2.0);
+}
