@@ -243,7 +243,7 @@ def analyse(jobs):
         row = {"scene": j["scene"], "model": j["model"], "label": j["label"], "resolution": j["resolution"],
                "dx_um": None, "outcome": "not run", "reason": "", "n_particles": None, "n_steps": None,
                "wall_s": None, "cpu_s": None, "Mpsps": None, "max_rss_mib": None, "Fc_N": None, "Ff_N": None,
-               "chip_mm": None, "est_wall_s": None, "err_Fc": None, "dir": j["dir"]}
+               "chip_mm": None, "steady": None, "est_wall_s": None, "err_Fc": None, "dir": j["dir"]}
         if r is None:
             row["est_wall_s"] = estimate_cost_s(j, known)
             if os.path.exists(os.path.join(j["dir"], "run.restart")):
@@ -268,6 +268,7 @@ def analyse(jobs):
                 psps = r.get("particle_steps_per_s")
                 row["Mpsps"] = psps / 1e6 if psps else None
                 row["Fc_N"], row["Ff_N"] = r.get("Fc_mean_N"), r.get("Ff_mean_N")
+                row["steady"] = r.get("steady")  # is the window mean a steady value (docs/numerics.md §5.5)
                 if completed:  # chip metrics come from the final state
                     row["chip_mm"] = r["chip_thickness_m"] * 1e3 if r.get("chip_thickness_m") else None
             elif r["rc"] == 3:
@@ -390,16 +391,18 @@ def markdown(rows, summaries, command):
             r["scene"], r["label"], "%d" % r["resolution"], "%.2f" % dx, r["outcome"], fmt(r["n_particles"], "%d"),
             fmt(r["n_steps"], "%d"), fmt(r["wall_s"], "%.1f"), fmt(r["cpu_s"], "%.1f"), fmt(r["Mpsps"], "%.3f"),
             fmt(r["max_rss_mib"], "%.1f"), fmt(r["Fc_N"], "%.1f"), fmt(r["Ff_N"], "%.1f"),
-            fmt(r["chip_mm"], "%.3f"), fmt(r["err_Fc"] * 100 if r["err_Fc"] is not None else None, "%.1f %%"),
+            fmt(r["chip_mm"], "%.3f"), r.get("steady") or "—",
+            fmt(r["err_Fc"] * 100 if r["err_Fc"] is not None else None, "%.1f %%"),
             reason.replace("|", "/")))
     L.append(cclib.md_table(("scene", "model", "res.", "dx [µm]", "outcome", "particles", "steps", "wall [s]",
-                             "CPU [s]", "M particle-steps/s", "peak RSS [MiB]", "Fc [N]", "Ff [N]", "chip [mm]", "Fc error",
-                             "reason / estimate"), cells))
+                             "CPU [s]", "M particle-steps/s", "peak RSS [MiB]", "Fc [N]", "Ff [N]", "chip [mm]", "steady",
+                             "Fc error", "reason / estimate"), cells))
     L.append("")
     L.append("Fc ref: the Richardson extrapolation from the three finest completed resolutions when they are "
              "monotone with an observed order p in [%g, %g]; otherwise the finest completed run, marked "
              "\"(finest)\", and then every error and \"within\" verdict is relative to a value that is itself "
-             "not converged. Fc error = |Fc − Fc ref| / |Fc ref|. Wall time is the driver's `wall_s` (one "
+             "not converged. steady: the driver's verdict on the window mean (`yes`, `no`: Fc or Ff drifts over the "
+             "window, docs/numerics.md §5.5). Fc error = |Fc − Fc ref| / |Fc ref|. Wall time is the driver's `wall_s` (one "
              "thread); CPU is the driver's user + system time from `/usr/bin/time` (blank where a job predates "
              "its recording; less sensitive than wall time to other work on the machine); peak RSS is `/usr/bin/time -f %%M` "
              "of the driver. cost ~ res^k: least-squares k of wall "
@@ -413,7 +416,7 @@ def markdown(rows, summaries, command):
 
 def write_csv(path, rows):
     keys = ["scene", "model", "label", "resolution", "dx_um", "outcome", "reason", "n_particles", "n_steps",
-            "wall_s", "cpu_s", "Mpsps", "max_rss_mib", "Fc_N", "Ff_N", "chip_mm", "err_Fc", "est_wall_s", "dir"]
+            "wall_s", "cpu_s", "Mpsps", "max_rss_mib", "Fc_N", "Ff_N", "chip_mm", "steady", "err_Fc", "est_wall_s", "dir"]
     with open(path, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=keys, extrasaction="ignore")
         w.writeheader()
