@@ -278,6 +278,14 @@ void solver_rows(TableBuilder& t) {
                     "cluster = each particle over clusters of 8 consecutive particles (fastest, docs/performance.md), "
                     "half = each pair once (Newton's third law), full = each pair from both sides",
                     "cluster", &Options::pair_list);
+  using cc::sph::Precision;
+  t.named<Precision>("precision", {{"double", Precision::Double}, {"mixed", Precision::Mixed}},
+                     "scalar type of the pair terms: double = everything in double (the reference); mixed = the "
+                     "kernel, pair tensor, pair force, continuity, energy and XSPH terms in single precision on "
+                     "relative quantities (r_ij, v_ij formed in double), their sums over the neighbours, positions, "
+                     "time integration, the constitutive update and the budgets in double (faster, forces agree "
+                     "with double to round-off; docs/numerics.md §10, docs/performance.md)",
+                     "double", &Options::precision);
   t.integer("health-every", &Options::health_every, "time steps between health checks (NaN, density bounds)", "10",
             closed(1, 1000000));
   t.real("rho-ratio-min", &Options::rho_ratio_min, "-",

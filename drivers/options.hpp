@@ -125,6 +125,7 @@ struct Options {
   cc::sph::ContinuityForm continuity = cc::sph::ContinuityForm::Volume;  // --continuity volume|mass
   bool gradient_correction = false;
   cc::sph::PairList pair_list = cc::sph::PairList::Cluster;  // --pair-list cluster|half|full (same physics)
+  cc::sph::Precision precision = cc::sph::Precision::Double;  // --precision double|mixed (pair terms' scalar type)
   bool contact_fcl = true;                // --contact-query fcl|exact (FE tool proximity)
   double sample_us = 0.5;                 // --sample-us force sample interval [us], (0, 1000]       // --gradient-correction Randles-Libersky correction of grad v
   int health_every = 10;                  // --health-every steps between health checks [count], 1..1000000

@@ -50,6 +50,7 @@ cc::sph::SolverConfig solver_config(const Options& o, const SceneSetup& s) {
   c.xsph_eps = o.xsph;
   c.gradient_correction = o.gradient_correction;
   c.pair_list = o.pair_list;
+  c.precision = o.precision;
   c.health_every = o.health_every;
   c.rho_ratio_min = o.rho_ratio_min;
   c.rho_ratio_max = o.rho_ratio_max;

@@ -23,37 +23,48 @@ inline KernelType kernel_from_string(const std::string& s) {
 // Cubic spline M4 (Monaghan 1992), sigma_2D = 10/(7 pi h^2), docs/numerics.md §1.1. Written branch-free
 // with t2 = max(0, 2-q), t1 = max(0, 1-q): W = sigma/4 (t2^3 - 4 t1^3), the same piecewise
 // polynomial (1 - 3/2 q^2 + 3/4 q^3 for q < 1, (2-q)^3/4 for 1 <= q < 2, 0 beyond), so that the
-// pair loop vectorises.
-struct CubicSpline {
-  double h, inv_h, sigma;
-  explicit CubicSpline(double h_) : h(h_), inv_h(1.0 / h_), sigma(10.0 / (7.0 * std::numbers::pi * h_ * h_)) {}
-  double W(double r) const {
-    const double q = r * inv_h;
-    const double t2 = std::max(0.0, 2.0 - q), t1 = std::max(0.0, 1.0 - q);
-    return 0.25 * sigma * std::fma(-4.0 * t1 * t1, t1, t2 * t2 * t2);  // fused: see sph/pair_terms.hpp
+// pair loop vectorises. R: the scalar type of the evaluation (double; float for the pair terms of
+// --precision mixed, docs/numerics.md §10); the constants are formed in double and then rounded to R.
+template <class R>
+struct CubicSplineT {
+  using Scalar = R;
+  R h, inv_h, sigma;
+  explicit CubicSplineT(double h_)
+      : h(static_cast<R>(h_)), inv_h(static_cast<R>(1.0 / h_)),
+        sigma(static_cast<R>(10.0 / (7.0 * std::numbers::pi * h_ * h_))) {}
+  R W(R r) const {
+    const R q = r * inv_h;
+    const R t2 = std::max(R(0), R(2) - q), t1 = std::max(R(0), R(1) - q);
+    return R(0.25) * sigma * std::fma(R(-4) * t1 * t1, t1, t2 * t2 * t2);  // fused: see sph/pair_terms.hpp
   }
-  double dWdr(double r) const {
-    const double q = r * inv_h;
-    const double t2 = std::max(0.0, 2.0 - q), t1 = std::max(0.0, 1.0 - q);
-    return sigma * inv_h * std::fma(3.0 * t1, t1, -0.75 * t2 * t2);
+  R dWdr(R r) const {
+    const R q = r * inv_h;
+    const R t2 = std::max(R(0), R(2) - q), t1 = std::max(R(0), R(1) - q);
+    return sigma * inv_h * std::fma(R(3) * t1, t1, R(-0.75) * t2 * t2);
   }
 };
+using CubicSpline = CubicSplineT<double>;
 
 // Wendland C2 (Wendland 1995; Dehnen & Aly 2012), sigma_2D = 7/(4 pi h^2), docs/numerics.md §1.2.
-struct WendlandC2 {
-  double h, inv_h, sigma;
-  explicit WendlandC2(double h_) : h(h_), inv_h(1.0 / h_), sigma(7.0 / (4.0 * std::numbers::pi * h_ * h_)) {}
-  double W(double r) const {
-    const double q = r * inv_h;
-    const double a = std::max(0.0, 1.0 - 0.5 * q);  // branch-free: a = 0 beyond the support
-    return sigma * a * a * a * a * std::fma(2.0, q, 1.0);
+template <class R>
+struct WendlandC2T {
+  using Scalar = R;
+  R h, inv_h, sigma;
+  explicit WendlandC2T(double h_)
+      : h(static_cast<R>(h_)), inv_h(static_cast<R>(1.0 / h_)),
+        sigma(static_cast<R>(7.0 / (4.0 * std::numbers::pi * h_ * h_))) {}
+  R W(R r) const {
+    const R q = r * inv_h;
+    const R a = std::max(R(0), R(1) - R(0.5) * q);  // branch-free: a = 0 beyond the support
+    return sigma * a * a * a * a * std::fma(R(2), q, R(1));
   }
-  double dWdr(double r) const {
-    const double q = r * inv_h;
-    const double a = std::max(0.0, 1.0 - 0.5 * q);
-    return -5.0 * sigma * inv_h * q * a * a * a;
+  R dWdr(R r) const {
+    const R q = r * inv_h;
+    const R a = std::max(R(0), R(1) - R(0.5) * q);
+    return R(-5) * sigma * inv_h * q * a * a * a;
   }
 };
+using WendlandC2 = WendlandC2T<double>;
 
 // Value and derivative of the kernel chosen at run time (for set-up code and tests, not hot loops).
 inline double kernel_W(KernelType k, double h, double r) {

@@ -7,6 +7,9 @@
 // nothing itself, -ffp-contract=off), so the rounding is the source's on every compiler and ISA: do not
 // "simplify" an expression without checking the regression goldens (docs/performance.md, "Floating-point
 // contraction").
+// The pair-level terms are templates on their scalar type R: double, or float for the pair terms of
+// --precision mixed (docs/numerics.md §10). Their constants are written R(c), which is c itself for
+// double, so the double instantiation is the expression it was before the template.
 #include <cmath>
 #include <cstdint>
 
@@ -14,28 +17,39 @@ namespace cc::sph::pair {
 
 // a b + c with one rounding (IEEE 754 fusedMultiplyAdd): the same bits on every machine; one instruction
 // where the ISA has FMA (x86-64-v3 and up, the build's default), a library call elsewhere.
-[[gnu::always_inline]] inline double fmadd(double a, double b, double c) { return std::fma(a, b, c); }
+template <class R>
+[[gnu::always_inline]] inline R fmadd(R a, R b, R c) { return std::fma(a, b, c); }
+
+// s + a b into a double running sum s: for double one fused multiply-add (as fmadd); for float the
+// product rounded once to float and then added in double (the sums over neighbours stay double).
+[[gnu::always_inline]] inline double accumulate(double s, double a, double b) { return std::fma(a, b, s); }
+[[gnu::always_inline]] inline double accumulate(double s, float a, float b) { return s + static_cast<double>(a * b); }
 
 // Symmetric in-plane tensor (xx, yy, xy): stresses, the momentum pair tensor A_ij.
-struct Sym2 {
-  double xx, yy, xy;
+template <class R>
+struct Sym2T {
+  R xx, yy, xy;
 };
+using Sym2 = Sym2T<double>;
 
 // General 2x2 tensor (xx, xy, yx, yy): a (x) b terms such as the velocity gradient.
-struct Tensor2 {
-  double xx, xy, yx, yy;
+template <class R>
+struct Tensor2T {
+  R xx, xy, yx, yy;
 };
+using Tensor2 = Tensor2T<double>;
 
 // Kernel gradient factor W'(r)/r, masked: grad_i W_ij = f r_ij. mask = 1 inside the support and not
 // coincident, else 0 (docs/numerics.md §1).
-template <class K>
-inline double kernel_gradient_factor(const K& kern, double r, double mask) {
+template <class K, class R>
+inline R kernel_gradient_factor(const K& kern, R r, R mask) {
   return mask * kern.dWdr(r) / r;
 }
 
 // w a (x) grad_i W_ij. Velocity gradient (paper Eq. (16)): w = V_j, a = v_j - v_i;
 // correction matrix of Randles & Libersky (docs/numerics.md §2.1): w = V_j, a = x_i - x_j, subtracted.
-inline Tensor2 weighted_outer(double w, double ax, double ay, double gx, double gy) {
+template <class R>
+inline Tensor2T<R> weighted_outer(R w, R ax, R ay, R gx, R gy) {
   return {w * ax * gx, w * ax * gy, w * ay * gx, w * ay * gy};
 }
 
@@ -71,42 +85,46 @@ inline Tensor2 guarded_corrected_gradient(const Tensor2& l, const Tensor2& n, do
 
 // (v_j - v_i).grad_i W_ij, the velocity-divergence factor of the mass-form continuity term. Always inlined:
 // the cluster lane loop calls it directly, and an out-of-line call there runs lane by lane (2.5 x slower).
-[[gnu::always_inline]] inline double relative_velocity_divergence(double dvx, double dvy, double gx, double gy) {
+template <class R>
+[[gnu::always_inline]] inline R relative_velocity_divergence(R dvx, R dvy, R gx, R gy) {
   return fmadd(dvx, gx, dvy * gy);
 }
 
 // Continuity in mass form, paper Eq. (10): m_j (v_j - v_i).grad_i W_ij (drho_i/dt gets minus this).
-inline double continuity_mass_term(double m_j, double dvx, double dvy, double gx, double gy) {
+template <class R>
+inline R continuity_mass_term(R m_j, R dvx, R dvy, R gx, R gy) {
   return m_j * relative_velocity_divergence(dvx, dvy, gx, gy);
 }
 
 // 1 / (rho_i rho_j) of the momentum equation, from V_j = m_j / rho_j and 1 / rho_i (both precomputed).
-inline double inverse_density_product(double vol_j, double inv_rho_i, double m_j) {
+template <class R>
+inline R inverse_density_product(R vol_j, R inv_rho_i, R m_j) {
   return vol_j * inv_rho_i / m_j;
 }
 
 // Artificial-stress weight f_ij^n = (W_ij / W(dx))^n, Gray, Monaghan & Swift (2001), docs/numerics.md §3.2;
 // n = 4 (the default) without pow. wr = W_ij / W(dx).
-template <bool N4>
-inline double artificial_stress_weight(double wr, double n) {
+template <bool N4, class R>
+inline R artificial_stress_weight(R wr, R n) {
   if constexpr (N4) return (wr * wr) * (wr * wr);
   else return std::pow(wr, n);
 }
 
 // Monaghan (1992) artificial viscosity Pi_ij for an approaching pair (vr = v_ij.r_ij < 0), docs/numerics.md §3.1.
-inline double artificial_viscosity(double vr, double r2, double h, double eta2h2, double alpha, double beta,
-                                   double c_ij, double rho_ij) {
-  if (vr >= 0.0) return 0.0;
-  const double mu = h * vr / (r2 + eta2h2);
+template <class R>
+inline R artificial_viscosity(R vr, R r2, R h, R eta2h2, R alpha, R beta, R c_ij, R rho_ij) {
+  if (vr >= R(0)) return R(0);
+  const R mu = h * vr / (r2 + eta2h2);
   return fmadd(-alpha * c_ij, mu, beta * mu * mu) / rho_ij;
 }
 
 // Momentum pair tensor A_ij = (sigma_i + sigma_j) / (rho_i rho_j) + f^n (R_i + R_j) - Pi_ij I, paper Eq. (14)
 // with the artificial stress (docs/numerics.md §3.2) and viscosity (§3.1); sigma = S - p I, f_as = f^n times
 // the on/off factor, pi = Pi_ij times its on/off factors.
-inline Sym2 momentum_pair_tensor(const Sym2& sig_i, const Sym2& sig_j, double inv_rr, double f_as,
-                                 const Sym2& r_i, const Sym2& r_j, double pi) {
-  Sym2 a{fmadd(sig_i.xx + sig_j.xx, inv_rr, f_as * (r_i.xx + r_j.xx)),
+template <class R>
+inline Sym2T<R> momentum_pair_tensor(const Sym2T<R>& sig_i, const Sym2T<R>& sig_j, R inv_rr, R f_as,
+                                     const Sym2T<R>& r_i, const Sym2T<R>& r_j, R pi) {
+  Sym2T<R> a{fmadd(sig_i.xx + sig_j.xx, inv_rr, f_as * (r_i.xx + r_j.xx)),
          fmadd(sig_i.yy + sig_j.yy, inv_rr, f_as * (r_i.yy + r_j.yy)),
          fmadd(sig_i.xy + sig_j.xy, inv_rr, f_as * (r_i.xy + r_j.xy))};
   a.xx -= pi;
@@ -115,24 +133,30 @@ inline Sym2 momentum_pair_tensor(const Sym2& sig_i, const Sym2& sig_j, double in
 }
 
 // A_ij grad_i W_ij: dv_i/dt = sum_j m_j A_ij grad_i W_ij, paper Eq. (14); the j side gets -m_i of it.
-struct Vec2 {
-  double x, y;
+template <class R>
+struct Vec2T {
+  R x, y;
 };
-inline Vec2 pair_force(const Sym2& a, double gx, double gy) {
+using Vec2 = Vec2T<double>;
+template <class R>
+inline Vec2T<R> pair_force(const Sym2T<R>& a, R gx, R gy) {
   return {fmadd(a.xx, gx, a.xy * gy), fmadd(a.xy, gx, a.yy * gy)};
 }
 
 // Pair work rate (v_j - v_i).(A_ij grad_i W_ij), the same seen from i and from j.
-inline double pair_work(double dvx, double dvy, const Vec2& f) { return fmadd(dvx, f.x, dvy * f.y); }
+template <class R>
+inline R pair_work(R dvx, R dvy, const Vec2T<R>& f) { return fmadd(dvx, f.x, dvy * f.y); }
 
 // Share of the pair work that the conjugate energy equation gives particle i (docs/numerics.md §7.1):
 // 0 for rigid i, 1/2 between workpiece particles, 1 where j is rigid and stores no energy.
 // wp = 1 for a workpiece particle, 0 for a tool or fixed one.
-inline double conjugate_energy_share(double wp_i, double wp_j) { return wp_i * (1.0 - 0.5 * wp_j); }
+template <class R>
+inline R conjugate_energy_share(R wp_i, R wp_j) { return wp_i * (R(1) - R(0.5) * wp_j); }
 
 // XSPH weight m_j W_ij / rho_bar_ij of the velocity correction (Monaghan 1989), docs/numerics.md §3.3;
 // mw = m_j W_ij (times its masks).
-inline double xsph_weight(double mw, double rho_i, double rho_j) { return mw / (0.5 * (rho_i + rho_j)); }
+template <class R>
+inline R xsph_weight(R mw, R rho_i, R rho_j) { return mw / (R(0.5) * (rho_i + rho_j)); }
 
 // Artificial stress tensor R from the full in-plane stress (Gray, Monaghan & Swift 2001), docs/numerics.md §3.2:
 // R = sum_k r_k n_k n_k^T over the principal directions, r_k = -eps s_k / rho^2 where s_k > 0, else 0.

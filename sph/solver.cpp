@@ -391,66 +391,81 @@ Solver::PairView Solver::pair_view() {
 }
 
 namespace {
-// The state of particle i that a pair loop holds while it visits i's neighbours.
+// The state of particle i that a pair loop holds while it visits i's neighbours. R: the scalar type of the
+// pair terms (double, or float for --precision mixed, docs/numerics.md §10); position and velocity stay
+// double, so that r_ij and v_j - v_i are formed in double and only then rounded to R.
+template <class R>
 struct PairI {
-  double x, y, vx, vy, rho, inv_rho, c, wp;
-  pair::Sym2 sig, r;  // S - p I and the artificial stress tensor R
+  double x, y, vx, vy;
+  R rho, inv_rho, c, wp;
+  pair::Sym2T<R> sig, r;  // S - p I and the artificial stress tensor R
   bool tool;
 };
 
-template <class View>
-inline PairI load_pair_i(const View& v, std::size_t i) {
-  return PairI{v.X[i], v.Y[i], v.VX[i], v.VY[i], v.RHO[i], 1.0 / v.RHO[i], v.C[i], v.WP[i],
-               {v.SEXX[i], v.SEYY[i], v.SXY[i]}, {v.RXX[i], v.RYY[i], v.RXY[i]}, v.B[i] == kTool};
+template <class R, class View>
+inline PairI<R> load_pair_i(const View& v, std::size_t i) {
+  return PairI<R>{v.X[i], v.Y[i], v.VX[i], v.VY[i], static_cast<R>(v.RHO[i]), static_cast<R>(1.0 / v.RHO[i]),
+                  static_cast<R>(v.C[i]), static_cast<R>(v.WP[i]),
+                  {static_cast<R>(v.SEXX[i]), static_cast<R>(v.SEYY[i]), static_cast<R>(v.SXY[i])},
+                  {static_cast<R>(v.RXX[i]), static_cast<R>(v.RYY[i]), static_cast<R>(v.RXY[i])}, v.B[i] == kTool};
 }
 
 // What both loops need of the pair (i, j): geometry, kernel gradient, relative velocity and the momentum
-// term A_ij grad_i W_ij (paper Eq. (14) + AV + artificial stress), computed in one place.
+// term A_ij grad_i W_ij (paper Eq. (14) + AV + artificial stress), computed in one place, in R.
+template <class R>
 struct PairCore {
-  double dx, dy;    // r_ij = x_i - x_j [m]
-  double mk;        // 1 inside the support and not coincident, else 0
-  double gx, gy;    // grad_i W_ij [1/m^3]
-  double dvx, dvy;  // v_j - v_i [m/s]
-  double w;         // W_ij [1/m^2]
-  double F, r2;     // W'(r)/r (masked) [1/m^4] and r^2 [m^2] (conduction)
-  double mj, volj, rhoj;
-  pair::Vec2 f;     // A_ij grad_i W_ij
+  R dx, dy;    // r_ij = x_i - x_j [m]
+  R mk;        // 1 inside the support and not coincident, else 0
+  R gx, gy;    // grad_i W_ij [1/m^3]
+  R dvx, dvy;  // v_j - v_i [m/s]
+  R w;         // W_ij [1/m^2]
+  R F, r2;     // W'(r)/r (masked) [1/m^4] and r^2 [m^2] (conduction)
+  R mj, volj, rhoj;
+  pair::Vec2T<R> f;  // A_ij grad_i W_ij
 };
 
 // Always inlined (as the other per-pair functions below): an out-of-line call in a simd loop runs it lane
 // by lane (GCC 12 stopped inlining it into the cluster loop's many instantiations).
 // MaskToolPairs: i is a tool particle and the caller's candidates include tool particles (the cluster
 // lanes), whose pairs with i get mask 0 (the lists leave tool-tool pairs out).
-template <class K, bool AsN4, bool MaskToolPairs = false, class View>
-[[gnu::always_inline]] inline PairCore pair_core(const K& kern, const View& v, const PairI& pi, std::size_t j) {
-  PairCore q;
-  q.dx = pi.x - v.X[j];
-  q.dy = pi.y - v.Y[j];
-  const double r2 = pair::fmadd(q.dx, q.dx, q.dy * q.dy);
+// R = double: the reference evaluation; R = float (--precision mixed): r_ij and v_j - v_i are differences
+// of the double positions and velocities rounded to float, every other input is rounded to float as read,
+// and the kernel, the pair tensor and the pair force are float (docs/numerics.md §10). For double every
+// static_cast<R> is the identity, so the double instantiation is the code before the template.
+template <class R, class K, bool AsN4, bool MaskToolPairs = false, class View>
+[[gnu::always_inline]] inline PairCore<R> pair_core(const K& kern, const View& v, const PairI<R>& pi, std::size_t j) {
+  static_assert(std::is_same_v<typename K::Scalar, R>, "the kernel is evaluated in the pair terms' scalar type");
+  const auto cast = [](double a) { return static_cast<R>(a); };
+  PairCore<R> q;
+  q.dx = cast(pi.x - v.X[j]);
+  q.dy = cast(pi.y - v.Y[j]);
+  const R r2 = pair::fmadd(q.dx, q.dx, q.dy * q.dy);
+  const R supp2 = cast(v.supp2), tiny2 = cast(v.tiny2);
   // inside the support and not coincident (coincident particles have no defined direction)
-  q.mk = (r2 < v.supp2 && r2 > v.tiny2) ? 1.0 : 0.0;
-  if constexpr (MaskToolPairs) q.mk *= 1.0 - v.TL[j];  // i is a tool particle (TL: 1 or 0, so exact)
-  const double r = std::sqrt(r2 > v.tiny2 ? r2 : v.tiny2);
-  const double dw = pair::kernel_gradient_factor(kern, r, q.mk);
+  q.mk = (r2 < supp2 && r2 > tiny2) ? R(1) : R(0);
+  if constexpr (MaskToolPairs) q.mk *= R(1) - cast(v.TL[j]);  // i is a tool particle (TL: 1 or 0, so exact)
+  const R r = std::sqrt(r2 > tiny2 ? r2 : tiny2);
+  const R dw = pair::kernel_gradient_factor(kern, r, q.mk);
   q.F = dw;
   q.r2 = r2;
   q.gx = dw * q.dx;
   q.gy = dw * q.dy;
-  q.mj = v.M[j];
-  q.rhoj = v.RHO[j];
-  q.volj = v.VOL[j];
-  q.dvx = v.VX[j] - pi.vx;
-  q.dvy = v.VY[j] - pi.vy;
+  q.mj = cast(v.M[j]);
+  q.rhoj = cast(v.RHO[j]);
+  q.volj = cast(v.VOL[j]);
+  q.dvx = cast(v.VX[j] - pi.vx);
+  q.dvy = cast(v.VY[j] - pi.vy);
   q.w = kern.W(r);
-  const double inv_rr = pair::inverse_density_product(q.volj, pi.inv_rho, q.mj);
-  const double f_as = pair::artificial_stress_weight<AsN4>(q.w * v.inv_wdx, v.as_n) * v.as;
-  const double vr = -pair::fmadd(q.dvx, q.dx, q.dvy * q.dy);  // v_ij . r_ij
-  const double avij = (pi.tool || v.TL[j] != 0.0) ? v.tool_av : 1.0;  // --sph-tool-viscosity
-  const double visc = v.av * avij *
-                      pair::artificial_viscosity(vr, r2, v.h, v.eta2h2, v.alpha, v.beta, 0.5 * (pi.c + v.C[j]),
-                                                 0.5 * (pi.rho + q.rhoj));
-  const pair::Sym2 a = pair::momentum_pair_tensor(pi.sig, {v.SEXX[j], v.SEYY[j], v.SXY[j]}, inv_rr, f_as, pi.r,
-                                                  {v.RXX[j], v.RYY[j], v.RXY[j]}, visc);
+  const R inv_rr = pair::inverse_density_product(q.volj, pi.inv_rho, q.mj);
+  const R f_as = pair::artificial_stress_weight<AsN4>(q.w * cast(v.inv_wdx), cast(v.as_n)) * cast(v.as);
+  const R vr = -pair::fmadd(q.dvx, q.dx, q.dvy * q.dy);  // v_ij . r_ij
+  const R avij = (pi.tool || v.TL[j] != 0.0) ? cast(v.tool_av) : R(1);  // --sph-tool-viscosity
+  const R visc = cast(v.av) * avij *
+                 pair::artificial_viscosity(vr, r2, cast(v.h), cast(v.eta2h2), cast(v.alpha), cast(v.beta),
+                                            R(0.5) * (pi.c + cast(v.C[j])), R(0.5) * (pi.rho + q.rhoj));
+  const pair::Sym2T<R> a =
+      pair::momentum_pair_tensor(pi.sig, {cast(v.SEXX[j]), cast(v.SEYY[j]), cast(v.SXY[j])}, inv_rr, f_as, pi.r,
+                                 {cast(v.RXX[j]), cast(v.RYY[j]), cast(v.RXY[j])}, visc);
   q.f = pair::pair_force(a, q.gx, q.gy);
   return q;
 }
@@ -463,12 +478,15 @@ struct PairSums {
   double qd;                  // heat flow [W/m] (conduction)
 };
 
-// Heat flow from j into i [W/m] (sph/thermal.hpp): the pair conductivity by the bodies of i and j.
-template <class View>
-[[gnu::always_inline]] inline double pair_heat(const View& v, const PairI& pi, double vol_i, double T_i, std::size_t j, const PairCore& q) {
+// Heat flow from j into i [W/m] (sph/thermal.hpp): the pair conductivity by the bodies of i and j. Always
+// double: with R = float it is formed from the float kernel factor, r^2 and V_j.
+template <class R, class View>
+[[gnu::always_inline]] inline double pair_heat(const View& v, const PairI<R>& pi, double vol_i, double T_i, std::size_t j,
+                                               const PairCore<R>& q) {
   const bool tool_j = v.TL[j] != 0.0;
   const double kij = pi.tool != tool_j ? v.k_mix : (pi.tool ? v.k2_tool : v.k2_wp);
-  return pair::conduction_heat_flow(vol_i, q.volj, kij, T_i, v.T[j], q.F, q.r2, v.eta2);
+  return pair::conduction_heat_flow(vol_i, static_cast<double>(q.volj), kij, T_i, v.T[j], static_cast<double>(q.F),
+                                    static_cast<double>(q.r2), v.eta2);
 }
 
 // The PairSums members by index (the order of their declaration), for add_pair_terms.
@@ -477,19 +495,20 @@ constexpr int kSums = 16;  // the PairSums members
 
 // What pair (i, j) adds to the sums of i in a gather (the full list and the cluster lanes): each
 // PairSums member's term a b, with the sign it is summed with, handed to add(q, a, b), which adds it
-// with one fused multiply-add (s_q + a b rounded once; q a compile-time constant once inlined).
-template <class K, bool AsN4, bool Corr, bool Heat, bool MaskToolPairs, class View, class Add>
-[[gnu::always_inline]] inline void add_pair_terms(const K& kern, const View& v, const PairI& pi, double voli, double Ti,
+// to the double sum with pair::accumulate (double: one fused multiply-add, s_q + a b rounded once; float:
+// the float product added in double; q a compile-time constant once inlined).
+template <class R, class K, bool AsN4, bool Corr, bool Heat, bool MaskToolPairs, class View, class Add>
+[[gnu::always_inline]] inline void add_pair_terms(const K& kern, const View& v, const PairI<R>& pi, double voli, double Ti,
                                                   std::size_t j, Add&& add) {
-  const PairCore q = pair_core<K, AsN4, MaskToolPairs>(kern, v, pi, j);
+  const PairCore<R> q = pair_core<R, K, AsN4, MaskToolPairs>(kern, v, pi, j);
   // velocity gradient, paper Eq. (16): V_j (v_j - v_i) (x) grad_i W_ij (as pair::weighted_outer)
-  const double wx = q.volj * q.dvx, wy = q.volj * q.dvy;
+  const R wx = q.volj * q.dvx, wy = q.volj * q.dvy;
   add(kLxx, wx, q.gx);
   add(kLxy, wx, q.gy);
   add(kLyx, wy, q.gx);
   add(kLyy, wy, q.gy);
   if constexpr (Corr) {  // N_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij, docs/numerics.md §2.1
-    const double cx = -(q.volj * q.dx), cy = -(q.volj * q.dy);
+    const R cx = -(q.volj * q.dx), cy = -(q.volj * q.dy);
     add(kNxx, cx, q.gx);
     add(kNxy, cx, q.gy);
     add(kNyx, cy, q.gx);
@@ -499,13 +518,13 @@ template <class K, bool AsN4, bool Corr, bool Heat, bool MaskToolPairs, class Vi
   add(kDrho, -q.mj, pair::relative_velocity_divergence(q.dvx, q.dvy, q.gx, q.gy));
   add(kAx, q.mj, q.f.x);
   add(kAy, q.mj, q.f.y);
-  const double wpj = v.WP[j];
+  const R wpj = static_cast<R>(v.WP[j]);
   add(kDe, pair::conjugate_energy_share(pi.wp, wpj) * q.mj, pair::pair_work(q.dvx, q.dvy, q.f));
   // XSPH over workpiece neighbours of workpiece particles only, docs/numerics.md §3.3
-  const double wk = pair::xsph_weight(q.mk * wpj * q.w * q.mj, pi.rho, q.rhoj);
+  const R wk = pair::xsph_weight(q.mk * wpj * q.w * q.mj, pi.rho, q.rhoj);
   add(kXsx, wk, q.dvx);
   add(kXsy, wk, q.dvy);
-  add(kCnt, q.mk, 1.0);
+  add(kCnt, q.mk, R(1));
   if constexpr (Heat) add(kQd, pair_heat(v, pi, voli, Ti, j, q), 1.0);  // conduction, Cleary & Monaghan (1999)
 }
 
@@ -573,13 +592,13 @@ void for_each_particle_in_ranges(ThreadRanges& r, std::size_t n, Gather&& gather
 // writes only its own rates, so the result does not depend on the thread count. The inner loop is
 // branch-free (list entries beyond 2h, and coincident particles, get a zero mask) so that it
 // vectorises; each list keeps its build order, so the sums are reproducible run to run.
-template <class K, bool AsN4, bool Corr, bool Heat>
+template <class R, class K, bool AsN4, bool Corr, bool Heat>
 void Solver::pair_loop(const K& kern) {
   if (nlist_.size() != p_.size()) throw std::logic_error("Solver::pair_loop: neighbour list out of date");
   const PairView v = pair_view();
   const NeighbourList& nl = nlist_;
   for_each_particle_in_ranges(ranges_, p_.size(), [&](std::size_t i) {
-    const PairI pi = load_pair_i(v, i);
+    const PairI<R> pi = load_pair_i<R>(v, i);
     const double voli = v.VOL[i], Ti = Heat ? v.T[i] : 0.0;
     double lxx = 0, lxy = 0, lyx = 0, lyy = 0;
     double nxx = 0, nxy = 0, nyx = 0, nyy = 0;
@@ -588,10 +607,10 @@ void Solver::pair_loop(const K& kern) {
     const int nc = static_cast<int>(nl.count(i));
 #pragma omp simd reduction(+ : lxx, lxy, lyx, lyy, nxx, nxy, nyx, nyy, ax, ay, de, xsx, xsy, drho_mass, cnt, qd)
     for (int k = 0; k < nc; ++k) {
-      add_pair_terms<K, AsN4, Corr, Heat, false>(kern, v, pi, voli, Ti, nb[k], [&](int q, double a, double b) {
+      add_pair_terms<R, K, AsN4, Corr, Heat, false>(kern, v, pi, voli, Ti, nb[k], [&](int q, auto a, auto b) {
         double* const sums[kSums] = {&lxx, &lxy, &lyx, &lyy, &nxx, &nxy, &nyx, &nyy,
                                      &ax,  &ay,  &de,  &xsx, &xsy, &drho_mass, &cnt, &qd};
-        *sums[q] = pair::fmadd(a, b, *sums[q]);
+        *sums[q] = pair::accumulate(*sums[q], a, b);
       });
     }
     finish_particle<Corr, Heat>(v, i, PairSums{lxx, lxy, lyx, lyy, nxx, nxy, nyx, nyy, ax, ay, de, xsx, xsy,
@@ -605,14 +624,14 @@ constexpr std::size_t kLanes = NeighbourList::kClusterLanes;
 // One cluster's lanes j0, ..., j0 + m - 1 of particle i's gather: lane l adds pair (i, j0 + l) to its own
 // running sums acc[.][l]. m = kLanes (a full cluster: a constant trip count, one vector per quantity) or,
 // for the last and shorter cluster, Tail = true and m = nlanes.
-template <class K, bool AsN4, bool Corr, bool Heat, bool MaskTool, bool Tail, class View>
-[[gnu::always_inline]] inline void cluster_lanes(const K& kern, const View& v, const PairI& pi, double voli, double Ti, std::size_t j0,
+template <class R, class K, bool AsN4, bool Corr, bool Heat, bool MaskTool, bool Tail, class View>
+[[gnu::always_inline]] inline void cluster_lanes(const K& kern, const View& v, const PairI<R>& pi, double voli, double Ti, std::size_t j0,
                           std::size_t nlanes, double (&acc)[kSums][kLanes]) {
   const std::size_t m = Tail ? nlanes : kLanes;
 #pragma omp simd
   for (std::size_t l = 0; l < m; ++l) {
-    add_pair_terms<K, AsN4, Corr, Heat, MaskTool>(kern, v, pi, voli, Ti, j0 + l, [&](int q, double a, double b) {
-      acc[q][l] = pair::fmadd(a, b, acc[q][l]);
+    add_pair_terms<R, K, AsN4, Corr, Heat, MaskTool>(kern, v, pi, voli, Ti, j0 + l, [&](int q, auto a, auto b) {
+      acc[q][l] = pair::accumulate(acc[q][l], a, b);
     });
   }
 }
@@ -635,8 +654,8 @@ template <class K, bool AsN4, bool Corr, bool Heat, bool MaskTool, bool Tail, cl
 // (cluster_outside_support) are first listed in `live` (branch-free), then evaluated in row order, so a
 // skip costs no mispredicted branch among the lane loops. Returns the number of clusters skipped.
 constexpr std::uint32_t kLiveChunk = 64;
-template <class K, bool AsN4, bool Corr, bool Heat, bool MaskTool, class View>
-inline std::uint32_t cluster_row(const K& kern, const View& v, const PairI& pi, double voli, double Ti,
+template <class R, class K, bool AsN4, bool Corr, bool Heat, bool MaskTool, class View>
+inline std::uint32_t cluster_row(const K& kern, const View& v, const PairI<R>& pi, double voli, double Ti,
                         const std::uint32_t* __restrict row, std::uint32_t nc, std::size_t n,
                         double (&acc)[kSums][kLanes]) {
   std::uint32_t live[kLiveChunk];
@@ -652,9 +671,9 @@ inline std::uint32_t cluster_row(const K& kern, const View& v, const PairI& pi, 
     for (std::uint32_t k = 0; k < m; ++k) {
       const std::size_t j0 = static_cast<std::size_t>(live[k]) * kLanes;
       if (j0 + kLanes <= n) {
-        cluster_lanes<K, AsN4, Corr, Heat, MaskTool, false>(kern, v, pi, voli, Ti, j0, kLanes, acc);
+        cluster_lanes<R, K, AsN4, Corr, Heat, MaskTool, false>(kern, v, pi, voli, Ti, j0, kLanes, acc);
       } else {
-        cluster_lanes<K, AsN4, Corr, Heat, MaskTool, true>(kern, v, pi, voli, Ti, j0, n - j0, acc);
+        cluster_lanes<R, K, AsN4, Corr, Heat, MaskTool, true>(kern, v, pi, voli, Ti, j0, n - j0, acc);
       }
     }
   }
@@ -668,19 +687,19 @@ inline std::uint32_t cluster_row(const K& kern, const View& v, const PairI& pi, 
 // tool-tool lanes get mask 0 (exact zeros). Each lane keeps its own running sums over the row, and the
 // lanes are added in lane order at the end: every sum is formed in one order, whatever the thread count
 // (i is gathered by one thread). The last cluster may be shorter than kClusterLanes.
-template <class K, bool AsN4, bool Corr, bool Heat>
+template <class R, class K, bool AsN4, bool Corr, bool Heat>
 void Solver::pair_loop_cluster(const K& kern) {
   if (nlist_.size() != p_.size()) throw std::logic_error("Solver::pair_loop: neighbour list out of date");
   const PairView v = pair_view();
   const NeighbourList& nl = nlist_;
   const std::size_t n = p_.size();
   for_each_particle_in_ranges(ranges_, n, [&](std::size_t i) {  // work: clusters (+ 1 per particle)
-    const PairI pi = load_pair_i(v, i);
+    const PairI<R> pi = load_pair_i<R>(v, i);
     const double voli = v.VOL[i], Ti = Heat ? v.T[i] : 0.0;
     alignas(64) double acc[kSums][kLanes] = {};
     const std::uint32_t skipped =
-        pi.tool ? cluster_row<K, AsN4, Corr, Heat, true>(kern, v, pi, voli, Ti, nl.list(i), nl.count(i), n, acc)
-                : cluster_row<K, AsN4, Corr, Heat, false>(kern, v, pi, voli, Ti, nl.list(i), nl.count(i), n, acc);
+        pi.tool ? cluster_row<R, K, AsN4, Corr, Heat, true>(kern, v, pi, voli, Ti, nl.list(i), nl.count(i), n, acc)
+                : cluster_row<R, K, AsN4, Corr, Heat, false>(kern, v, pi, voli, Ti, nl.list(i), nl.count(i), n, acc);
     if (v.CSKIP != nullptr) v.CSKIP[i] = skipped;
     double sum[kSums];
     for (int q = 0; q < kSums; ++q) {
@@ -708,7 +727,7 @@ double Solver::cluster_skip_fraction() const {
 // where j lies beyond the block; the merge adds each particle's incoming slots in slot order. So every
 // sum is formed in one order whatever the number of threads. The inner loop is branch-free and
 // vectorises (the scatter targets of one particle are distinct).
-template <class K, bool AsN4, bool Corr, bool Heat>
+template <class R, class K, bool AsN4, bool Corr, bool Heat>
 void Solver::pair_loop_half(const K& kern) {
   if (nlist_.size() != p_.size()) throw std::logic_error("Solver::pair_loop: neighbour list out of date");
   const PairView v = pair_view();
@@ -745,8 +764,9 @@ void Solver::pair_loop_half(const K& kern) {
       const std::size_t i0 = pb.begin(static_cast<std::size_t>(b)), i1 = pb.begin(static_cast<std::size_t>(b) + 1);
       for (std::size_t q = 0; q < nq; ++q) std::fill(A + q * st + i0, A + q * st + i1, 0.0);
       for (std::size_t i = i0; i < i1; ++i) {
-        const PairI pi = load_pair_i(v, i);
-        const double mi = v.M[i], voli = v.VOL[i], Ti = Heat ? v.T[i] : 0.0;
+        const PairI<R> pi = load_pair_i<R>(v, i);
+        const double voli = v.VOL[i], Ti = Heat ? v.T[i] : 0.0;
+        const R mi = static_cast<R>(v.M[i]), voli_r = static_cast<R>(voli);  // (for double: v.M[i], voli)
         double lxx = 0, lxy = 0, lyx = 0, lyy = 0;
         double nxx = 0, nxy = 0, nyx = 0, nyy = 0;
         double ax = 0, ay = 0, de = 0, xsx = 0, xsy = 0, drho_mass = 0, cnt = 0, qd = 0;
@@ -756,11 +776,11 @@ void Solver::pair_loop_half(const K& kern) {
 #pragma omp simd reduction(+ : lxx, lxy, lyx, lyy, nxx, nxy, nyx, nyy, ax, ay, de, xsx, xsy, drho_mass, cnt, qd)
         for (int k = 0; k < nc; ++k) {
           const std::uint32_t j = nb[k], d = ds[k];
-          const PairCore q = pair_core<K, AsN4>(kern, v, pi, j);
+          const PairCore<R> q = pair_core<R, K, AsN4>(kern, v, pi, j);
           // velocity gradient, paper Eq. (16): the same product with V_i for j
           // ((v_i - v_j) (x) grad_j W_ji = (v_j - v_i) (x) grad_i W_ij)
-          const pair::Tensor2 li = pair::weighted_outer(q.volj, q.dvx, q.dvy, q.gx, q.gy);
-          const pair::Tensor2 lj = pair::weighted_outer(voli, q.dvx, q.dvy, q.gx, q.gy);
+          const pair::Tensor2T<R> li = pair::weighted_outer(q.volj, q.dvx, q.dvy, q.gx, q.gy);
+          const pair::Tensor2T<R> lj = pair::weighted_outer(voli_r, q.dvx, q.dvy, q.gx, q.gy);
           lxx += li.xx;
           lxy += li.xy;
           lyx += li.yx;
@@ -770,8 +790,8 @@ void Solver::pair_loop_half(const K& kern) {
           ALYX[d] += lj.yx;
           ALYY[d] += lj.yy;
           if constexpr (Corr) {  // N_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij, docs/numerics.md §2.1 (same for j)
-            const pair::Tensor2 ci = pair::weighted_outer(q.volj, q.dx, q.dy, q.gx, q.gy);
-            const pair::Tensor2 cj = pair::weighted_outer(voli, q.dx, q.dy, q.gx, q.gy);
+            const pair::Tensor2T<R> ci = pair::weighted_outer(q.volj, q.dx, q.dy, q.gx, q.gy);
+            const pair::Tensor2T<R> cj = pair::weighted_outer(voli_r, q.dx, q.dy, q.gx, q.gy);
             nxx -= ci.xx;
             nxy -= ci.xy;
             nyx -= ci.yx;
@@ -789,12 +809,12 @@ void Solver::pair_loop_half(const K& kern) {
           AAX[d] -= mi * q.f.x;
           AAY[d] -= mi * q.f.y;
           // conjugate energy: (v_i - v_j).(A grad_j W_ji) = (v_j - v_i).(A grad_i W_ij), so both sides share it
-          const double wpj = v.WP[j];
-          const double pw = pair::pair_work(q.dvx, q.dvy, q.f);
+          const R wpj = static_cast<R>(v.WP[j]);
+          const R pw = pair::pair_work(q.dvx, q.dvy, q.f);
           de += pair::conjugate_energy_share(pi.wp, wpj) * q.mj * pw;
           ADE[d] += pair::conjugate_energy_share(wpj, pi.wp) * mi * pw;
           // XSPH over workpiece neighbours of workpiece particles only, docs/numerics.md §3.3 (mass per side)
-          const double wk = pair::xsph_weight(q.mk * q.w, pi.rho, q.rhoj);
+          const R wk = pair::xsph_weight(q.mk * q.w, pi.rho, q.rhoj);
           xsx += wpj * q.mj * wk * q.dvx;
           xsy += wpj * q.mj * wk * q.dvy;
           AXS[d] -= pi.wp * mi * wk * q.dvx;
@@ -866,10 +886,11 @@ void Solver::dispatch_pair_loop() {
   const bool n4 = cfg_.as_n == 4.0, corr = cfg_.gradient_correction;
   // the loop of the configured list, instantiated for the kernel and the compile-time switches
   auto loop = [&]<class Kern, bool N4, bool Corr, bool Heat>(const Kern& kern) {
+    using R = typename Kern::Scalar;  // the pair terms' scalar type (--precision)
     switch (cfg_.pair_list) {
-      case PairList::Cluster: return pair_loop_cluster<Kern, N4, Corr, Heat>(kern);
-      case PairList::Half: return pair_loop_half<Kern, N4, Corr, Heat>(kern);
-      case PairList::Full: return pair_loop<Kern, N4, Corr, Heat>(kern);
+      case PairList::Cluster: return pair_loop_cluster<R, Kern, N4, Corr, Heat>(kern);
+      case PairList::Half: return pair_loop_half<R, Kern, N4, Corr, Heat>(kern);
+      case PairList::Full: return pair_loop<R, Kern, N4, Corr, Heat>(kern);
     }
   };
   auto run_heat = [&]<bool Heat, class Kern>(const Kern& kern) {
@@ -882,8 +903,15 @@ void Solver::dispatch_pair_loop() {
     if (conduct_) run_heat.template operator()<true>(kern);
     else run_heat.template operator()<false>(kern);
   };
-  if (cfg_.kernel == KernelType::CubicSpline) run(CubicSpline(h_));
-  else run(WendlandC2(h_));
+  // the kernel in the pair terms' scalar type: double, or float for --precision mixed (docs/numerics.md §10)
+  const bool mixed = cfg_.precision == Precision::Mixed;
+  if (cfg_.kernel == KernelType::CubicSpline) {
+    if (mixed) run(CubicSplineT<float>(h_));
+    else run(CubicSpline(h_));
+  } else {
+    if (mixed) run(WendlandC2T<float>(h_));
+    else run(WendlandC2(h_));
+  }
 }
 
 void Solver::refresh_ranges(bool force) {

@@ -45,6 +45,13 @@ enum class ContinuityForm {
 // gather over clusters of 8 consecutive particles (contiguous vector loads, docs/numerics.md §9).
 enum class PairList { Half, Full, Cluster };  // default: SolverConfig::pair_list; Full = the reference gather
 
+// Scalar type of the pair terms (issue 35, docs/numerics.md §10): Double = everything in double (the
+// reference); Mixed = the pair terms (kernel, pair tensor, pair force, continuity, energy and XSPH terms,
+// the velocity gradient's terms) in float on relative quantities (r_ij and v_j - v_i formed in double,
+// then rounded), their sums over the neighbours, positions, time integration, the constitutive update
+// and the budgets in double. Every pair list supports both.
+enum class Precision { Double, Mixed };
+
 struct SolverConfig {
   KernelType kernel = KernelType::CubicSpline;
   double h_over_dx = 1.5;          // smoothing length / initial spacing [-]
@@ -64,6 +71,7 @@ struct SolverConfig {
   // rebuilt once a particle has moved more than skin h / 2 since the last build; 0 = every step.
   double neighbour_skin = 0.2;
   PairList pair_list = PairList::Cluster;  // fastest measured (docs/performance.md, issue 18)
+  Precision precision = Precision::Double;  // the pair terms' scalar type (--precision double|mixed)
   // Cluster list: skip a row's clusters whose bounding box lies outside the support 2h (their lanes add
   // exact zeros, so the result bits are the same either way; off only to test that).
   bool skip_clusters_outside_support = true;
@@ -228,9 +236,10 @@ class Solver {
  private:
   struct PairView;  // what the pair loops read and write (sph/solver.cpp)
   PairView pair_view();
-  template <class K, bool AsN4, bool Corr, bool Heat> void pair_loop(const K& kern);
-  template <class K, bool AsN4, bool Corr, bool Heat> void pair_loop_half(const K& kern);
-  template <class K, bool AsN4, bool Corr, bool Heat> void pair_loop_cluster(const K& kern);
+  // R: the scalar type of the pair terms (double, or float for Precision::Mixed); the sums stay double
+  template <class R, class K, bool AsN4, bool Corr, bool Heat> void pair_loop(const K& kern);
+  template <class R, class K, bool AsN4, bool Corr, bool Heat> void pair_loop_half(const K& kern);
+  template <class R, class K, bool AsN4, bool Corr, bool Heat> void pair_loop_cluster(const K& kern);
   void dispatch_pair_loop();
   // Rebuilds the grid and the Verlet list at the current positions if `moved` (predict_and_prepare()'s
   // finding: some particle moved more than skin/2 since the last build; true forces it) or the check

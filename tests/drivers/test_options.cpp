@@ -84,6 +84,7 @@ const std::vector<Row> kTable = {
     {{"--cfl", "2"}, Action::Run, 0, {}, "CFL past the stable limit is accepted for the stability study"},
     {{"--kernel", "wendland", "--h-over-dx", "2.5", "--length-mm", "4.6"}, Action::Run, 0, {}, "other kernel, widest h/dx"},
     {{"--h-over-dx", "1.0"}, Action::Run, 0, {}, "narrowest h/dx is inclusive"},
+    {{"--precision", "mixed"}, Action::Run, 0, {}, "single-precision pair terms (issue 35)"},
     {{"--feed-mm=0.2"}, Action::Run, 0, {}, "--opt=value spelling"},
     {{"--feed-mm", "+0.3"}, Action::Run, 0, {}, "explicit plus sign"},
     {{"--edge-radius-um", "20"}, Action::Run, 0, {}, "rounded edge smaller than the feed"},
@@ -137,6 +138,7 @@ const std::vector<Row> kTable = {
     {{"--tool", "both"}, Action::Exit, 2, {"--tool", "sph or fem or all"}, "unknown tool"},
     {{"--kernel", "gauss"}, Action::Exit, 2, {"--kernel", "cubic or wendland"}, "unknown kernel"},
     {{"--continuity", "x"}, Action::Exit, 2, {"--continuity", "volume or mass"}, "unknown continuity form"},
+    {{"--precision", "single"}, Action::Exit, 2, {"--precision", "double or mixed"}, "unknown precision"},
     {{"--cf", "2.5"}, Action::Exit, 2, {"--cf", "[0, 2]"}, "CF above 2"},
     {{"--cf", "-0.1"}, Action::Exit, 2, {"--cf", "[0, 2]"}, "negative CF"},
     {{"--cf", "0,,0.17"}, Action::Exit, 2, {"--cf", "empty entry"}, "empty list entry"},
@@ -593,7 +595,7 @@ TEST_F(OptionsTest, ProvenanceTomlRoundTrip) {
       {},
       {"--scene", "rotational", "--tool", "sph", "--resolution", "16", "--kernel", "wendland", "--quiet"},
       {"--tool", "fem", "--cf", "0.3", "--t-end-ms", "0.14", "--edge-radius-um", "10", "--continuity", "mass",
-       "--gradient-correction", "--out", "x y/\"q\".h5", "--frames", "0", "--threads", "2"},
+       "--gradient-correction", "--out", "x y/\"q\".h5", "--frames", "0", "--threads", "2", "--precision", "mixed"},
       {"--scene", "rotational", "--t-end-ms", "0.1", "--width-mm", "0.3", "--cf", "0,1e-05"},
   };
   int k = 0;
@@ -633,6 +635,7 @@ TEST_F(OptionsTest, ProvenanceTomlRoundTrip) {
     EXPECT_EQ(x.kernel, y.kernel);
     EXPECT_EQ(x.continuity, y.continuity);
     EXPECT_EQ(x.gradient_correction, y.gradient_correction);
+    EXPECT_EQ(x.precision, y.precision);
     EXPECT_EQ(x.health_every, y.health_every);
     EXPECT_NE(text.find("# command line: cutcompare"), std::string::npos) << text;
   }
