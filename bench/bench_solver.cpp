@@ -6,7 +6,8 @@
 // with a fixed seed, the worst case; 2 = Morton (Z) order of the cells of side 2h, what sorting by cell
 // gives; 3 = tiles of 4 x 2 sites, row by row inside a tile, as the scenes are built); Arg 4: pair list (0 = full list, gather, the default: each particle sums over all its neighbours;
 // 1 = half list, each pair once with Newton's third law; 2 = cluster list, the gather over clusters of 8
-// consecutive particles; SolverConfig::pair_list). Counters: particle_steps/s (all particles x steps / wall time), the share of the step in
+// consecutive particles; SolverConfig::pair_list); Arg 5: precision of the pair terms (0 = double, 1 = mixed:
+// float pair terms, double sums, SolverConfig::precision, issue 35). Counters: particle_steps/s (all particles x steps / wall time), the share of the step in
 // each solver phase (Solver::phase_times), list builds per step, solver bytes per particle, and (cluster list) the
 // share of the list entries that the last step's pair loop skipped as outside the support (clusters_skipped).
 // VmHWM is the peak RSS of the whole benchmark process so far (largest case run before it).
@@ -46,6 +47,7 @@ void BM_SolverStep(benchmark::State& state) {
   cfg.health_every = 10;
   cfg.neighbour_skin = static_cast<double>(state.range(2)) / 100.0;
   cfg.pair_list = state.range(4) == 1 ? PairList::Half : state.range(4) == 2 ? PairList::Cluster : PairList::Full;
+  cfg.precision = state.range(5) == 1 ? Precision::Mixed : Precision::Double;
   const double dx = 1e-5, h = cfg.h_over_dx * dx, L = n * dx;
   Solver s(cfg, mat, dx, -10 * dx, L + 10 * dx, -10 * dx, L + 10 * dx);
   auto& p = s.particles();
@@ -111,14 +113,14 @@ void BM_SolverStep(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_SolverStep)
-    ->ArgsProduct({{70, 100, 200, 316, 447}, {1, 2}, {20}, {0}, {0}})
-    ->Args({100, 1, 0, 0, 0})
-    ->Args({100, 2, 0, 0, 0})
-    ->ArgsProduct({{100, 447}, {1, 2}, {20}, {1, 2}, {0}})  // memory order: shuffled, Morton
-    ->ArgsProduct({{100, 316}, {1, 2}, {20}, {0}, {1, 2}})  // half list, cluster list
-    ->ArgsProduct({{100, 316}, {1, 2}, {20}, {3}, {1, 2}})  // tiles (the scenes' order)
-    ->ArgsProduct({{57}, {1, 2}, {20}, {3}, {2}})  // ~3 500 particles, the FE scene's size at resolution 20
-    ->ArgNames({"side", "threads", "skin_pct", "order", "pairs"})
+    ->ArgsProduct({{70, 100, 200, 316, 447}, {1, 2}, {20}, {0}, {0}, {0}})
+    ->Args({100, 1, 0, 0, 0, 0})
+    ->Args({100, 2, 0, 0, 0, 0})
+    ->ArgsProduct({{100, 447}, {1, 2}, {20}, {1, 2}, {0}, {0}})  // memory order: shuffled, Morton
+    ->ArgsProduct({{100, 316}, {1, 2}, {20}, {0}, {1, 2}, {0}})  // half list, cluster list
+    ->ArgsProduct({{100, 316}, {1, 2}, {20}, {3}, {1, 2}, {0, 1}})  // tiles (the scenes' order), double and mixed
+    ->ArgsProduct({{57}, {1, 2}, {20}, {3}, {2}, {0, 1}})  // ~3 500 particles, the FE scene's size at resolution 20
+    ->ArgNames({"side", "threads", "skin_pct", "order", "pairs", "precision"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK_MAIN();

@@ -349,6 +349,13 @@ bool Solver::prepare_pass_impl(long i0, long i1) {
 }
 
 // Everything the two pair loops read and write, gathered once per call (docs/numerics.md §9).
+// The constants of the pair terms in their scalar type R (pair_core): the PairView's doubles for double, and
+// for float (--precision mixed) those doubles rounded once per pair loop (PairView::kf), not per pair.
+template <class R>
+struct PairConsts {
+  R h, supp2, tiny2, av, tool_av, alpha, beta, eta2h2, as, as_n, inv_wdx;
+};
+
 struct Solver::PairView {
   double h, supp2, tiny2;
   double av, tool_av, alpha, beta, eta2h2;  // artificial viscosity: on/off, factor on tool pairs, parameters
@@ -366,11 +373,12 @@ struct Solver::PairView {
   double *DRHO, *AX, *AY, *DE, *XSX, *XSY, *DSXX, *DSYY, *DSXY, *DSZZ;
   double* QDOT;     // heat flow [W/m] (conduction only)
   int* NNB;
+  PairConsts<float> kf;  // h ... inv_wdx above, rounded to float (set by pair_view())
 };
 
 Solver::PairView Solver::pair_view() {
   const double h = h_;
-  return PairView{h, 4.0 * h * h, 1e-24 * 4.0 * h * h,
+  PairView v{h, 4.0 * h * h, 1e-24 * 4.0 * h * h,
                   cfg_.artificial_viscosity ? 1.0 : 0.0, cfg_.tool_viscosity ? 1.0 : 0.0, cfg_.av_alpha,
                   cfg_.av_beta, cfg_.av_eta * cfg_.av_eta * h * h,
                   cfg_.artificial_stress ? 1.0 : 0.0, cfg_.as_n, 1.0 / w_dx_,
@@ -387,7 +395,11 @@ Solver::PairView Solver::pair_view() {
                   conduct_ ? p_.T.data() : nullptr,
                   p_.drho.data(), p_.ax.data(), p_.ay.data(), p_.de.data(), dxdt_.data(), dydt_.data(),
                   dsxx_.data(), dsyy_.data(), dsxy_.data(), dszz_.data(), conduct_ ? p_.qdot.data() : nullptr,
-                  nnb_.data()};
+                  nnb_.data(), {}};
+  const auto f = [](double a) { return static_cast<float>(a); };
+  v.kf = {f(v.h), f(v.supp2), f(v.tiny2), f(v.av), f(v.tool_av), f(v.alpha), f(v.beta), f(v.eta2h2), f(v.as), f(v.as_n),
+          f(v.inv_wdx)};
+  return v;
 }
 
 namespace {
@@ -432,40 +444,53 @@ struct PairCore {
 // of the double positions and velocities rounded to float, every other input is rounded to float as read,
 // and the kernel, the pair tensor and the pair force are float (docs/numerics.md §10). For double every
 // static_cast<R> is the identity, so the double instantiation is the code before the template.
+template <class R, class View>
+[[gnu::always_inline]] inline PairConsts<R> pair_consts(const View& v) {
+  if constexpr (std::is_same_v<R, double>) {
+    return {v.h, v.supp2, v.tiny2, v.av, v.tool_av, v.alpha, v.beta, v.eta2h2, v.as, v.as_n, v.inv_wdx};
+  } else {  // member by member: a copy of the whole struct inside the lane loop stops GCC 12 vectorising it
+    const PairConsts<float>& k = v.kf;
+    return {k.h, k.supp2, k.tiny2, k.av, k.tool_av, k.alpha, k.beta, k.eta2h2, k.as, k.as_n, k.inv_wdx};
+  }
+}
+
 template <class R, class K, bool AsN4, bool MaskToolPairs = false, class View>
 [[gnu::always_inline]] inline PairCore<R> pair_core(const K& kern, const View& v, const PairI<R>& pi, std::size_t j) {
   static_assert(std::is_same_v<typename K::Scalar, R>, "the kernel is evaluated in the pair terms' scalar type");
-  const auto cast = [](double a) { return static_cast<R>(a); };
+  // the view's constants in R, read unconditionally (a load under the tool-pair condition below is a
+  // masked load of an invariant that GCC 12 cannot vectorise)
+  const PairConsts<R> c = pair_consts<R>(v);
+  const R supp2 = c.supp2, tiny2 = c.tiny2, tool_av = c.tool_av;
   PairCore<R> q;
-  q.dx = cast(pi.x - v.X[j]);
-  q.dy = cast(pi.y - v.Y[j]);
+  q.dx = static_cast<R>(pi.x - v.X[j]);
+  q.dy = static_cast<R>(pi.y - v.Y[j]);
   const R r2 = pair::fmadd(q.dx, q.dx, q.dy * q.dy);
-  const R supp2 = cast(v.supp2), tiny2 = cast(v.tiny2);
   // inside the support and not coincident (coincident particles have no defined direction)
   q.mk = (r2 < supp2 && r2 > tiny2) ? R(1) : R(0);
-  if constexpr (MaskToolPairs) q.mk *= R(1) - cast(v.TL[j]);  // i is a tool particle (TL: 1 or 0, so exact)
+  if constexpr (MaskToolPairs) q.mk *= R(1) - static_cast<R>(v.TL[j]);  // i is a tool particle (TL: 1 or 0, so exact)
   const R r = std::sqrt(r2 > tiny2 ? r2 : tiny2);
   const R dw = pair::kernel_gradient_factor(kern, r, q.mk);
   q.F = dw;
   q.r2 = r2;
   q.gx = dw * q.dx;
   q.gy = dw * q.dy;
-  q.mj = cast(v.M[j]);
-  q.rhoj = cast(v.RHO[j]);
-  q.volj = cast(v.VOL[j]);
-  q.dvx = cast(v.VX[j] - pi.vx);
-  q.dvy = cast(v.VY[j] - pi.vy);
+  q.mj = static_cast<R>(v.M[j]);
+  q.rhoj = static_cast<R>(v.RHO[j]);
+  q.volj = static_cast<R>(v.VOL[j]);
+  q.dvx = static_cast<R>(v.VX[j] - pi.vx);
+  q.dvy = static_cast<R>(v.VY[j] - pi.vy);
   q.w = kern.W(r);
   const R inv_rr = pair::inverse_density_product(q.volj, pi.inv_rho, q.mj);
-  const R f_as = pair::artificial_stress_weight<AsN4>(q.w * cast(v.inv_wdx), cast(v.as_n)) * cast(v.as);
+  const R f_as =
+      pair::artificial_stress_weight<AsN4>(q.w * c.inv_wdx, c.as_n) * c.as;
   const R vr = -pair::fmadd(q.dvx, q.dx, q.dvy * q.dy);  // v_ij . r_ij
-  const R avij = (pi.tool || v.TL[j] != 0.0) ? cast(v.tool_av) : R(1);  // --sph-tool-viscosity
-  const R visc = cast(v.av) * avij *
-                 pair::artificial_viscosity(vr, r2, cast(v.h), cast(v.eta2h2), cast(v.alpha), cast(v.beta),
-                                            R(0.5) * (pi.c + cast(v.C[j])), R(0.5) * (pi.rho + q.rhoj));
-  const pair::Sym2T<R> a =
-      pair::momentum_pair_tensor(pi.sig, {cast(v.SEXX[j]), cast(v.SEYY[j]), cast(v.SXY[j])}, inv_rr, f_as, pi.r,
-                                 {cast(v.RXX[j]), cast(v.RYY[j]), cast(v.RXY[j])}, visc);
+  const R avij = (pi.tool || v.TL[j] != 0.0) ? tool_av : R(1);  // --sph-tool-viscosity
+  const R visc = c.av * avij *
+                 pair::artificial_viscosity(vr, r2, c.h, c.eta2h2, c.alpha, c.beta, R(0.5) * (pi.c + static_cast<R>(v.C[j])),
+                                            R(0.5) * (pi.rho + q.rhoj));
+  const pair::Sym2T<R> sig_j{static_cast<R>(v.SEXX[j]), static_cast<R>(v.SEYY[j]), static_cast<R>(v.SXY[j])};
+  const pair::Sym2T<R> r_j{static_cast<R>(v.RXX[j]), static_cast<R>(v.RYY[j]), static_cast<R>(v.RXY[j])};
+  const pair::Sym2T<R> a = pair::momentum_pair_tensor(pi.sig, sig_j, inv_rr, f_as, pi.r, r_j, visc);
   q.f = pair::pair_force(a, q.gx, q.gy);
   return q;
 }

@@ -13,7 +13,9 @@ endforeach()
 
 set(CC_DETERMINISM ${CMAKE_CURRENT_SOURCE_DIR}/determinism/determinism.py)
 foreach(case orthogonal_sph orthogonal_fem_cf0.17 rotational_sph rotational_fem_cf0.17
-             orthogonal_sph_conduction orthogonal_fem_cf0.17_conduction orthogonal_fem_cf0.17_jc)
+             orthogonal_sph_conduction orthogonal_fem_cf0.17_conduction orthogonal_fem_cf0.17_jc
+             orthogonal_sph_mixed orthogonal_fem_cf0.17_mixed rotational_fem_cf0.17_mixed
+             orthogonal_fem_cf0.17_mixed_half)
   add_test(NAME determinism_${case}
            COMMAND /usr/bin/python3 ${CC_DETERMINISM} --driver $<TARGET_FILE:cutcompare> --case ${case})
   set_tests_properties(determinism_${case} PROPERTIES LABELS "determinism" TIMEOUT 900 PROCESSORS 2)

@@ -31,6 +31,12 @@ for _name in ("orthogonal_sph", "orthogonal_fem_cf0.17"):
 # Johnson-Cook with its default --thermal adiabatic: the heat series exist without any heat exchange (an FE run
 # once stopped here on a NaN tool temperature)
 CASES["orthogonal_fem_cf0.17_jc"] = regress.with_opt(CASES["orthogonal_fem_cf0.17"], "--material", "jc")
+# --precision mixed (issue 35): the float pair terms with their double sums, each particle gathered by one
+# thread, must give the same bits for any thread count too; the default cluster list and the half list
+# (its fixed blocks and slot-ordered merge)
+for _name in ("orthogonal_sph", "orthogonal_fem_cf0.17", "rotational_fem_cf0.17"):
+    CASES[_name + "_mixed"] = regress.with_opt(CASES[_name], "--precision", "mixed")
+CASES["orthogonal_fem_cf0.17_mixed_half"] = regress.with_opt(CASES["orthogonal_fem_cf0.17_mixed"], "--pair-list", "half")
 
 
 # --threads 1 is the reference; the others must give its bits
