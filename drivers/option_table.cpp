@@ -283,8 +283,8 @@ void solver_rows(TableBuilder& t) {
                      "scalar type of the pair terms: double = everything in double (the reference); mixed = the "
                      "kernel, pair tensor, pair force, continuity, energy and XSPH terms in single precision on "
                      "relative quantities (r_ij, v_ij formed in double), their sums over the neighbours, positions, "
-                     "time integration, the constitutive update and the budgets in double (faster, forces agree "
-                     "with double to round-off; docs/numerics.md §10, docs/performance.md)",
+                     "time integration, the constitutive update and the budgets in double (forces agree with "
+                     "double to round-off, docs/numerics.md §10; its speed on this machine: docs/performance.md)",
                      "double", &Options::precision);
   t.integer("health-every", &Options::health_every, "time steps between health checks (NaN, density bounds)", "10",
             closed(1, 1000000));
