@@ -188,7 +188,7 @@ options = { length-mm = 3.2 }
     def test_example_studies_parse(self):
         # the examples: their job counts are part of what docs/studies.md says about them
         counts = {"resolution.toml": 42, "cf_rake.toml": 15, "equivalent_cf.toml": 9, "materials.toml": 6,
-                  "wall_state.toml": 11, "sph_density_bound.toml": 2}
+                  "wall_state.toml": 11, "sph_density_bound.toml": 2, "precision.toml": 36}
         for f, n in counts.items():
             self.assertEqual(len(sl.expand(sl.load_study(os.path.join(HERE, "examples", f)))), n, f)
 
