@@ -436,14 +436,7 @@ struct PairCore {
   pair::Vec2T<R> f;  // A_ij grad_i W_ij
 };
 
-// Always inlined (as the other per-pair functions below): an out-of-line call in a simd loop runs it lane
-// by lane (GCC 12 stopped inlining it into the cluster loop's many instantiations).
-// MaskToolPairs: i is a tool particle and the caller's candidates include tool particles (the cluster
-// lanes), whose pairs with i get mask 0 (the lists leave tool-tool pairs out).
-// R = double: the reference evaluation; R = float (--precision mixed): r_ij and v_j - v_i are differences
-// of the double positions and velocities rounded to float, every other input is rounded to float as read,
-// and the kernel, the pair tensor and the pair force are float (docs/numerics.md §10). For double every
-// static_cast<R> is the identity, so the double instantiation is the code before the template.
+// The view's constants in the pair terms' scalar type R (PairConsts).
 template <class R, class View>
 [[gnu::always_inline]] inline PairConsts<R> pair_consts(const View& v) {
   if constexpr (std::is_same_v<R, double>) {
@@ -454,6 +447,14 @@ template <class R, class View>
   }
 }
 
+// Always inlined (as the other per-pair functions below): an out-of-line call in a simd loop runs it lane
+// by lane (GCC 12 stopped inlining it into the cluster loop's many instantiations).
+// MaskToolPairs: i is a tool particle and the caller's candidates include tool particles (the cluster
+// lanes), whose pairs with i get mask 0 (the lists leave tool-tool pairs out).
+// R = double: the reference evaluation; R = float (--precision mixed): r_ij and v_j - v_i are differences
+// of the double positions and velocities rounded to float, every other input is rounded to float as read,
+// and the kernel, the pair tensor and the pair force are float (docs/numerics.md §10). For double every
+// static_cast<R> is the identity, so the double instantiation is the code before the template.
 template <class R, class K, bool AsN4, bool MaskToolPairs = false, class View>
 [[gnu::always_inline]] inline PairCore<R> pair_core(const K& kern, const View& v, const PairI<R>& pi, std::size_t j) {
   static_assert(std::is_same_v<typename K::Scalar, R>, "the kernel is evaluated in the pair terms' scalar type");
