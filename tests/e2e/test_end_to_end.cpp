@@ -137,15 +137,19 @@ INSTANTIATE_TEST_SUITE_P(
 // which the former guard (det N > 0.1) let the density bound stop it: 27 us, a surface particle carried under
 // the tool's edge with its support cut by the tool (docs/numerics.md §3.4). This command exits 3 with that
 // guard (checked); the 4 mm workpiece is the default run's (a shorter t_end would shorten it).
-TEST(EndToEndGradientCorrection, OrthogonalFemPassesTheToolEdge) {
-  const fs::path dir = fresh_dir("gradient_correction");
+// A run with `args --gradient-correction` completes within the default upper density bound 1.1.
+void expect_completes_with_correction(const std::string& name, const std::string& args) {
+  const fs::path dir = fresh_dir(name);
   const std::string out = (dir / "run.h5").string();
-  ASSERT_EQ(run("--scene orthogonal --tool fem --cf 0.17 --resolution 10 --t-end-ms 0.035 --length-mm 4 "
-                "--gradient-correction --frames 0 --out " + out),
-            0);
+  ASSERT_EQ(run(args + " --gradient-correction --frames 0 --out " + out), 0);
   cc::drivers::RunReader r(out);
   EXPECT_EQ(r.attribute_string("status"), "completed");
   EXPECT_LE(r.attribute_double("rho_ratio_max_seen"), 1.1);
+}
+
+TEST(EndToEndGradientCorrection, OrthogonalFemPassesTheToolEdge) {
+  expect_completes_with_correction("gradient_correction",
+                                   "--scene orthogonal --tool fem --cf 0.17 --resolution 10 --t-end-ms 0.035 --length-mm 4");
 }
 
 // Issue 32: with --gradient-correction the rotational SPH.NO.F run (default wall state) at resolution 6 passes
@@ -154,14 +158,8 @@ TEST(EndToEndGradientCorrection, OrthogonalFemPassesTheToolEdge) {
 // the run on the upper density bound (rho/rho0 = 1.116 at 29.98 us; this command exits 3 with
 // tool_share_weight returning 1, checked).
 TEST(EndToEndGradientCorrection, RotationalSphPassesTheEntry) {
-  const fs::path dir = fresh_dir("gradient_correction_rotational_sph");
-  const std::string out = (dir / "run.h5").string();
-  ASSERT_EQ(run("--scene rotational --tool sph --resolution 6 --t-end-ms 0.035 --gradient-correction "
-                "--frames 0 --out " + out),
-            0);
-  cc::drivers::RunReader r(out);
-  EXPECT_EQ(r.attribute_string("status"), "completed");
-  EXPECT_LE(r.attribute_double("rho_ratio_max_seen"), 1.1);
+  expect_completes_with_correction("gradient_correction_rotational_sph",
+                                   "--scene rotational --tool sph --resolution 6 --t-end-ms 0.035");
 }
 
 // An existing result is never overwritten without --overwrite, and stays byte-identical.
