@@ -93,9 +93,11 @@ inline Tensor2 blended_corrected_gradient(const Tensor2& l, const Tensor2& n, do
           l.yy + theta * (c.yy - l.yy)};
 }
 
-// The guarded gradient, docs/numerics.md §3.4: the blend with theta = correction_weight(lambda_min(N)).
-inline Tensor2 guarded_corrected_gradient(const Tensor2& l, const Tensor2& n, double lo, double hi) {
-  return blended_corrected_gradient(l, n, correction_weight(correction_matrix_lambda_min(n), lo, hi));
+// The guarded gradient, docs/numerics.md §3.4: the blend with theta = correction_weight(lambda_min(N)) times
+// tool_weight (tool_share_weight of the particle; 1 without tool particles).
+inline Tensor2 guarded_corrected_gradient(const Tensor2& l, const Tensor2& n, double lo, double hi,
+                                          double tool_weight) {
+  return blended_corrected_gradient(l, n, correction_weight(correction_matrix_lambda_min(n), lo, hi) * tool_weight);
 }
 
 // (v_j - v_i).grad_i W_ij, the velocity-divergence factor of the mass-form continuity term. Always inlined:

@@ -358,10 +358,9 @@ template <bool Corr, bool Heat, class View>
 inline void finish_particle(const View& v, std::size_t i, PairSums s) {
   const bool tool_i = v.B[i] == kTool;
   if (Corr && !tool_i) {  // L N^-1 where N is well conditioned, L where the support is cut or holds the tool
-    const pair::Tensor2 n{s.nxx, s.nxy, s.nyx, s.nyy};  // (docs/numerics.md §3.4)
-    double theta = pair::correction_weight(pair::correction_matrix_lambda_min(n), v.gc_lo, v.gc_hi);
-    if (v.TSH != nullptr) theta *= pair::tool_share_weight(v.TSH[i], v.gc_share_off);
-    const pair::Tensor2 l = pair::blended_corrected_gradient({s.lxx, s.lxy, s.lyx, s.lyy}, n, theta);
+    const double wt = v.TSH != nullptr ? pair::tool_share_weight(v.TSH[i], v.gc_share_off) : 1.0;  // (§3.4)
+    const pair::Tensor2 l = pair::guarded_corrected_gradient({s.lxx, s.lxy, s.lyx, s.lyy},
+                                                             {s.nxx, s.nxy, s.nyx, s.nyy}, v.gc_lo, v.gc_hi, wt);
     s.lxx = l.xx; s.lxy = l.xy; s.lyx = l.yx; s.lyy = l.yy;
   }
   const StressRate sr = jaumann_rate(v.G, s.lxx, s.lxy, s.lyx, s.lyy, v.SXX[i], v.SYY[i], v.SXY[i]);

@@ -51,7 +51,7 @@ DEFAULT_MODELS = ("sph", "fem0", "fem0.17")
 #    the earlier 0.2 ms cut on 3.3 mm, window 0.1-0.2 ms, was not steady for it). Below resolution 10 the
 #    long piece is not a neutral choice: only the right end is clamped, the piece bends like a cantilever (a
 #    trial at 4 mm, resolution 5, SPH.NO.F, left the neighbour grid at 0.184 ms with its free corner 0.72 mm
-#    down), so the orthogonal sequence starts at 10 (docs/speed-accuracy.md).
+#    down), so the orthogonal sequence is run from 10 on (`--resolutions 10,14,20`, docs/speed-accuracy.md).
 #  rotational: the driver's default covers the engagement plus 3 dx of arc before and after, so its length
 #    depends on dx; a fixed 0.214 ms covers the whole engagement (0.2014 ms) plus the lead-in and lead-out at
 #    every resolution >= 5 (0.2135 ms at resolution 5). The steady window (middle half of the engagement) is
@@ -68,10 +68,10 @@ COMMON_ARGS = ["--threads", "1", "--frames", "1", "--quiet"]  # the study file's
 # Rough single-core cost at resolution 5 [s], used only to order jobs and to estimate what was not run
 # while the sweep directory holds no result of the scene (cost ~ resolution^3: N ~ dx^-2, steps ~ dx^-1).
 # From resolution-10 jobs of FE CF 0.17 on the 2-core machine (2026-12-23, commit 727c91b, one thread):
-# orthogonal 38.5 s, rotational 222 s, divided by 2^3; orthogonal times 2.4 since the problem is 0.3 ms on
-# 5.3 mm (1.5 x the steps, 1.6 x the particles; an estimate, not measured). (The 2026-12-15 values, 20 and 150 s, were of
+# orthogonal 38.5 s, rotational 222 s, divided by 2^3. Orthogonal since the problem is 0.3 ms on 5.3 mm: the
+# r10 FE CF 0.17 job of the 2026-12-24 sweep (commit b9f1cf5) took 90.7 s of CPU, divided by 2^3. (The 2026-12-15 values, 20 and 150 s, were of
 # slower builds: they put the rotational r20 job at 9 600 s against the 1 424 s it took on 2026-12-22.)
-CALIBRATION_R5_S = {"orthogonal": 11.5, "rotational": 27.8}
+CALIBRATION_R5_S = {"orthogonal": 11.3, "rotational": 27.8}
 ENV_DEADLINE = runner.ENV_DEADLINE
 ENV_FORCE = runner.ENV_FORCE
 read_json, write_json = runner.read_json, runner.write_json

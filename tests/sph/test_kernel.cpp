@@ -236,15 +236,15 @@ TEST(Kernel, CorrectionGuardPieces) {
   EXPECT_EQ(pair::correction_weight(0.5, 0.4, 0.5), 1.0);
   EXPECT_EQ(pair::correction_weight(1.0, 0.4, 0.5), 1.0);
   const Tensor2 l{1.0, 2.0, 3.0, 4.0};
-  const Tensor2 c = pair::guarded_corrected_gradient(l, Tensor2{0.5, 0.0, 0.0, 1.0}, 0.4, 0.5);  // L N^-1
+  const Tensor2 c = pair::guarded_corrected_gradient(l, Tensor2{0.5, 0.0, 0.0, 1.0}, 0.4, 0.5, 1.0);  // L N^-1
   EXPECT_EQ(c.xx, 2.0);
   EXPECT_EQ(c.xy, 2.0);
   EXPECT_EQ(c.yx, 6.0);
   EXPECT_EQ(c.yy, 4.0);
-  const Tensor2 u = pair::guarded_corrected_gradient(l, Tensor2{0.3, 0.0, 0.0, 1.0}, 0.4, 0.5);  // L
+  const Tensor2 u = pair::guarded_corrected_gradient(l, Tensor2{0.3, 0.0, 0.0, 1.0}, 0.4, 0.5, 1.0);  // L
   EXPECT_EQ(u.xx, 1.0);
   EXPECT_EQ(u.yx, 3.0);
-  const Tensor2 b = pair::guarded_corrected_gradient(l, Tensor2{0.45, 0.0, 0.0, 1.0}, 0.4, 0.5);  // half way
+  const Tensor2 b = pair::guarded_corrected_gradient(l, Tensor2{0.45, 0.0, 0.0, 1.0}, 0.4, 0.5, 1.0);  // half way
   EXPECT_NEAR(b.xx, 1.0 + 0.5 * (1.0 / 0.45 - 1.0), 1e-14);
   EXPECT_NEAR(b.xy, 2.0, 1e-14);
 }
