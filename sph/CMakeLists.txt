@@ -12,6 +12,6 @@ endif()
 include(CheckCXXCompilerFlag)
 check_cxx_compiler_flag("-mmemset-strategy=vector_loop:4096:noalign,libcall:-1:noalign" CC_HAS_MEMSET_STRATEGY)
 if(CC_HAS_MEMSET_STRATEGY)
-  set_source_files_properties(solver.cpp PROPERTIES COMPILE_OPTIONS
+  set_source_files_properties(solver_pairs.cpp PROPERTIES COMPILE_OPTIONS
                               "-mmemset-strategy=vector_loop:4096:noalign,libcall:-1:noalign")
 endif()

@@ -1,6 +1,6 @@
 #pragma once
 // The SPH terms of one particle pair (i, j), each a small inline function named after what it computes,
-// with its equation and source. The fused pair loops of sph/solver.cpp (the gathers over the full list and
+// with its equation and source. The fused pair loops of sph/solver_pairs.cpp (the gathers over the full list and
 // the clusters, and the half list, docs/numerics.md §9) call them in the same order, so a change of a term is made here
 // once. Conventions: r_ij = x_i - x_j, grad_i W_ij = W'(r) r_ij / r, v_ji = v_j - v_i; all SI units.
 // Every expression's association and its fused multiply-adds are written out (the build contracts

@@ -237,7 +237,7 @@ class Solver {
   void restore_scalars(const Scalars& s);
 
  private:
-  struct PairView;  // what the pair loops read and write (sph/solver.cpp)
+  struct PairView;  // what the pair loops read and write (sph/solver_pairs.cpp)
   PairView pair_view();
   // R: the scalar type of the pair terms (double, or float for Precision::Mixed); the sums stay double
   template <class R, class K, bool AsN4, bool Corr, bool Heat> void pair_loop(const K& kern);
