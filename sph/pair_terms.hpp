@@ -13,6 +13,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "sph/small_tensor.hpp"
+
 namespace cc::sph::pair {
 
 // a b + c with one rounding (IEEE 754 fusedMultiplyAdd): the same bits on every machine; one instruction
@@ -25,19 +27,23 @@ template <class R>
 [[gnu::always_inline]] inline double accumulate(double s, double a, double b) { return std::fma(a, b, s); }
 [[gnu::always_inline]] inline double accumulate(double s, float a, float b) { return s + static_cast<double>(a * b); }
 
-// Symmetric in-plane tensor (xx, yy, xy): stresses, the momentum pair tensor A_ij.
-template <class R>
-struct Sym2T {
-  R xx, yy, xy;
-};
+// The small vectors and tensors of sph/small_tensor.hpp (2D and 3D): stresses and the momentum pair tensor
+// A_ij are symmetric (Sym2T: xx, yy, xy; Sym3T: all six), a (x) b terms such as the velocity gradient general.
+using cc::sph::Sym2T;
+using cc::sph::Sym3T;
+using cc::sph::SymT;
+using cc::sph::Tensor2T;
+using cc::sph::Tensor3T;
+using cc::sph::TensorT;
+using cc::sph::Vec2T;
+using cc::sph::Vec3T;
+using cc::sph::VecT;
 using Sym2 = Sym2T<double>;
-
-// General 2x2 tensor (xx, xy, yx, yy): a (x) b terms such as the velocity gradient.
-template <class R>
-struct Tensor2T {
-  R xx, xy, yx, yy;
-};
+using Sym3 = Sym3T<double>;
 using Tensor2 = Tensor2T<double>;
+using Tensor3 = Tensor3T<double>;
+using Vec2 = Vec2T<double>;
+using Vec3 = Vec3T<double>;
 
 // Kernel gradient factor W'(r)/r, masked: grad_i W_ij = f r_ij. mask = 1 inside the support and not
 // coincident, else 0 (docs/numerics.md §1).
@@ -48,18 +54,21 @@ inline R kernel_gradient_factor(const K& kern, R r, R mask) {
 
 // w a (x) grad_i W_ij. Velocity gradient (paper Eq. (16)): w = V_j, a = v_j - v_i;
 // correction matrix of Randles & Libersky (docs/numerics.md §2.1): w = V_j, a = x_i - x_j, subtracted.
+// (cc::sph::weighted_outer of sph/small_tensor.hpp, for 2D and 3D vectors; this is its 2D form on components.)
 template <class R>
 inline Tensor2T<R> weighted_outer(R w, R ax, R ay, R gx, R gy) {
-  return {w * ax * gx, w * ax * gy, w * ay * gx, w * ay * gy};
+  return cc::sph::weighted_outer(w, Vec2T<R>{ax, ay}, Vec2T<R>{gx, gy});
 }
 
 // Smallest eigenvalue of the symmetric part of the correction matrix N_i (docs/numerics.md §3.4): how much of the
 // kernel's second moment survives in the worst direction (1 in the bulk, 0.50 on a flat free surface, 0.24 at
 // a 90 degree corner of a square lattice at h/dx = 1.5; lambda_min^-1 is the largest amplification of L N^-1).
+// 2D: the closed form; 3D: the smallest eigenvalue by Jacobi rotations (sph/small_tensor.hpp).
 inline double correction_matrix_lambda_min(const Tensor2& n) {
   const double mean = 0.5 * (n.xx + n.yy), half = 0.5 * (n.xx - n.yy), off = 0.5 * (n.xy + n.yx);
   return mean - std::sqrt(half * half + off * off);
 }
+inline double correction_matrix_lambda_min(const Tensor3& n) { return symmetric_eigen(symmetric_part(n)).s[2]; }
 
 // Weight theta of the corrected velocity gradient, docs/numerics.md §3.4: 0 for lambda_min <= lo (a support cut
 // more than by a flat free surface: corners, a particle carried at the edge of an FE tool), 1 for
@@ -83,28 +92,31 @@ inline double tool_share_weight(double s, double s_off) {
 // The Randles & Libersky (1996) / Bonet & Lok (1999) gradient blended with weight theta in [0, 1],
 // docs/numerics.md §3.4: L + theta (L N^-1 - L); theta = 1 gives L N^-1 itself, theta = 0 gives L.
 // N must be invertible where theta > 0 (the guard's lambda_min(N) > lo > 0).
-inline Tensor2 blended_corrected_gradient(const Tensor2& l, const Tensor2& n, double theta) {
+// T: Tensor2 or Tensor3.
+template <class T>
+inline T blended_corrected_gradient(const T& l, const T& n, double theta) {
   if (theta <= 0.0) return l;
-  const double det = n.xx * n.yy - n.xy * n.yx;  // > 0: lambda_min(N) > lo > 0 where theta > 0
-  const double ixx = n.yy / det, ixy = -n.xy / det, iyx = -n.yx / det, iyy = n.xx / det;
-  const Tensor2 c{l.xx * ixx + l.xy * iyx, l.xx * ixy + l.xy * iyy, l.yx * ixx + l.yy * iyx, l.yx * ixy + l.yy * iyy};
+  const T c = mul(l, inverse(n));  // det N > 0: lambda_min(N) > lo > 0 where theta > 0
   if (theta >= 1.0) return c;
-  return {l.xx + theta * (c.xx - l.xx), l.xy + theta * (c.xy - l.xy), l.yx + theta * (c.yx - l.yx),
-          l.yy + theta * (c.yy - l.yy)};
+  return lerp(l, c, theta);
 }
 
 // The guarded gradient, docs/numerics.md §3.4: the blend with theta = correction_weight(lambda_min(N)) times
 // tool_weight (tool_share_weight of the particle; 1 without tool particles).
-inline Tensor2 guarded_corrected_gradient(const Tensor2& l, const Tensor2& n, double lo, double hi,
-                                          double tool_weight) {
+template <class T>
+inline T guarded_corrected_gradient(const T& l, const T& n, double lo, double hi, double tool_weight) {
   return blended_corrected_gradient(l, n, correction_weight(correction_matrix_lambda_min(n), lo, hi) * tool_weight);
 }
 
 // (v_j - v_i).grad_i W_ij, the velocity-divergence factor of the mass-form continuity term. Always inlined:
 // the cluster lane loop calls it directly, and an out-of-line call there runs lane by lane (2.5 x slower).
+template <class V>
+[[gnu::always_inline]] inline auto relative_velocity_divergence(const V& dv, const V& g) {
+  return dot(dv, g);
+}
 template <class R>
 [[gnu::always_inline]] inline R relative_velocity_divergence(R dvx, R dvy, R gx, R gy) {
-  return fmadd(dvx, gx, dvy * gy);
+  return relative_velocity_divergence(Vec2T<R>{dvx, dvy}, Vec2T<R>{gx, gy});
 }
 
 // Continuity in mass form, paper Eq. (10): m_j (v_j - v_i).grad_i W_ij (drho_i/dt gets minus this).
@@ -138,31 +150,41 @@ inline R artificial_viscosity(R vr, R r2, R h, R eta2h2, R alpha, R beta, R c_ij
 // Momentum pair tensor A_ij = (sigma_i + sigma_j) / (rho_i rho_j) + f^n (R_i + R_j) - Pi_ij I, paper Eq. (14)
 // with the artificial stress (docs/numerics.md §3.2) and viscosity (§3.1); sigma = S - p I, f_as = f^n times
 // the on/off factor, pi = Pi_ij times its on/off factors.
+// One component of A_ij without the viscosity: (sigma_i + sigma_j) inv_rr + f_as (R_i + R_j).
+template <class R>
+[[gnu::always_inline]] inline R momentum_pair_component(R sig_i, R sig_j, R inv_rr, R f_as, R r_i, R r_j) {
+  return fmadd(sig_i + sig_j, inv_rr, f_as * (r_i + r_j));
+}
 template <class R>
 inline Sym2T<R> momentum_pair_tensor(const Sym2T<R>& sig_i, const Sym2T<R>& sig_j, R inv_rr, R f_as,
                                      const Sym2T<R>& r_i, const Sym2T<R>& r_j, R pi) {
-  Sym2T<R> a{fmadd(sig_i.xx + sig_j.xx, inv_rr, f_as * (r_i.xx + r_j.xx)),
-         fmadd(sig_i.yy + sig_j.yy, inv_rr, f_as * (r_i.yy + r_j.yy)),
-         fmadd(sig_i.xy + sig_j.xy, inv_rr, f_as * (r_i.xy + r_j.xy))};
-  a.xx -= pi;
-  a.yy -= pi;
-  return a;
+  return {momentum_pair_component(sig_i.xx, sig_j.xx, inv_rr, f_as, r_i.xx, r_j.xx) - pi,
+          momentum_pair_component(sig_i.yy, sig_j.yy, inv_rr, f_as, r_i.yy, r_j.yy) - pi,
+          momentum_pair_component(sig_i.xy, sig_j.xy, inv_rr, f_as, r_i.xy, r_j.xy)};
+}
+template <class R>
+inline Sym3T<R> momentum_pair_tensor(const Sym3T<R>& sig_i, const Sym3T<R>& sig_j, R inv_rr, R f_as,
+                                     const Sym3T<R>& r_i, const Sym3T<R>& r_j, R pi) {
+  return {momentum_pair_component(sig_i.xx, sig_j.xx, inv_rr, f_as, r_i.xx, r_j.xx) - pi,
+          momentum_pair_component(sig_i.yy, sig_j.yy, inv_rr, f_as, r_i.yy, r_j.yy) - pi,
+          momentum_pair_component(sig_i.zz, sig_j.zz, inv_rr, f_as, r_i.zz, r_j.zz) - pi,
+          momentum_pair_component(sig_i.xy, sig_j.xy, inv_rr, f_as, r_i.xy, r_j.xy),
+          momentum_pair_component(sig_i.xz, sig_j.xz, inv_rr, f_as, r_i.xz, r_j.xz),
+          momentum_pair_component(sig_i.yz, sig_j.yz, inv_rr, f_as, r_i.yz, r_j.yz)};
 }
 
 // A_ij grad_i W_ij: dv_i/dt = sum_j m_j A_ij grad_i W_ij, paper Eq. (14); the j side gets -m_i of it.
+// S: Sym2T or Sym3T, V the vector of its dimension.
+template <class S, class V>
+[[gnu::always_inline]] inline V pair_force(const S& a, const V& g) { return mul(a, g); }
 template <class R>
-struct Vec2T {
-  R x, y;
-};
-using Vec2 = Vec2T<double>;
-template <class R>
-inline Vec2T<R> pair_force(const Sym2T<R>& a, R gx, R gy) {
-  return {fmadd(a.xx, gx, a.xy * gy), fmadd(a.xy, gx, a.yy * gy)};
-}
+inline Vec2T<R> pair_force(const Sym2T<R>& a, R gx, R gy) { return pair_force(a, Vec2T<R>{gx, gy}); }
 
 // Pair work rate (v_j - v_i).(A_ij grad_i W_ij), the same seen from i and from j.
+template <class V>
+[[gnu::always_inline]] inline auto pair_work(const V& dv, const V& f) { return dot(dv, f); }
 template <class R>
-inline R pair_work(R dvx, R dvy, const Vec2T<R>& f) { return fmadd(dvx, f.x, dvy * f.y); }
+inline R pair_work(R dvx, R dvy, const Vec2T<R>& f) { return pair_work(Vec2T<R>{dvx, dvy}, f); }
 
 // Share of the pair work that the conjugate energy equation gives particle i (docs/numerics.md §7.1):
 // 0 for rigid i, 1/2 between workpiece particles, 1 where j is rigid and stores no energy.
@@ -193,6 +215,24 @@ inline void artificial_stress_tensor(double eps, double rho, double sxx, double 
   rxx = r2 + k * (sxx - s2);
   ryy = r2 + k * (syy - s2);
   rxy = k * sxy;
+}
+// The same in 3D from the six components of sigma: R = sum_k r_k e_k e_k^T over the eigenpairs of
+// sph/small_tensor.hpp's Jacobi rotations.
+inline Sym3 artificial_stress_tensor(double eps, double rho, const Sym3& sigma) {
+  const SymmetricEigen3 d = symmetric_eigen(sigma);
+  const double inv_rho2 = 1.0 / (rho * rho);
+  Sym3 r{0, 0, 0, 0, 0, 0};
+  for (int k = 0; k < 3; ++k) {
+    const double rk = d.s[k] > 0.0 ? -eps * d.s[k] * inv_rho2 : 0.0;
+    const double* e = d.e[k];
+    r.xx += rk * e[0] * e[0];
+    r.yy += rk * e[1] * e[1];
+    r.zz += rk * e[2] * e[2];
+    r.xy += rk * e[0] * e[1];
+    r.xz += rk * e[0] * e[2];
+    r.yz += rk * e[1] * e[2];
+  }
+  return r;
 }
 
 }  // namespace cc::sph::pair

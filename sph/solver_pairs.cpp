@@ -235,7 +235,7 @@ inline void finish_particle(const View& v, std::size_t i, PairSums s) {
   const bool tool_i = v.B[i] == kTool;
   if (Corr && !tool_i) {  // L N^-1 where N is well conditioned, L where the support is cut or holds the tool
     const double wt = v.TSH != nullptr ? pair::tool_share_weight(v.TSH[i], v.gc_share_off) : 1.0;  // (§3.4)
-    const pair::Tensor2 l = pair::guarded_corrected_gradient({s.lxx, s.lxy, s.lyx, s.lyy},
+    const pair::Tensor2 l = pair::guarded_corrected_gradient<pair::Tensor2>({s.lxx, s.lxy, s.lyx, s.lyy},
                                                              {s.nxx, s.nxy, s.nyx, s.nyy}, v.gc_lo, v.gc_hi, wt);
     s.lxx = l.xx; s.lxy = l.xy; s.lyx = l.yx; s.lyy = l.yy;
   }
