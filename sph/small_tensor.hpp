@@ -1,6 +1,6 @@
 #pragma once
 // Small vectors and tensors of one particle or one pair, for Dim = 2 (plane strain) and Dim = 3 (issue 33,
-// docs/numerics.md §12). Named members (x, y[, z]; xx, yy, xy ...) as the pair loops use them, so that the
+// docs/numerics.md §11). Named members (x, y[, z]; xx, yy, xy ...) as the pair loops use them, so that the
 // compiler keeps them in registers; every operation that the terms need is written once for both
 // dimensions, with the fused association of the 2D terms (a.b = fma(a_x, b_x, a_y b_y) in 2D and
 // fma(a_x, b_x, fma(a_y, b_y, a_z b_z)) in 3D), so that the 2D instantiation is today's expression.

@@ -1,4 +1,4 @@
-// The SPH terms in 3D (issue 33, docs/numerics.md §12): kernel normalisation, the corrected gradient of a
+// The SPH terms in 3D (issue 33, docs/numerics.md §11): kernel normalisation, the corrected gradient of a
 // linear field, the Jaumann rate's objectivity and its plane-strain reduction, the radial return, the
 // artificial stress tensor and the smallest eigenvalue of N, and the pair terms' conservation of momentum
 // and energy. Each states its tolerance and why, and the mutation that was checked to fail it.
