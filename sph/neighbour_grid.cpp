@@ -6,33 +6,47 @@
 namespace cc::sph {
 
 NeighbourGrid::NeighbourGrid(double xmin, double xmax, double ymin, double ymax, double cell_size)
-    : xmin_(xmin), ymin_(ymin), cell_(cell_size) {
-  if (!(cell_size > 0) || !(xmax > xmin) || !(ymax > ymin))
+    : NeighbourGrid(xmin, xmax, ymin, ymax, 0.0, cell_size, cell_size) {
+  three_d_ = false;
+}
+
+NeighbourGrid::NeighbourGrid(double xmin, double xmax, double ymin, double ymax, double zmin, double zmax,
+                             double cell_size)
+    : xmin_(xmin), ymin_(ymin), zmin_(zmin), cell_(cell_size), three_d_(true) {
+  if (!(cell_size > 0) || !(xmax > xmin) || !(ymax > ymin) || !(zmax > zmin))
     throw std::invalid_argument("neighbour grid: empty domain or non-positive cell size");
   const double nxd = std::ceil((xmax - xmin) / cell_size);
   const double nyd = std::ceil((ymax - ymin) / cell_size);
-  if (nxd * nyd > 2.0e8) throw std::invalid_argument("neighbour grid: more than 2e8 cells");
+  const double nzd = std::ceil((zmax - zmin) / cell_size);
+  if (nxd * nyd * nzd > 2.0e8) throw std::invalid_argument("neighbour grid: more than 2e8 cells");
   nx_ = static_cast<int>(std::max(1.0, nxd));
   ny_ = static_cast<int>(std::max(1.0, nyd));
-  start_.assign(static_cast<std::size_t>(nx_) * ny_ + 1, 0);
+  nz_ = static_cast<int>(std::max(1.0, nzd));
+  start_.assign(static_cast<std::size_t>(nx_) * ny_ * nz_ + 1, 0);
 }
 
-void NeighbourGrid::build(const double* x, const double* y, std::size_t n) {
+void NeighbourGrid::build(const double* x, const double* y, const double* z, std::size_t n) {
+  if (three_d_ && z == nullptr) throw std::invalid_argument("neighbour grid: a 3D grid needs z coordinates");
+  if (!three_d_) z = nullptr;  // a 2D grid: one layer of cells, z not read
   cell_of_.resize(n);
   sorted_.resize(n);
   const double inv = 1.0 / cell_;
-  const std::size_t ncell = static_cast<std::size_t>(nx_) * ny_;
+  const std::size_t ncell = static_cast<std::size_t>(nx_) * ny_ * nz_;
   std::fill(start_.begin(), start_.end(), 0u);
   for (std::size_t i = 0; i < n; ++i) {
     const double fx = (x[i] - xmin_) * inv, fy = (y[i] - ymin_) * inv;
+    const double fz = z != nullptr ? (z[i] - zmin_) * inv : 0.0;
     // The negated comparisons also catch NaN coordinates.
-    if (!(fx >= 0.0 && fx < nx_ && fy >= 0.0 && fy < ny_)) {
+    if (!(fx >= 0.0 && fx < nx_ && fy >= 0.0 && fy < ny_ && fz >= 0.0 && fz < nz_)) {
       std::ostringstream os;
-      os << "particle " << i << " at (" << x[i] << ", " << y[i] << ") m left the neighbour grid ["
-         << xmin_ << ", " << xmax() << "] x [" << ymin_ << ", " << ymax() << "] m";
+      os << "particle " << i << " at (" << x[i] << ", " << y[i];
+      if (z != nullptr) os << ", " << z[i];
+      os << ") m left the neighbour grid [" << xmin_ << ", " << xmax() << "] x [" << ymin_ << ", " << ymax() << "]";
+      if (z != nullptr) os << " x [" << zmin_ << ", " << zmax() << "]";
+      os << " m";
       throw ParticleOutsideGrid(i, x[i], y[i], os.str());
     }
-    const int c = static_cast<int>(fy) * nx_ + static_cast<int>(fx);
+    const int c = (static_cast<int>(fz) * ny_ + static_cast<int>(fy)) * nx_ + static_cast<int>(fx);
     cell_of_[i] = c;
     ++start_[static_cast<std::size_t>(c) + 1];
   }

@@ -29,6 +29,10 @@ class NeighbourList {
   template <class Skip>
   void build(const NeighbourGrid& grid, const double* x, const double* y, std::size_t n,
              double radius, Skip skip);
+  // 3D (a grid built on x, y, z): the same with |x_i - x_j| in three dimensions.
+  template <class Skip>
+  void build(const NeighbourGrid& grid, const double* x, const double* y, const double* z, std::size_t n,
+             double radius, Skip skip);
   // From a half list (each pair once, in the row of one of its two particles), the full rows of the
   // particles with row_wanted(i) true: every neighbour of i, first the j < i that hold i in their row
   // (ascending j), then i's own row; every other row is empty. One serial pass over `half` (the order,
@@ -46,11 +50,25 @@ class NeighbourList {
   static constexpr std::uint32_t kClusterLanes = 8;
   template <class Skip>
   void build_clusters(const NeighbourGrid& grid, const double* x, const double* y, std::size_t n,
-                      double radius, Skip skip);
+                      double radius, Skip skip) {
+    build_clusters_impl<false>(grid, x, y, nullptr, n, radius, skip);
+  }
+  template <class Skip>
+  void build_clusters(const NeighbourGrid& grid, const double* x, const double* y, const double* z,
+                      std::size_t n, double radius, Skip skip) {
+    build_clusters_impl<true>(grid, x, y, z, n, radius, skip);
+  }
   // As build(), but only the rows with row_wanted(i) true are filled (the others stay empty).
   template <class Wanted, class Skip>
   void build_rows(const NeighbourGrid& grid, const double* x, const double* y, std::size_t n,
-                  double radius, Wanted row_wanted, Skip skip);
+                  double radius, Wanted row_wanted, Skip skip) {
+    build_rows_impl<false>(grid, x, y, nullptr, n, radius, row_wanted, skip);
+  }
+  template <class Wanted, class Skip>
+  void build_rows(const NeighbourGrid& grid, const double* x, const double* y, const double* z, std::size_t n,
+                  double radius, Wanted row_wanted, Skip skip) {
+    build_rows_impl<true>(grid, x, y, z, n, radius, row_wanted, skip);
+  }
 
   std::size_t size() const { return n_; }
   void invalidate() { n_ = 0; }  // size 0 until the next build; keeps the storage
@@ -75,11 +93,33 @@ class NeighbourList {
  private:
   // The smallest i >= 1 with offset(i) + per_particle i >= target (n if none), for target > 0.
   std::size_t first_with_work(double target, std::uint32_t per_particle) const;
+  // The builds for 2D (Z = false: z not read, |r|^2 = dx dx + dy dy) and 3D (+ dz dz).
+  template <bool Z, class Wanted, class Skip>
+  void build_rows_impl(const NeighbourGrid& grid, const double* x, const double* y, const double* z, std::size_t n,
+                       double radius, Wanted row_wanted, Skip skip);
+  template <bool Z, class Skip>
+  void build_clusters_impl(const NeighbourGrid& grid, const double* x, const double* y, const double* z,
+                           std::size_t n, double radius, Skip skip);
+  template <bool Z>
+  static double distance2(const double* x, const double* y, const double* z, double xi, double yi, double zi,
+                          std::size_t j) {
+    const double dx = xi - x[j], dy = yi - y[j];
+    if constexpr (Z) {
+      const double dz = zi - z[j];
+      return dx * dx + dy * dy + dz * dz;
+    } else {
+      return dx * dx + dy * dy;
+    }
+  }
+  void check_grid(const NeighbourGrid& grid, bool z) const {
+    if ((grid.dimension() == 3) != z)
+      throw std::invalid_argument(z ? "neighbour list: 3D positions on a 2D grid" : "neighbour list: 2D positions on a 3D grid");
+  }
   // All the work: total + per_particle n.
   double total_work(std::uint32_t per_particle) const {
     return static_cast<double>(offset_[n_]) + static_cast<double>(per_particle) * static_cast<double>(n_);
   }
-  // Checks the radius against the grid (its 3 x 3 cells around a particle hold every j within one cell
+  // Checks the radius against the grid (its 3 x 3 (3D: 3 x 3 x 3) cells around a particle hold every j within one cell
   // size, and only those), sizes the offsets for n rows; returns radius^2.
   double start_build(const NeighbourGrid& grid, std::size_t n, double radius) {
     if (!(radius <= grid.cell_size()))
@@ -111,20 +151,25 @@ void NeighbourList::build(const NeighbourGrid& grid, const double* x, const doub
                           std::size_t n, double radius, Skip skip) {
   build_rows(grid, x, y, n, radius, [](std::size_t) { return true; }, skip);
 }
+template <class Skip>
+void NeighbourList::build(const NeighbourGrid& grid, const double* x, const double* y, const double* z,
+                          std::size_t n, double radius, Skip skip) {
+  build_rows(grid, x, y, z, n, radius, [](std::size_t) { return true; }, skip);
+}
 
-template <class Wanted, class Skip>
-void NeighbourList::build_rows(const NeighbourGrid& grid, const double* x, const double* y,
-                               std::size_t n, double radius, Wanted row_wanted, Skip skip) {
+template <bool Z, class Wanted, class Skip>
+void NeighbourList::build_rows_impl(const NeighbourGrid& grid, const double* x, const double* y, const double* z,
+                                    std::size_t n, double radius, Wanted row_wanted, Skip skip) {
+  check_grid(grid, Z);
   const double r2max = start_build(grid, n, radius);
   const long nl = static_cast<long>(n);
 #pragma omp parallel for schedule(static)
   for (long ii = 0; ii < nl; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     std::uint32_t c = 0;
-    const double xi = x[i], yi = y[i];
+    const double xi = x[i], yi = y[i], zi = Z ? z[i] : 0.0;
     if (row_wanted(i)) grid.for_each_candidate(i, [&](std::size_t j) {
-      const double dx = xi - x[j], dy = yi - y[j];
-      c += (j != i && dx * dx + dy * dy < r2max && !skip(i, j)) ? 1u : 0u;
+      c += (j != i && distance2<Z>(x, y, z, xi, yi, zi, j) < r2max && !skip(i, j)) ? 1u : 0u;
     });
     offset_[i + 1] = c;
   }
@@ -133,18 +178,18 @@ void NeighbourList::build_rows(const NeighbourGrid& grid, const double* x, const
   for (long ii = 0; ii < nl; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     std::uint32_t* out = nbr_.data() + offset_[i];
-    const double xi = x[i], yi = y[i];
+    const double xi = x[i], yi = y[i], zi = Z ? z[i] : 0.0;
     if (row_wanted(i)) grid.for_each_candidate(i, [&](std::size_t j) {
-      const double dx = xi - x[j], dy = yi - y[j];
-      if (j != i && dx * dx + dy * dy < r2max && !skip(i, j)) *out++ = static_cast<std::uint32_t>(j);
+      if (j != i && distance2<Z>(x, y, z, xi, yi, zi, j) < r2max && !skip(i, j)) *out++ = static_cast<std::uint32_t>(j);
     });
   }
   ++builds_;
 }
 
-template <class Skip>
-void NeighbourList::build_clusters(const NeighbourGrid& grid, const double* x, const double* y,
-                                   std::size_t n, double radius, Skip skip) {
+template <bool Z, class Skip>
+void NeighbourList::build_clusters_impl(const NeighbourGrid& grid, const double* x, const double* y,
+                                        const double* z, std::size_t n, double radius, Skip skip) {
+  check_grid(grid, Z);
   const double r2max = start_build(grid, n, radius);
   const std::size_t nclusters = (n + kClusterLanes - 1) / kClusterLanes;
   // One pass: each thread builds the rows of its contiguous particle range into its own buffer (a row's
@@ -164,11 +209,10 @@ void NeighbourList::build_clusters(const NeighbourGrid& grid, const double* x, c
     const std::size_t i0 = n * part / parts, i1 = n * (part + 1) / parts;
     for (std::size_t i = i0; i < i1; ++i) {
       const std::size_t start = sc.rows.size();
-      const double xi = x[i], yi = y[i];
+      const double xi = x[i], yi = y[i], zi = Z ? z[i] : 0.0;
       const std::uint32_t mark = static_cast<std::uint32_t>(i);
       grid.for_each_candidate(i, [&](std::size_t j) {
-        const double dx = xi - x[j], dy = yi - y[j];
-        if (j == i || !(dx * dx + dy * dy < r2max) || skip(i, j)) return;
+        if (j == i || !(distance2<Z>(x, y, z, xi, yi, zi, j) < r2max) || skip(i, j)) return;
         const std::uint32_t c = static_cast<std::uint32_t>(j / kClusterLanes);
         if (sc.seen[c] == mark) return;
         sc.seen[c] = mark;

@@ -219,3 +219,68 @@ TEST(NeighbourList, ClusterRowsMatchBruteForce) {
   }
   EXPECT_GT(entries, n);  // non-trivial: more than one cluster per row on average
 }
+
+// 3D (issue 33): for random particles in a box (some on its faces), the 3D grid's candidates hold every
+// brute-force neighbour within the cell size; the full list's rows are exactly the brute-force sets (j != i,
+// the skip rule applied, in three dimensions) and the cluster rows exactly the clusters of those sets, with
+// 1 and 2 threads alike. Particles outside the box in z, or a 2D build of a 3D grid, are refused.
+// Checked: with dz left out of the list's distance, or the candidates taken from one z layer only, the
+// first row compared differs.
+TEST(NeighbourGrid3D, ListsMatchBruteForce) {
+  const double s = 0.1;
+  const int n = 1203;  // 150 clusters of 8 and a short one
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> ux(0.0, 0.6), uy(-0.2, 0.3), uz(0.0, 0.35);
+  std::vector<double> x(n), y(n), z(n);
+  for (int i = 0; i < n; ++i) x[i] = ux(rng), y[i] = uy(rng), z[i] = uz(rng);
+  z[0] = 0.0;
+  z[1] = std::nextafter(0.35, 0.0);
+  NeighbourGrid g(0.0, 0.6, -0.2, 0.3, 0.0, 0.35, s);
+  ASSERT_EQ(g.dimension(), 3);
+  ASSERT_EQ(g.nz(), 4);
+  g.build(x, y, z);
+  const auto brute = [&](int i) {
+    std::vector<std::uint32_t> out;
+    for (int j = 0; j < n; ++j) {
+      const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
+      if (j != i && dx * dx + dy * dy + dz * dz < s * s && !(i % 3 == 0 && j % 3 == 0))
+        out.push_back(static_cast<std::uint32_t>(j));
+    }
+    return out;
+  };
+  const auto skip = [](std::size_t i, std::size_t j) { return i % 3 == 0 && j % 3 == 0; };
+  std::vector<std::vector<std::uint32_t>> full[2], clusters[2];
+  for (int threads : {1, 2}) {
+    const cc::test::Threads use(threads);
+    NeighbourList nl, nc;
+    nl.build(g, x.data(), y.data(), z.data(), n, s, skip);
+    nc.build_clusters(g, x.data(), y.data(), z.data(), n, s, skip);
+    for (int i = 0; i < n; ++i) {
+      full[threads - 1].emplace_back(nl.list(i), nl.list(i) + nl.count(i));
+      clusters[threads - 1].emplace_back(nc.list(i), nc.list(i) + nc.count(i));
+    }
+  }
+  long pairs = 0;
+  for (int i = 0; i < n; ++i) {
+    const std::vector<std::uint32_t> want = brute(i);
+    std::vector<std::uint32_t> got = full[0][i];
+    std::sort(got.begin(), got.end());
+    ASSERT_EQ(got, want) << "particle " << i;
+    std::vector<std::uint32_t> wc;
+    for (const std::uint32_t j : want) wc.push_back(j / NeighbourList::kClusterLanes);
+    wc.erase(std::unique(wc.begin(), wc.end()), wc.end());
+    ASSERT_EQ(clusters[0][i], wc) << "particle " << i;
+    ASSERT_EQ(full[1][i], full[0][i]) << "particle " << i << ": the list depends on the thread count";
+    ASSERT_EQ(clusters[1][i], clusters[0][i]) << "particle " << i;
+    pairs += static_cast<long>(want.size());
+  }
+  EXPECT_GT(pairs, 20 * n) << "the test should see a dense 3D cloud";
+  std::vector<double> zo = z;
+  zo[5] = 0.41;  // beyond the grid's zmax, 0.4 (the box rounded up to whole cells)
+  EXPECT_THROW(g.build(x, y, zo), ParticleOutsideGrid);
+  EXPECT_THROW(g.build(x, y), std::invalid_argument);
+  NeighbourGrid g2(0.0, 0.6, -0.2, 0.3, s);
+  g2.build(x, y);
+  NeighbourList nl;
+  EXPECT_THROW(nl.build(g2, x.data(), y.data(), z.data(), n, s, skip), std::invalid_argument);
+}
