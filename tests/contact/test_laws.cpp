@@ -112,3 +112,43 @@ TEST(CoulombLaw, ReprojectionOntoCurrentTangent) {
   EXPECT_NEAR(norm(c.force), 0.1, 1e-15);
   EXPECT_NEAR(cross(c.force, expect), 0.0, 1e-16);
 }
+
+// 3D (issue 33): the friction of the FE tool lies in the tangent plane. Hand-computed case: n = (1, 1, 1)/sqrt 3,
+// v_rel = (2, -1, 0.5) m/s, so v.n = 1.5/sqrt 3, (v.n) n = (0.5, 0.5, 0.5) and v_t = (1.5, -1.5, 0). In slip the
+// force is mu |f_N| along -v_t/|v_t| = (-1, 1, 0)/sqrt 2 (1e-15 relative: a few roundings of O(1) values);
+// in stick it is -k_t dt v_t. A stored force is projected onto the current tangent plane: f_old = (1, 0, 0)
+// with n = (1, 0, 0) leaves nothing, with n = (0, 0, 1) all of it. Checked: with the normal part of v_rel
+// kept (v instead of v_t), the slip force's x component is off by 23 %.
+TEST(CoulombLaw3D, TangentPlaneHandComputed) {
+  const double s3 = std::sqrt(3.0);
+  const Vec3 n{1.0 / s3, 1.0 / s3, 1.0 / s3};
+  const Vec3 v{2.0, -1.0, 0.5};
+  const Vec3 vt = tangential_part(v, n);
+  EXPECT_NEAR(vt.x, 1.5, 1e-15);
+  EXPECT_NEAR(vt.y, -1.5, 1e-15);
+  EXPECT_NEAR(vt.z, 0.0, 1e-15);
+  const double kt = penalty_stiffness(0.1, kM, kDt), fn = 2.0, mu = 0.17;
+  const FrictionResultT<Vec3> slip = coulomb_return_map(Vec3{}, v, n, kt, kDt, mu, fn);
+  ASSERT_TRUE(slip.slip);
+  const double f = mu * fn / std::sqrt(2.0);
+  EXPECT_NEAR(slip.force.x, -f, 1e-15 * mu * fn);
+  EXPECT_NEAR(slip.force.y, f, 1e-15 * mu * fn);
+  EXPECT_NEAR(slip.force.z, 0.0, 1e-15 * mu * fn);
+  // stick: a limit far above the trial force
+  const FrictionResultT<Vec3> stick = coulomb_return_map(Vec3{}, v, n, kt, kDt, 1e30, fn);
+  ASSERT_FALSE(stick.slip);
+  EXPECT_NEAR(stick.force.x, -kt * kDt * 1.5, 1e-15 * kt * kDt * 1.5);
+  EXPECT_NEAR(stick.force.y, kt * kDt * 1.5, 1e-15 * kt * kDt * 1.5);
+  EXPECT_NEAR(stick.force.z, 0.0, 1e-15 * kt * kDt * 1.5);
+  // the stored force re-projected onto the current plane
+  const FrictionResultT<Vec3> gone = coulomb_return_map(Vec3{1.0, 0.0, 0.0}, Vec3{}, Vec3{1.0, 0.0, 0.0}, kt, kDt, 0.5, 10.0);
+  EXPECT_EQ(norm(gone.force), 0.0);
+  const FrictionResultT<Vec3> kept = coulomb_return_map(Vec3{1.0, 0.0, 0.0}, Vec3{}, Vec3{0.0, 0.0, 1.0}, kt, kDt, 0.5, 10.0);
+  EXPECT_EQ(kept.force.x, 1.0);
+  EXPECT_FALSE(kept.slip);
+  // the normal force and the damping point along n in 3D as in 2D
+  const Vec3 fpen = penalty_normal_force(0.1, kM, kDt, -1e-6, n);
+  EXPECT_NEAR(norm(fpen), penalty_stiffness(0.1, kM, kDt) * 1e-6, 1e-15 * norm(fpen));
+  EXPECT_NEAR(dot(normalized(fpen), n), 1.0, 1e-15);
+  EXPECT_EQ(norm(approach_damping_force(0.5, kt, kM, +1.0, n)), 0.0) << "no damping while separating";
+}
