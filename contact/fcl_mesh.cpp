@@ -67,11 +67,12 @@ struct FclProfileMesh::Impl {
   }
 };
 
-FclProfileMesh::FclProfileMesh(const Polygon2& poly, double probe_radius) : poly_(poly) {
+FclProfileMesh::FclProfileMesh(const Polygon2& poly, double probe_radius, double half_width) : poly_(poly) {
   const double L = poly_.characteristic_length();
   rq_ = probe_radius > 0.0 ? probe_radius : 1e-9 * L;
   tol_ = 1e-9 * L + 4.0 * rq_;
-  impl_ = std::make_unique<Impl>(extrude(poly_, L), rq_);
+  half_width_ = half_width > 0.0 ? half_width : L;
+  impl_ = std::make_unique<Impl>(extrude(poly_, half_width_), rq_);
   set_pose(Pose2{});
   self_test();
 }
@@ -84,9 +85,9 @@ void FclProfileMesh::set_pose(const Pose2& pose) {
   impl_->tool.computeAABB();
 }
 
-FclRawResult FclProfileMesh::raw_query_at(const Pose2& pose, Vec2 w) const {
+FclRawResult FclProfileMesh::raw_query_at(const Pose2& pose, Vec2 w, double z) const {
   fcl::Transform3d probe_tf = fcl::Transform3d::Identity();
-  probe_tf.translation() = fcl::Vector3d(w.x, w.y, 0.0);
+  probe_tf.translation() = fcl::Vector3d(w.x, w.y, z);
   fcl::DistanceResultd res;  // fresh per query: update() keeps a running minimum (§6.4 item 3)
   const fcl::Transform3d tool_tf = (&pose == &pose_) ? impl_->tool.getTransform() : to_fcl(pose);
   fcl::distance(impl_->mesh.get(), tool_tf, impl_->probe.get(), probe_tf, impl_->request, res);
@@ -98,11 +99,11 @@ FclRawResult FclProfileMesh::raw_query_at(const Pose2& pose, Vec2 w) const {
   return r;
 }
 
-FclRawResult FclProfileMesh::raw_query(Vec2 world_point) const {
-  return raw_query_at(pose_, world_point);
+FclRawResult FclProfileMesh::raw_query(Vec2 world_point, double z) const {
+  return raw_query_at(pose_, world_point, z);
 }
 
-SignedDistance FclProfileMesh::resolve(Vec2 q, const FclRawResult& raw) const {
+SignedDistance FclProfileMesh::resolve(Vec2 q, const FclRawResult& raw, double z) const {
   const auto fall_back = [&]() {
     fallbacks_.fetch_add(1, std::memory_order_relaxed);
     SignedDistance s = signed_distance(poly_, q);
@@ -112,7 +113,7 @@ SignedDistance FclProfileMesh::resolve(Vec2 q, const FclRawResult& raw) const {
   const long ntri = static_cast<long>(triangle_count());
   if (!std::isfinite(raw.min_distance) || raw.min_distance < 0.0 || raw.triangle < 0 ||
       raw.triangle >= ntri || !std::isfinite(raw.nearest.x) || !std::isfinite(raw.nearest.y) ||
-      !std::isfinite(raw.nearest_z) || std::abs(raw.nearest_z) > tol_)
+      !std::isfinite(raw.nearest_z) || std::abs(raw.nearest_z - z) > tol_)
     return fall_back();
   const double d = raw.min_distance + rq_;  // |distance| to the surface, docs/numerics.md §6.4 item 3
   const std::size_t k = static_cast<std::size_t>(raw.triangle / 2);
@@ -143,6 +144,16 @@ SignedDistance FclProfileMesh::resolve(Vec2 q, const FclRawResult& raw) const {
 
 SignedDistance FclProfileMesh::query(Vec2 world_point) const {
   return resolve(pose_.to_local(world_point), raw_query(world_point));
+}
+
+SignedDistance FclProfileMesh::query(Vec2 world_xy, double z) const {
+  if (!(std::abs(z) <= half_width_)) {
+    std::ostringstream s;
+    s << "FclProfileMesh: the point's z = " << z << " m lies beyond the tool prism's half-width " << half_width_
+      << " m (the tool must be wider than the workpiece)";
+    throw std::domain_error(s.str());
+  }
+  return resolve(pose_.to_local(world_xy), raw_query(world_xy, z), z);
 }
 
 void FclProfileMesh::self_test() const {

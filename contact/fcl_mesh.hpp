@@ -17,6 +17,12 @@
 // dist(q, bbox) <= |d| <= min_j |q - v_j| (v_j: the 4 extreme vertices, which lie on the boundary),
 // is replaced by the exact 2D routine and counted (fallbacks()); never silent.
 //
+// In 3D (issue 33) the prism is the tool across its width, z in [-W, +W] (W: the half-width; the
+// profile's characteristic length unless given): a point (x, y, z) with |z| <= W has its nearest point on a
+// side face at the same z, so its signed distance and normal are those of (x, y) in 2D; the guard also
+// checks that FCL's nearest point lies at that z. The pose stays a rotation about z and a translation in
+// x, y (both scenes' tool motions).
+//
 // Thread safety: query() is const and may be called concurrently; set_pose() must not run
 // concurrently with queries.
 #include <atomic>
@@ -38,13 +44,15 @@ struct FclRawResult {
 
 class FclProfileMesh {
  public:
-  // probe_radius <= 0 selects 1e-9 x poly.characteristic_length(). Runs the frame self-test.
-  explicit FclProfileMesh(const Polygon2& poly, double probe_radius = 0.0);
+  // probe_radius <= 0 selects 1e-9 x poly.characteristic_length(); half_width <= 0 the characteristic
+  // length as the prism's half extent in z [m]. Runs the frame self-test.
+  explicit FclProfileMesh(const Polygon2& poly, double probe_radius = 0.0, double half_width = 0.0);
   ~FclProfileMesh();
   FclProfileMesh(const FclProfileMesh&) = delete;
   FclProfileMesh& operator=(const FclProfileMesh&) = delete;
 
   const Polygon2& polygon() const { return poly_; }
+  double half_width() const { return half_width_; }
   double probe_radius() const { return rq_; }
   std::size_t triangle_count() const { return 2 * poly_.size(); }
 
@@ -55,12 +63,16 @@ class FclProfileMesh {
   // Signed distance of a world point to the profile; nearest point and normal in the TOOL frame.
   // result.fallback tells whether the exact routine answered (then also counted in fallbacks()).
   SignedDistance query(Vec2 world_point) const;
+  // 3D: the signed distance of the world point (x, y, z) to the prism's side faces (nearest point and
+  // normal in the tool frame's x, y; the nearest point's z is z). Throws std::domain_error for |z| > the
+  // half-width (beyond the tool's end faces, which the prism does not model).
+  SignedDistance query(Vec2 world_xy, double z) const;
 
-  // The unguarded FCL answer for a world point at the current pose.
-  FclRawResult raw_query(Vec2 world_point) const;
-  // Guard + sign: turns a raw answer for the tool-frame point q into a signed distance, or falls
+  // The unguarded FCL answer for a world point at the current pose (z: its third coordinate).
+  FclRawResult raw_query(Vec2 world_point, double z = 0.0) const;
+  // Guard + sign: turns a raw answer for the tool-frame point q (at z) into a signed distance, or falls
   // back to the exact routine (and counts it) when the raw answer fails a check.
-  SignedDistance resolve(Vec2 q_local, const FclRawResult& raw) const;
+  SignedDistance resolve(Vec2 q_local, const FclRawResult& raw, double z = 0.0) const;
 
   long fallbacks() const { return fallbacks_.load(std::memory_order_relaxed); }
   void reset_fallbacks() { fallbacks_.store(0, std::memory_order_relaxed); }
@@ -71,10 +83,10 @@ class FclProfileMesh {
 
  private:
   struct Impl;
-  FclRawResult raw_query_at(const Pose2& pose, Vec2 world_point) const;
+  FclRawResult raw_query_at(const Pose2& pose, Vec2 world_point, double z = 0.0) const;
 
   Polygon2 poly_;
-  double rq_ = 0.0, tol_ = 0.0;
+  double rq_ = 0.0, tol_ = 0.0, half_width_ = 0.0;
   Pose2 pose_{};
   std::unique_ptr<Impl> impl_;
   mutable std::atomic<long> fallbacks_{0};

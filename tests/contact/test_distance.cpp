@@ -218,3 +218,50 @@ TEST(FclProfileMesh, GuardCatchesCorruptedResults) {
   expect_caught(b, "non-minimal feature");
   EXPECT_EQ(mesh.fallbacks(), 7);
 }
+
+// 3D (issue 33): the prism across the tool's width. 6 000 random points at random z in [-0.9 W, 0.9 W] around
+// the rotated, translated tool: FCL's 3D answer is the exact 2D signed distance of (x, y) (1e-12 L, as in 2D:
+// the nearest point of a side face is at the point's own z), the sign and edge agree, FCL's nearest point
+// lies at that z (else the guard would have counted a fallback: none), and a point beyond the half-width
+// is refused. Checked: with the probe placed at z = 0 whatever the point's z, every off-plane query falls
+// back (the guard sees the nearest point at the wrong z).
+TEST(FclProfileMesh, Prism3DMatchesPlaneDistance) {
+  const ToolProfile t = tool(2e-5);
+  const Polygon2& poly = t.polygon();
+  const double L = t.size(), W = 2.0e-3;
+  FclProfileMesh mesh(poly, 0.0, W);
+  EXPECT_EQ(mesh.half_width(), W);
+  const Pose2 pose = Pose2::make(-20.0 * std::numbers::pi / 180.0, Vec2{0.7e-3, 0.3e-3});
+  mesh.set_pose(pose);
+  std::mt19937_64 rng(99);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const Vec2 lo = poly.bbox_min(), hi = poly.bbox_max(), span = hi - lo;
+  double max_err = 0.0;
+  int sign_mismatch = 0, edge_mismatch = 0, inside = 0;
+  for (int i = 0; i < 6000; ++i) {
+    Vec2 q;
+    if (i % 2 == 0) {
+      q = {lo.x - 0.2 * span.x + 1.4 * span.x * u01(rng), lo.y - 0.2 * span.y + 1.4 * span.y * u01(rng)};
+    } else {
+      const std::size_t k = static_cast<std::size_t>(u01(rng) * poly.size()) % poly.size();
+      const double ang = 2.0 * std::numbers::pi * u01(rng);
+      q = poly.edge_start(k) + u01(rng) * poly.edge_vector(k) + (1e-3 * L * u01(rng)) * Vec2{std::cos(ang), std::sin(ang)};
+    }
+    const double z = (2.0 * u01(rng) - 1.0) * 0.9 * W;
+    const Vec2 w = pose.to_world(q);
+    const SignedDistance ex = signed_distance(poly, pose.to_local(w));
+    const SignedDistance fc = mesh.query(w, z);
+    if (ex.distance < 0) ++inside;
+    if ((ex.distance < 0) != (fc.distance < 0)) ++sign_mismatch;
+    if (fc.edge != ex.edge && !(ex.at_vertex && fc.at_vertex && norm(fc.nearest - ex.nearest) < 1e-12 * L))
+      ++edge_mismatch;
+    max_err = std::max(max_err, std::abs(fc.distance - ex.distance));
+  }
+  EXPECT_GT(inside, 500);
+  EXPECT_EQ(sign_mismatch, 0);
+  EXPECT_EQ(edge_mismatch, 0);
+  EXPECT_LT(max_err, 1e-12 * L);
+  EXPECT_EQ(mesh.fallbacks(), 0);
+  EXPECT_THROW(mesh.query(pose.to_world(Vec2{0.0, 0.0}), 1.01 * W), std::domain_error);
+  EXPECT_NO_THROW(mesh.query(pose.to_world(Vec2{0.0, 0.0}), -W));
+}
