@@ -294,7 +294,8 @@ def write_table(path, results, command, cases=None, section=None):
 def table_command(a):
     return ("/usr/bin/python3 tests/regression/extremes.py --driver build/drivers/cutcompare"
             + (" --full" if a.full else "") + (f" --only '{a.only}'" if a.only else "")
-            + f" --jobs {a.jobs} --table {a.table}" + (f" --section {a.section}" if a.section else ""))
+            + f" --jobs {a.jobs} --table {a.table}" + (f" --section {a.section}" if a.section else "")
+            + (f" --extra='{a.extra}'" if a.extra else ""))
 
 
 def main():
@@ -307,9 +308,12 @@ def main():
     ap.add_argument("--section", help="write the table between the markers of this named section (a subset's "
                                       "own table, e.g. --only numerics --section numerics), not the main one")
     ap.add_argument("--timeout", type=float, default=900, help="seconds per run before it counts as FAIL")
+    ap.add_argument("--extra", default="", help="driver options appended to every case, split at spaces (e.g. "
+                                                "--extra='--precision mixed': the envelope in another setting)")
     a = ap.parse_args()
     driver = os.path.abspath(a.driver)
-    cases = [c for c in CASES if (a.full or c[3]) and (not a.only or a.only in c[0])]
+    extra = a.extra.split()
+    cases = [(c[0], c[1], c[2] + extra, c[3], c[4]) for c in CASES if (a.full or c[3]) and (not a.only or a.only in c[0])]
     results = [None] * len(cases)
     with tempfile.TemporaryDirectory(prefix="cc_extremes_") as tmp:
         with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, a.jobs)) as ex:
