@@ -22,6 +22,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sph/material.hpp"
+
 namespace cc::sph {
 
 enum class MaterialModel { ElasticPerfectlyPlastic, JohnsonCook };
@@ -84,11 +86,13 @@ struct JcReturn {
 //   that leaves the current bracket is replaced by bisection; f is decreasing in d, so the bracket
 //   [lo, hi] with f(lo) > 0 > f(hi) shrinks every iteration. The trial deviator S is scaled onto the
 //   yield surface of the converged state, S *= sigma_y/sigma_eq_tr (for B = C = 0 this is exactly the
-//   perfectly plastic return). T is held at its start-of-step value.
+//   perfectly plastic return). T is held at its start-of-step value. Dim: plane strain (2) or 3D (3), which
+//   only sets the components of S (sph/material.hpp, Deviator).
+template <int Dim>
 inline JcReturn radial_return_jc(const JohnsonCookParams& jc, double G, double dt, double eps_p, double T,
-                                 double& sxx, double& syy, double& sxy, double& szz) {
+                                 Deviator<Dim>& S) {
   JcReturn r;
-  const double seq = std::sqrt(1.5 * (sxx * sxx + syy * syy + szz * szz + 2.0 * sxy * sxy));
+  const double seq = von_mises<Dim>(S);
   // Cheap elastic test first (no pow): sigma_y(eps_p, 0, T) >= A (1 - T*^m) since B eps^n >= 0.
   const double therm = jc.thermal_factor(T);
   if (seq <= jc.A * therm) {
@@ -130,13 +134,29 @@ inline JcReturn radial_return_jc(const JohnsonCookParams& jc, double G, double d
     ++r.iterations;
   }
   const double s = sy / seq;
-  sxx *= s;
-  syy *= s;
-  sxy *= s;
-  szz *= s;
+  S.xx *= s;
+  S.yy *= s;
+  S.xy *= s;
+  S.zz *= s;
+  if constexpr (Dim == 3) {
+    S.xz *= s;
+    S.yz *= s;
+  }
   r.d_eps = d;
   r.sigma_y = sy;
   r.residual = sy > 0.0 ? std::abs(f) / sy : std::abs(f);
+  return r;
+}
+
+// The plane-strain return on components (the corrector's form).
+inline JcReturn radial_return_jc(const JohnsonCookParams& jc, double G, double dt, double eps_p, double T,
+                                 double& sxx, double& syy, double& sxy, double& szz) {
+  Deviator<2> S{sxx, syy, sxy, szz};
+  const JcReturn r = radial_return_jc<2>(jc, G, dt, eps_p, T, S);
+  sxx = S.xx;
+  syy = S.yy;
+  sxy = S.xy;
+  szz = S.zz;
   return r;
 }
 

@@ -12,6 +12,7 @@
 
 #include "sph/kernel.hpp"
 #include "sph/material.hpp"
+#include "sph/material_jc.hpp"
 #include "sph/pair_terms.hpp"
 #include "sph/small_tensor.hpp"
 
@@ -340,4 +341,32 @@ TEST(PairTerms3D, ConserveMomentumAndEnergy) {
   EXPECT_LT(std::abs(py), 1e-12 * scale);
   EXPECT_LT(std::abs(pz), 1e-12 * scale);
   EXPECT_LT(std::abs(e), 1e-12 * scale * 10.0) << "energy: the same terms times |v| <= 5 m/s (x 2 for the share)";
+}
+
+// The Johnson-Cook return in 3D (sph/material_jc.hpp): the same Newton iteration on sigma_eq, the six
+// components scaled onto the flow stress of the converged state. A 3D trial state with all shear components
+// lands on sigma_y(eps_p + d, d/dt, T) with the consistency f(d) = sigma_eq_tr - 3G d - sigma_y = 0 to the
+// stopping rule (1e-8 sigma_y) and on the surface to 1e-13 (one scaling); a plane-strain state gives the 2D
+// return bit for bit. Checked: leaving S_xz unscaled puts the 3D state 11.5 % outside the surface.
+TEST(RadialReturn3D, JohnsonCook) {
+  const JohnsonCookParams jc;
+  const double G = 27.4e9, dt = 2e-9, eps0 = 0.1, T = 400.0;
+  Deviator<3> s{600e6, -250e6, -350e6, 200e6, -150e6, 120e6};
+  const double seq = von_mises<3>(s);
+  const JcReturn r = radial_return_jc<3>(jc, G, dt, eps0, T, s);
+  ASSERT_GT(r.d_eps, 0.0);
+  const double sy = jc.flow_stress(eps0 + r.d_eps, r.d_eps / dt, T);
+  EXPECT_LT(std::abs(seq - 3.0 * G * r.d_eps - sy), 1e-8 * sy);
+  EXPECT_NEAR(von_mises<3>(s), sy, 1e-13 * sy);
+  // plane strain: the 3D template with S_xz = S_yz = 0 against the 2D return on components
+  double a = 600e6, b = -250e6, c = 200e6, z = -350e6;
+  const JcReturn r2 = radial_return_jc(jc, G, dt, eps0, T, a, b, c, z);
+  Deviator<3> p{600e6, -250e6, -350e6, 200e6, 0.0, 0.0};
+  const JcReturn r3 = radial_return_jc<3>(jc, G, dt, eps0, T, p);
+  EXPECT_EQ(r3.d_eps, r2.d_eps);
+  EXPECT_EQ(p.xx, a);
+  EXPECT_EQ(p.yy, b);
+  EXPECT_EQ(p.xy, c);
+  EXPECT_EQ(p.zz, z);
+  EXPECT_EQ(p.xz, 0.0);
 }
