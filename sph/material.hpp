@@ -78,14 +78,9 @@ inline double von_mises(double sxx, double syy, double sxy, double szz) {
   return von_mises<2>(Deviator<2>{sxx, syy, sxy, szz});
 }
 
-// Radial return for perfect plasticity, docs/numerics.md §2.6. Scales S onto the yield surface and returns
-// the plastic strain increment (sigma_eq - sigma_y)/(3G), or 0 when the trial state is elastic.
-// Branch-free (selects, multiplication by exactly 1 when elastic) so that the corrector vectorises.
+// S *= f, every component a Dim-D particle carries (the radial returns' scaling onto the yield surface).
 template <int Dim>
-inline double radial_return_perfect(double G, double sigma_y, Deviator<Dim>& S) {
-  const double seq = von_mises<Dim>(S);
-  const bool plastic = !(seq <= sigma_y);
-  const double f = plastic ? sigma_y / seq : 1.0;
+inline void scale_deviator(Deviator<Dim>& S, double f) {
   S.xx *= f;
   S.yy *= f;
   S.xy *= f;
@@ -94,6 +89,16 @@ inline double radial_return_perfect(double G, double sigma_y, Deviator<Dim>& S) 
     S.xz *= f;
     S.yz *= f;
   }
+}
+
+// Radial return for perfect plasticity, docs/numerics.md §2.6. Scales S onto the yield surface and returns
+// the plastic strain increment (sigma_eq - sigma_y)/(3G), or 0 when the trial state is elastic.
+// Branch-free (selects, multiplication by exactly 1 when elastic) so that the corrector vectorises.
+template <int Dim>
+inline double radial_return_perfect(double G, double sigma_y, Deviator<Dim>& S) {
+  const double seq = von_mises<Dim>(S);
+  const bool plastic = !(seq <= sigma_y);
+  scale_deviator<Dim>(S, plastic ? sigma_y / seq : 1.0);
   return plastic ? (seq - sigma_y) / (3.0 * G) : 0.0;
 }
 inline double radial_return_perfect(double G, double sigma_y, double& sxx, double& syy, double& sxy,

@@ -133,15 +133,7 @@ inline JcReturn radial_return_jc(const JohnsonCookParams& jc, double G, double d
     f = eval(d, sy, df);
     ++r.iterations;
   }
-  const double s = sy / seq;
-  S.xx *= s;
-  S.yy *= s;
-  S.xy *= s;
-  S.zz *= s;
-  if constexpr (Dim == 3) {
-    S.xz *= s;
-    S.yz *= s;
-  }
+  scale_deviator<Dim>(S, sy / seq);
   r.d_eps = d;
   r.sigma_y = sy;
   r.residual = sy > 0.0 ? std::abs(f) / sy : std::abs(f);
