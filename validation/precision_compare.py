@@ -143,11 +143,20 @@ def table(found):
     return lines, n_pairs, n_resolved, worst
 
 
+def within(points, tol):
+    """points: (label, cost, error, error half-width). The cheapest point whose whole error interval
+    [e - h, e + h] is <= tol, and the points cheaper than it whose interval straddles tol (not resolved)."""
+    sure = sweeplib.cheapest_within([(p[0], p[1], p[2] + p[3]) for p in points], tol)
+    limit = sure[1] if sure else float("inf")
+    unsure = [p for p in points if p[1] < limit and p[2] - p[3] <= tol < p[2] + p[3]]
+    return sure, sorted(unsure, key=lambda p: p[1])
+
+
 def pareto(found):
     """Per orthogonal model: the converged Fc of the double runs and the cheapest (res, precision) within
-    10 % and 5 % by CPU time."""
-    lines = ["| model | Fc ref [N] (double) | points (res, precision: CPU s, Fc error) | cheapest within 10 % | "
-             "cheapest within 5 % |", "|---|---|---|---|---|"]
+    10 % and 5 % by CPU time, judged on each run's interval (the reference's own error is not counted)."""
+    lines = ["| model | Fc ref [N] (double) | points (res, precision: CPU s, Fc error ± its 95 % half-width) | "
+             "cheapest within 10 % | cheapest within 5 % |", "|---|---|---|---|---|"]
     models = sorted({k[1] for k in found if k[0] == "orthogonal"})
     for model in models:
         keys = sorted(k for k in found if k[0] == "orthogonal" and k[1] == model)
@@ -161,13 +170,20 @@ def pareto(found):
             for prec in ("double", "mixed"):
                 j = found[k].get(prec)
                 if j and j["status"] == "completed":
+                    hw = j["Fc"].ci95 / abs(ref) if math.isfinite(j["Fc"].ci95) else float("inf")
                     pts.append(("r%d %s" % (k[2], prec), j["result"].get("cpu_s"),
-                                sweeplib.rel_error(j["Fc"].value, ref)))
-        cell = "; ".join("%s: %.0f s, %.1f %%" % (p[0], p[1], 100 * p[2]) for p in sorted(pts, key=lambda p: p[1]))
-        c10, c5 = sweeplib.cheapest_within(pts, 0.10), sweeplib.cheapest_within(pts, 0.05)
-        name = lambda c: "%s (%.0f s)" % (c[0], c[1]) if c else "none"  # noqa: E731
+                                sweeplib.rel_error(j["Fc"].value, ref), hw))
+        cell = "; ".join("%s: %.0f s, %.1f ± %.1f %%" % (p[0], p[1], 100 * p[2], 100 * p[3])
+                         for p in sorted(pts, key=lambda p: p[1]))
+
+        def name(tol):
+            sure, unsure = within(pts, tol)
+            out = "%s (%.0f s)" % (sure[0], sure[1]) if sure else "none"
+            if unsure:
+                out += "; not resolved: " + ", ".join("%s (%.0f s)" % (p[0], p[1]) for p in unsure)
+            return out
         refs = "%.1f%s" % (ref, " (finest)" if conv["ref_is_finest"] else " (p = %.2f)" % conv["p"])
-        lines.append("| %s | %s | %s | %s | %s |" % (MODEL_NAMES.get(model, model), refs, cell, name(c10), name(c5)))
+        lines.append("| %s | %s | %s | %s | %s |" % (MODEL_NAMES.get(model, model), refs, cell, name(0.10), name(0.05)))
     return lines
 
 
