@@ -18,6 +18,8 @@ Then per model (orthogonal only) the cheapest (resolution, precision) whose Fc l
 the converged value of the double runs (Richardson over the three finest, bench/study/sweeplib.py, as the
 resolution sweep), by CPU time (wall time of one-thread jobs on a shared host drifts; CPU time does less).
 
+With --figure PNG, the points (Fc error against CPU time, double and mixed, per orthogonal model, with
+each run's interval) are drawn (matplotlib: python3-matplotlib).
 With --table DOC, the text between `<!-- BEGIN precision table (generated) -->` and `<!-- END precision
 table -->` in DOC is replaced. Needs numpy and h5py (Debian: python3-numpy python3-h5py).
 """
@@ -152,6 +154,52 @@ def within(points, tol):
     return sure, sorted(unsure, key=lambda p: p[1])
 
 
+def points(found, model):
+    """(resolution, precision, CPU s, Fc error, its half-width) of the orthogonal model's completed runs
+    against the converged Fc of its double runs, and that reference (sweeplib.converged_value)."""
+    keys = sorted(k for k in found if k[0] == "orthogonal" and k[1] == model)
+    dbl = [(k[2], found[k]["double"]) for k in keys if found[k].get("double", {}).get("status") == "completed"]
+    if not dbl:
+        return [], None
+    conv = sweeplib.converged_value([1.0 / r for r, _ in dbl], [j["Fc"].value for _, j in dbl])
+    ref = conv["f_ref"]
+    out = []
+    for k in keys:
+        for prec in ("double", "mixed"):
+            j = found[k].get(prec)
+            if j and j["status"] == "completed":
+                hw = j["Fc"].ci95 / abs(ref) if math.isfinite(j["Fc"].ci95) else float("inf")
+                out.append((k[2], prec, j["result"].get("cpu_s"), sweeplib.rel_error(j["Fc"].value, ref), hw))
+    return out, conv
+
+
+def figure(found, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    colours = {"sph": "tab:red", "fem0": "tab:blue", "fem0.17": "tab:green"}
+    for model in sorted({k[1] for k in found if k[0] == "orthogonal"}):
+        pts, _ = points(found, model)
+        for prec, mk in (("double", "o"), ("mixed", "x")):
+            q = [p for p in pts if p[1] == prec]
+            if not q:
+                continue
+            ax.errorbar([p[2] for p in q], [100 * p[3] for p in q], yerr=[100 * p[4] for p in q], fmt=mk,
+                        color=colours.get(model, "k"), capsize=3, label="%s, %s" % (MODEL_NAMES.get(model, model), prec))
+            for p in q:
+                ax.annotate("r%d" % p[0], (p[2], 100 * p[3]), textcoords="offset points", xytext=(4, 4), fontsize=7)
+    ax.set_xscale("log")
+    ax.set_xlabel("CPU time of the run, one thread [s]")
+    ax.set_ylabel("|Fc - Fc ref| / Fc ref [%] (ref: double runs)")
+    ax.set_title("Orthogonal, 0.3 ms: double (o) and mixed (x) precision")
+    ax.axhline(10, color="0.6", lw=0.8, ls="--")
+    ax.axhline(5, color="0.6", lw=0.8, ls=":")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
 def pareto(found):
     """Per orthogonal model: the converged Fc of the double runs and the cheapest (res, precision) within
     10 % and 5 % by CPU time, judged on each run's interval (the reference's own error is not counted)."""
@@ -159,20 +207,11 @@ def pareto(found):
              "cheapest within 10 % | cheapest within 5 % |", "|---|---|---|---|---|"]
     models = sorted({k[1] for k in found if k[0] == "orthogonal"})
     for model in models:
-        keys = sorted(k for k in found if k[0] == "orthogonal" and k[1] == model)
-        dbl = [(k[2], found[k]["double"]) for k in keys if found[k].get("double", {}).get("status") == "completed"]
-        if len(dbl) < 1:
+        raw, conv = points(found, model)
+        if conv is None:
             continue
-        conv = sweeplib.converged_value([1.0 / r for r, _ in dbl], [j["Fc"].value for _, j in dbl])
         ref = conv["f_ref"]
-        pts = []
-        for k in keys:
-            for prec in ("double", "mixed"):
-                j = found[k].get(prec)
-                if j and j["status"] == "completed":
-                    hw = j["Fc"].ci95 / abs(ref) if math.isfinite(j["Fc"].ci95) else float("inf")
-                    pts.append(("r%d %s" % (k[2], prec), j["result"].get("cpu_s"),
-                                sweeplib.rel_error(j["Fc"].value, ref), hw))
+        pts = [("r%d %s" % (p[0], p[1]), p[2], p[3], p[4]) for p in raw]
         cell = "; ".join("%s: %.0f s, %.1f ± %.1f %%" % (p[0], p[1], 100 * p[2], 100 * p[3])
                          for p in sorted(pts, key=lambda p: p[1]))
 
@@ -191,17 +230,21 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--study", default="runs/precision", help="study directory (default runs/precision)")
     ap.add_argument("--table", help="also replace the generated table between the markers in this file")
+    ap.add_argument("--figure", help="also draw the points (error against CPU time) into this PNG")
     args = ap.parse_args(argv)
     found = jobs(args.study)
     rows, n_pairs, n_resolved, worst = table(found)
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     text = ["Generated %s by `/usr/bin/python3 validation/precision_compare.py --study %s%s`: %d pairs, "
             "%d of %d force differences resolved, largest |ΔFc| %.2f %% of the double mean." % (
-                stamp, args.study, " --table " + args.table if args.table else "", n_pairs, n_resolved,
+                stamp, args.study, (" --table " + args.table if args.table else "")
+                + (" --figure " + args.figure if args.figure else ""), n_pairs, n_resolved,
                 2 * n_pairs, 100 * worst), ""] + rows + ["", "Cheapest (resolution, precision) per orthogonal model "
                                                            "by CPU time:", ""] + pareto(found)
     out = "\n".join(text)
     print(out)
+    if args.figure:
+        figure(found, args.figure)
     if args.table:
         with open(args.table) as f:
             doc = f.read()
