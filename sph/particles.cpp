@@ -18,6 +18,13 @@ std::size_t Particles::add(double px, double py, double mass, double density, Bo
   return i;
 }
 
+std::size_t Particles::add(double px, double py, double pz, double mass, double density, Body b) {
+  const std::size_t i = add(px, py, mass, density, b);
+  z.push_back(pz);
+  for (Field* f : {&vz, &sxz, &syz, &az}) f->push_back(0.0);
+  return i;
+}
+
 std::size_t Particles::count(Body b) const {
   return static_cast<std::size_t>(
       std::count(body.begin(), body.end(), static_cast<std::uint8_t>(b)));

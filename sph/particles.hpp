@@ -38,6 +38,13 @@ struct Particles {
   Field drho;            // density rate [kg/m^3/s]
   Field de;              // specific internal energy rate [W/kg]
 
+  // --- 3D only (a Solver on a 3D domain, issue 33): EMPTY in 2D; the add() with pz sizes them. In 3D the
+  //     masses are [kg] and the forces [N], not per unit thickness. Not in the field table (yet): a 3D run
+  //     has no restart and no frame output so far.
+  Field z, vz;           // position [m], velocity [m/s]
+  Field sxz, syz;        // out-of-plane deviatoric shear stress [Pa]
+  Field az;              // acceleration [m/s^2]
+
   std::size_t size() const { return x.size(); }
   bool has_temperature() const { return !T.empty(); }
   bool has_damage() const { return !damage.empty(); }
@@ -46,6 +53,9 @@ struct Particles {
 
   // Appends one particle at rest with zero stress; returns its index.
   std::size_t add(double px, double py, double mass, double density, Body b);
+  // The same in 3D (all particles of a 3D set are added so; mass [kg]).
+  std::size_t add(double px, double py, double pz, double mass, double density, Body b);
+  bool three_d() const { return !z.empty(); }
   // Number of particles of a given body.
   std::size_t count(Body b) const;
 };

@@ -24,6 +24,19 @@ Solver::Solver(SolverConfig cfg, ElasticPlastic mat, double dx, double xmin, dou
       // cell = the Verlet list's radius, so that every pair of the list lies in adjacent cells (h_ is
       // initialised before grid_)
       grid_(xmin, xmax, ymin, ymax, list_radius()) {
+  check_config();
+}
+
+Solver::Solver(SolverConfig cfg, ElasticPlastic mat, double dx, double xmin, double xmax, double ymin,
+               double ymax, double zmin, double zmax)
+    : cfg_(cfg), mat_(mat), dx_(dx), h_(cfg.h_over_dx * dx),
+      grid_(xmin, xmax, ymin, ymax, zmin, zmax, list_radius()), three_d_(true) {
+  check_config();
+}
+
+void Solver::check_config() {
+  const double dx = dx_;
+  const SolverConfig& cfg = cfg_;
   if (!(dx > 0)) throw std::invalid_argument("solver: dx must be > 0");
   if (!(cfg.cfl > 0)) throw std::invalid_argument("solver: cfl must be > 0");
   if (!(cfg.h_over_dx >= 1.0)) throw std::invalid_argument("solver: h/dx must be >= 1");
@@ -50,7 +63,10 @@ Solver::Solver(SolverConfig cfg, ElasticPlastic mat, double dx, double xmin, dou
 
 double Solver::cfl_dt() const {
   double vmax = cfg_.v_ref;
-  for (std::size_t i = 0; i < p_.size(); ++i) vmax = std::max(vmax, std::hypot(p_.vx[i], p_.vy[i]));
+  if (three_d_)
+    for (std::size_t i = 0; i < p_.size(); ++i) vmax = std::max(vmax, std::hypot(p_.vx[i], p_.vy[i], p_.vz[i]));
+  else
+    for (std::size_t i = 0; i < p_.size(); ++i) vmax = std::max(vmax, std::hypot(p_.vx[i], p_.vy[i]));
   const double dt_mech = cfg_.cfl * h_ / (mat_.c_p_wave() + vmax);
   if (!conduct_) return dt_mech;
   const ThermalParams& th = cfg_.heat;  // diffusion limit of the workpiece and of the tool
@@ -60,6 +76,22 @@ double Solver::cfl_dt() const {
 
 void Solver::initialize() {
   const std::size_t n = p_.size();
+  if (three_d_) {
+    if (p_.z.size() != n) throw std::invalid_argument("solver: a 3D solver needs every particle added with z");
+    const char* refused = cfg_.pair_list != PairList::Full       ? "a pair list other than full"
+                          : cfg_.precision != Precision::Double  ? "--precision mixed"
+                          : cfg_.gradient_correction             ? "the gradient correction"
+                          : heat_                                ? "a thermal mode or the Johnson-Cook material"
+                          : cfg_.material != MaterialModel::ElasticPerfectlyPlastic ? "a material other than EPP"
+                          : !tools_.empty()                      ? "tools"
+                                                                 : nullptr;
+    if (refused != nullptr)
+      throw std::invalid_argument(std::string("solver: 3D does not support ") + refused + " yet (issue 33)");
+    for (auto* v : {&z0_, &vz0_, &sxz0_, &syz0_, &dzdt_, &dsxz_, &dsyz_, &rzz_, &rxz_, &ryz_, &sezz_}) v->assign(n, 0.0);
+    std::fill(p_.az.begin(), p_.az.end(), 0.0);
+  } else if (!p_.z.empty()) {
+    throw std::invalid_argument("solver: particles with z on a 2D solver (use the 3D constructor)");
+  }
   for (auto* v : {&x0_, &y0_, &vx0_, &vy0_, &rho0_, &sxx0_, &syy0_, &sxy0_, &szz0_, &e0_, &dxdt_,
                   &dydt_, &dsxx_, &dsyy_, &dsxy_, &dszz_, &c_, &rxx_, &ryy_, &rxy_, &vol_, &sexx_,
                   &seyy_, &wp_, &tl_})
@@ -123,7 +155,7 @@ void Solver::initialize() {
     wp_[i] = p_.body[i] == kWp ? 1.0 : 0.0;
     tl_[i] = p_.body[i] == kTool ? 1.0 : 0.0;
   }
-  w_dx_ = kernel_W(cfg_.kernel, h_, dx_);
+  w_dx_ = kernel_W(cfg_.kernel, h_, dx_, dimension());
   dt_ = cfg_.dt_override > 0 ? cfg_.dt_override : cfl_dt();
   t_ = 0.0;
   step_ = 0;
@@ -156,12 +188,14 @@ void Solver::rebuild_neighbour_list_if(bool moved) {
   if (!moved && list_positions_saved()) return;
   xb_ = p_.x;
   yb_ = p_.y;
+  if (three_d_) zb_ = p_.z;
   build_neighbour_list_at_saved_positions();
 }
 
 void Solver::build_neighbour_list_at_saved_positions() {
   try {
-    grid_.build(xb_, yb_);
+    if (three_d_) grid_.build(xb_, yb_, zb_);
+    else grid_.build(xb_, yb_);
   } catch (const ParticleOutsideGrid& e) {
     // A non-finite coordinate is a blow-up, not a particle that left the domain: report it as such.
     const std::string check = (finite(e.x()) && finite(e.y())) ? "particle left the grid" : "NaN/Inf";
@@ -181,6 +215,8 @@ void Solver::build_neighbour_list_at_saved_positions() {
   } else if (cfg_.pair_list == PairList::Cluster) {
     nlist_.build_clusters(grid_, xb_.data(), yb_.data(), p_.size(), radius, tool_pair);
     tool_rows_.invalidate();
+  } else if (three_d_) {
+    nlist_.build(grid_, xb_.data(), yb_.data(), zb_.data(), p_.size(), radius, tool_pair);
   } else {
     nlist_.build(grid_, xb_.data(), yb_.data(), p_.size(), radius, tool_pair);
   }
@@ -215,6 +251,7 @@ void Solver::apply_tools_and_supports(double t_half) {
     sy -= p_.m[i] * p_.ay[i];
     p_.ax[i] = p_.ay[i] = 0.0;
     dxdt_[i] = dydt_[i] = 0.0;
+    if (three_d_) p_.az[i] = dzdt_[i] = 0.0;
   }
   supp_x_ = sx;
   supp_y_ = sy;
@@ -343,7 +380,9 @@ std::size_t Solver::memory_bytes() const {
   for (const ParticleField& f : kParticleFields) b += (p_.*f.member).capacity() * sizeof(double);
   for (const auto* v : {&x0_, &y0_, &vx0_, &vy0_, &rho0_, &sxx0_, &syy0_, &sxy0_, &szz0_, &e0_, &dxdt_, &dydt_,
                         &dsxx_, &dsyy_, &dsxy_, &dszz_, &c_, &rxx_, &ryy_, &rxy_, &vol_, &sexx_, &seyy_, &wp_, &tl_,
-                        &xb_, &yb_, &inv_mc_, &dq_plastic_, &T0_, &thg_, &cluster_box_, &tool_share_})
+                        &xb_, &yb_, &inv_mc_, &dq_plastic_, &T0_, &thg_, &cluster_box_, &tool_share_,
+                        &z0_, &vz0_, &sxz0_, &syz0_, &dzdt_, &dsxz_, &dsyz_, &rzz_, &rxz_, &ryz_, &sezz_, &zb_,
+                        &p_.z, &p_.vz, &p_.sxz, &p_.syz, &p_.az})
     b += v->capacity() * sizeof(double);
   b += p_.body.capacity() + nnb_.capacity() * sizeof(int) + grid_.bytes() + nlist_.bytes() + tool_rows_.bytes();
   b += pair_acc_.capacity() * sizeof(double) + pair_blocks_.bytes();

@@ -170,6 +170,13 @@ class Solver {
   // dx = initial lattice spacing [m]; grid domain [m] must contain every particle for the whole run.
   Solver(SolverConfig cfg, ElasticPlastic mat, double dx, double xmin, double xmax, double ymin,
          double ymax);
+  // 3D (issue 33, docs/numerics.md §11): domain [xmin, xmax] x [ymin, ymax] x [zmin, zmax] [m], every
+  // particle added with z. So far: the full pair list, double precision, the elastic - perfectly plastic
+  // material, XSPH, fixed particles; no tools, no heat, no gradient correction, no restart (initialize()
+  // refuses the rest, naming it).
+  Solver(SolverConfig cfg, ElasticPlastic mat, double dx, double xmin, double xmax, double ymin,
+         double ymax, double zmin, double zmax);
+  int dimension() const { return three_d_ ? 3 : 2; }
 
   Particles& particles() { return p_; }
   const Particles& particles() const { return p_; }
@@ -244,6 +251,12 @@ class Solver {
   template <class R, class K, bool AsN4, bool Corr, bool Heat> void pair_loop_half(const K& kern);
   template <class R, class K, bool AsN4, bool Corr, bool Heat> void pair_loop_cluster(const K& kern);
   void dispatch_pair_loop();
+  // 3D: the gather over the full list (sph/solver_pairs.cpp), and the z parts of the passes
+  template <class K, bool AsN4> void pair_loop_3d(const K& kern);
+  void predictor_pass_z(long i0, long i1);
+  bool prepare_pass_3d(long i0, long i1);
+  void corrector_3d();
+  void check_config();  // the constructors' checks of cfg_ and the thermal set-up
   // Rebuilds the grid and the Verlet list at the current positions if `moved` (predict_and_prepare()'s
   // finding: some particle moved more than skin/2 since the last build; true forces it) or the check
   // has no saved positions to compare with. Throws UnstableError for a particle off the grid.
@@ -308,6 +321,10 @@ class Solver {
   PairBlocks pair_blocks_;           // fixed blocks and scatter slots of the half list
   std::vector<double> pair_acc_;     // per-quantity accumulators of the half-list pair loop (+ slots)
   Field xb_, yb_;  // positions at the last list build (restart state)
+  bool three_d_ = false;
+  // 3D only (else empty): z, v_z, S_xz, S_yz at t^n, the XSPH z correction, the rates of S_xz and S_yz, the
+  // artificial stress's zz, xz, yz, S_zz - p, and z at the last list build
+  Field z0_, vz0_, sxz0_, syz0_, dzdt_, dsxz_, dsyz_, rzz_, rxz_, ryz_, sezz_, zb_;
   std::vector<Tool*> tools_;
   std::vector<std::uint32_t> fixed_idx_;  // fixed particles, index order
 

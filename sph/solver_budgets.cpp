@@ -52,6 +52,10 @@ void Solver::budget_block_sum(long k, long n) {
     px += w * VX[i];
     py += w * VY[i];
   }
+  if (three_d_) {  // 3D: the kinetic energy of v_z (a second loop: the 2D sums keep their bits)
+    const double* __restrict VZ = p_.vz.data();
+    for (long i = k * kBudgetBlock; i < end; ++i) ke += 0.5 * (B[i] == kWp ? M[i] : 0.0) * (VZ[i] * VZ[i]);
+  }
   double hc = 0, hp = 0;  // heat content sum m c T and the step's plastic heat (thermal modes)
   if (heat_) {
     const double* __restrict T = p_.T.data();

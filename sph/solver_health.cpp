@@ -25,7 +25,8 @@ Solver::HealthScan Solver::health_scan(std::size_t i0, std::size_t i1) const {
   for (std::size_t i = i0; i < i1; ++i) {
     if (!(finite(p_.x[i]) && finite(p_.y[i]) && finite(p_.vx[i]) && finite(p_.vy[i]) &&
           finite(p_.rho[i]) && finite(p_.p[i]) && finite(p_.sxx[i]) && finite(p_.syy[i]) &&
-          finite(p_.sxy[i]) && finite(p_.szz[i]) && finite(p_.e[i]))) {
+          finite(p_.sxy[i]) && finite(p_.szz[i]) && finite(p_.e[i]) &&
+          (!three_d_ || (finite(p_.z[i]) && finite(p_.vz[i]) && finite(p_.sxz[i]) && finite(p_.syz[i]))))) {
       r.fail_i = static_cast<long>(i);
       r.fail = HealthScan::NonFinite;
       return r;
@@ -45,7 +46,7 @@ Solver::HealthScan Solver::health_scan(std::size_t i0, std::size_t i1) const {
       r.fail = density ? HealthScan::Density : HealthScan::Trace;
       return r;
     }
-    r.vmax = std::max(r.vmax, std::hypot(p_.vx[i], p_.vy[i]));
+    r.vmax = std::max(r.vmax, three_d_ ? std::hypot(p_.vx[i], p_.vy[i], p_.vz[i]) : std::hypot(p_.vx[i], p_.vy[i]));
   }
   return r;
 }

@@ -87,6 +87,10 @@ bool Solver::prepare_pass_impl(long i0, long i1) {
 }
 
 void Solver::corrector() {
+  if (three_d_) {
+    corrector_3d();
+    return;
+  }
   const double G = mat_.G();
   if (conduct_) conduct_full_step();  // T^{n+1} = T^n + dt qdot^{n+1/2} / (m c), before the plastic heat
   if (cfg_.material == MaterialModel::ElasticPerfectlyPlastic && heat_) {
@@ -255,7 +259,12 @@ bool Solver::predict_and_prepare() {
     const std::pair<long, long> range = thread_range(ranges_, p_.size());
     const long i0 = range.first, i1 = range.second;
     predictor_pass(i0, i1);
-    moved |= prepare_pass(i0, i1) ? 1 : 0;
+    if (three_d_) {
+      predictor_pass_z(i0, i1);
+      moved |= prepare_pass_3d(i0, i1) ? 1 : 0;
+    } else {
+      moved |= prepare_pass(i0, i1) ? 1 : 0;
+    }
     if (!cluster_box_.empty()) cluster_boxes(i0, i1);
     ranges_.add_busy(static_cast<std::size_t>(omp_get_thread_num()), omp_get_wtime() - t0);
   }
@@ -349,6 +358,121 @@ void Solver::predictor_pass(long i0, long i1) {
     VY[i] = wp ? vy + half * AY[i] : vy;
     E[i] = wp ? e + half * DE[i] : e;
   }
+}
+
+// 3D (issue 33): the z parts of the predictor (predictor_pass does x, y, the in-plane stress, S_zz, rho and
+// e): save z, v_z, S_xz, S_yz at t^n and predict them half a step, with the same rules by body.
+void Solver::predictor_pass_z(long i0, long i1) {
+  const double half = 0.5 * dt_;
+  const std::uint8_t* __restrict B = p_.body.data();
+  double* __restrict Z = p_.z.data();
+  double* __restrict VZ = p_.vz.data();
+  double* __restrict SXZ = p_.sxz.data();
+  double* __restrict SYZ = p_.syz.data();
+  double* __restrict Z0 = z0_.data();
+  double* __restrict VZ0 = vz0_.data();
+  double* __restrict SXZ0 = sxz0_.data();
+  double* __restrict SYZ0 = syz0_.data();
+  const double* __restrict DSXZ = dsxz_.data();
+  const double* __restrict DSYZ = dsyz_.data();
+  const double* __restrict AZ = p_.az.data();
+  const double* __restrict XSZ = dzdt_.data();
+#pragma omp simd
+  for (long i = i0; i < i1; ++i) {
+    const bool tool = B[i] == kTool, wp = B[i] == kWp;
+    const double z = Z[i], vz = VZ[i], sxz = SXZ[i], syz = SYZ[i];
+    Z0[i] = z;
+    VZ0[i] = vz;
+    SXZ0[i] = sxz;
+    SYZ0[i] = syz;
+    SXZ[i] = tool ? sxz : sxz + half * DSXZ[i];
+    SYZ[i] = tool ? syz : syz + half * DSYZ[i];
+    Z[i] = wp ? z + half * (vz + XSZ[i]) : z;
+    VZ[i] = wp ? vz + half * AZ[i] : vz;
+  }
+}
+
+// 3D: EOS, the stress sigma = S - p I with its zz and the 3D artificial stress tensor (sph/pair_terms.hpp)
+// per particle, and the list's moved-particle check in 3D; the rules of prepare_pass_impl.
+bool Solver::prepare_pass_3d(long i0, long i1) {
+  const bool check = list_positions_saved();
+  const double lim = 0.5 * cfg_.neighbour_skin * h_;
+  const double lim2 = check ? lim * lim : std::numeric_limits<double>::infinity();
+  const double K = mat_.K(), rho0 = mat_.rho0, eps = cfg_.as_eps;
+  const double as = cfg_.artificial_stress ? 1.0 : 0.0;
+  int moved = 0;
+  for (long i = i0; i < i1; ++i) {
+    if (check) {
+      const double ddx = p_.x[i] - xb_[i], ddy = p_.y[i] - yb_[i], ddz = p_.z[i] - zb_[i];
+      moved |= !(ddx * ddx + ddy * ddy + ddz * ddz <= lim2) ? 1 : 0;
+    }
+    const double rho = p_.rho[i];
+    const bool tool = p_.body[i] == kTool;
+    const double pl = pressure_linear(K, rho0, rho);  // linear EOS, docs/numerics.md §2.4
+    const double pr = tool ? std::max(0.0, pl) : pl;   // tool particles: rule A1 (docs/numerics.md §5.2)
+    if (tool) p_.sxx[i] = p_.syy[i] = p_.sxy[i] = p_.szz[i] = p_.sxz[i] = p_.syz[i] = 0.0;
+    p_.p[i] = pr;
+    c_[i] = std::sqrt(K / rho);
+    vol_[i] = p_.m[i] / rho;
+    sexx_[i] = p_.sxx[i] - pr;
+    seyy_[i] = p_.syy[i] - pr;
+    sezz_[i] = p_.szz[i] - pr;
+    const pair::Sym3 r = pair::artificial_stress_tensor(
+        eps, rho, pair::Sym3{sexx_[i], seyy_[i], sezz_[i], p_.sxy[i], p_.sxz[i], p_.syz[i]});
+    const double on = tool ? 0.0 : as;
+    rxx_[i] = on * r.xx;
+    ryy_[i] = on * r.yy;
+    rzz_[i] = on * r.zz;
+    rxy_[i] = on * r.xy;
+    rxz_[i] = on * r.xz;
+    ryz_[i] = on * r.yz;
+  }
+  return moved != 0;
+}
+
+// 3D: y^{n+1} = y^n + dt f^{n+1/2} for every component, the von Mises return on all six components of S
+// (radial_return_perfect<3>), then the budget sums of each block (in block order: deterministic).
+void Solver::corrector_3d() {
+  const long n = static_cast<long>(p_.size());
+  const double dt = dt_, half = 0.5 * dt_, G = mat_.G(), sy = mat_.sigma_y;
+  const long nb = (n + kBudgetBlock - 1) / kBudgetBlock;
+  budget_blocks_.resize(static_cast<std::size_t>(kBudgetValues * nb));
+  size_budget_chunks(nb);
+#pragma omp parallel
+  {
+    const std::pair<long, long> range = thread_range(ranges_, p_.size());
+    const long i0 = range.first, i1 = range.second;
+    for (long k = (i0 + kBudgetBlock - 1) / kBudgetBlock; k < (i1 + kBudgetBlock - 1) / kBudgetBlock; ++k) {
+      const long end = std::min(n, (k + 1) * kBudgetBlock);
+      for (long i = k * kBudgetBlock; i < end; ++i) {
+        const std::uint8_t b = p_.body[i];
+        const bool tool = b == kTool, wp = b == kWp;
+        p_.rho[i] = rho0_[i] + dt * p_.drho[i];
+        Deviator<3> S{tool ? p_.sxx[i] : sxx0_[i] + dt * dsxx_[i], tool ? p_.syy[i] : syy0_[i] + dt * dsyy_[i],
+                      tool ? p_.szz[i] : szz0_[i] + dt * dszz_[i], tool ? p_.sxy[i] : sxy0_[i] + dt * dsxy_[i],
+                      tool ? p_.sxz[i] : sxz0_[i] + dt * dsxz_[i], tool ? p_.syz[i] : syz0_[i] + dt * dsyz_[i]};
+        const double vx = wp ? vx0_[i] + dt * p_.ax[i] : (tool ? p_.vx[i] : 0.0);
+        const double vy = wp ? vy0_[i] + dt * p_.ay[i] : (tool ? p_.vy[i] : 0.0);
+        const double vz = wp ? vz0_[i] + dt * p_.az[i] : (tool ? p_.vz[i] : 0.0);
+        p_.x[i] = wp ? p_.x[i] + half * (vx + dxdt_[i]) : (tool ? p_.x[i] : x0_[i]);
+        p_.y[i] = wp ? p_.y[i] + half * (vy + dydt_[i]) : (tool ? p_.y[i] : y0_[i]);
+        p_.z[i] = wp ? p_.z[i] + half * (vz + dzdt_[i]) : (tool ? p_.z[i] : z0_[i]);
+        p_.vx[i] = vx;
+        p_.vy[i] = vy;
+        p_.vz[i] = vz;
+        p_.e[i] = wp ? e0_[i] + dt * p_.de[i] : p_.e[i];
+        if (!tool) p_.eps_p[i] += radial_return_perfect<3>(G, sy, S);  // von Mises, docs/numerics.md §2.6
+        p_.sxx[i] = S.xx;
+        p_.syy[i] = S.yy;
+        p_.szz[i] = S.zz;
+        p_.sxy[i] = S.xy;
+        p_.sxz[i] = S.xz;
+        p_.syz[i] = S.yz;
+      }
+      budget_block_sum(k, n);
+    }
+  }
+  add_budget_blocks(true);
 }
 
 }  // namespace cc::sph

@@ -46,6 +46,10 @@ struct Solver::PairView {
   double* QDOT;     // heat flow [W/m] (conduction only)
   int* NNB;
   PairConsts<float> kf;  // h ... inv_wdx above, rounded to float (set by pair_view())
+  // 3D only (else nullptr): z, v_z, S_zz - p, S_xz, S_yz, the artificial stress's zz, xz, yz, and the rates
+  const double *Z = nullptr, *VZ = nullptr, *SEZZ = nullptr, *SXZ = nullptr, *SYZ = nullptr, *RZZ = nullptr,
+               *RXZ = nullptr, *RYZ = nullptr, *SZZ = nullptr;
+  double *AZ = nullptr, *XSZ = nullptr, *DSXZ = nullptr, *DSYZ = nullptr;
 };
 
 Solver::PairView Solver::pair_view() {
@@ -72,6 +76,21 @@ Solver::PairView Solver::pair_view() {
   const auto f = [](double a) { return static_cast<float>(a); };
   v.kf = {f(v.h), f(v.supp2), f(v.tiny2), f(v.av), f(v.tool_av), f(v.alpha), f(v.beta), f(v.eta2h2), f(v.as), f(v.as_n),
           f(v.inv_wdx)};
+  if (three_d_) {
+    v.Z = p_.z.data();
+    v.VZ = p_.vz.data();
+    v.SEZZ = sezz_.data();
+    v.SXZ = p_.sxz.data();
+    v.SYZ = p_.syz.data();
+    v.SZZ = p_.szz.data();
+    v.RZZ = rzz_.data();
+    v.RXZ = rxz_.data();
+    v.RYZ = ryz_.data();
+    v.AZ = p_.az.data();
+    v.XSZ = dzdt_.data();
+    v.DSXZ = dsxz_.data();
+    v.DSYZ = dsyz_.data();
+  }
   return v;
 }
 
@@ -568,8 +587,103 @@ void Solver::pair_loop_half(const K& kern) {
   }
 }
 
+namespace {
+// 3D (issue 33): particle i's state and sums, and the terms of one pair, with the 2D terms' functions in
+// their 3D forms (sph/pair_terms.hpp, sph/small_tensor.hpp); double only.
+struct PairI3 {
+  double x, y, z, vx, vy, vz, rho, inv_rho, c, wp;
+  Sym3T<double> sig, r;
+  bool tool;
+};
+struct PairSums3 {
+  Tensor3T<double> l{};  // velocity gradient (paper Eq. (16))
+  double ax = 0, ay = 0, az = 0, de = 0, xsx = 0, xsy = 0, xsz = 0, drho_mass = 0, cnt = 0;
+};
+
+template <class K, bool AsN4, class View>
+inline void add_pair_terms_3d(const K& kern, const View& v, const PairI3& pi, std::size_t j, PairSums3& s) {
+  const Vec3T<double> d{pi.x - v.X[j], pi.y - v.Y[j], pi.z - v.Z[j]};  // r_ij
+  const double r2 = dot(d, d);
+  const double mk = (r2 < v.supp2 && r2 > v.tiny2) ? 1.0 : 0.0;
+  const double r = std::sqrt(r2 > v.tiny2 ? r2 : v.tiny2);
+  const double F = pair::kernel_gradient_factor(kern, r, mk);
+  const Vec3T<double> g{F * d.x, F * d.y, F * d.z};
+  const Vec3T<double> dv{v.VX[j] - pi.vx, v.VY[j] - pi.vy, v.VZ[j] - pi.vz};
+  const double mj = v.M[j], rhoj = v.RHO[j], volj = v.VOL[j], w = kern.W(r);
+  const double inv_rr = pair::inverse_density_product(volj, pi.inv_rho, mj);
+  const double f_as = pair::artificial_stress_weight<AsN4>(w * v.inv_wdx, v.as_n) * v.as;
+  const double vr = -dot(dv, d);
+  const double avij = (pi.tool || v.TL[j] != 0.0) ? v.tool_av : 1.0;
+  const double visc = v.av * avij *
+                      pair::artificial_viscosity(vr, r2, v.h, v.eta2h2, v.alpha, v.beta, 0.5 * (pi.c + v.C[j]),
+                                                 0.5 * (pi.rho + rhoj));
+  const Sym3T<double> sig_j{v.SEXX[j], v.SEYY[j], v.SEZZ[j], v.SXY[j], v.SXZ[j], v.SYZ[j]};
+  const Sym3T<double> r_j{v.RXX[j], v.RYY[j], v.RZZ[j], v.RXY[j], v.RXZ[j], v.RYZ[j]};
+  const Vec3T<double> f = pair::pair_force(pair::momentum_pair_tensor(pi.sig, sig_j, inv_rr, f_as, pi.r, r_j, visc), g);
+  const Tensor3T<double> l = weighted_outer(volj, dv, g);  // paper Eq. (16)
+  s.l = {s.l.xx + l.xx, s.l.xy + l.xy, s.l.xz + l.xz, s.l.yx + l.yx, s.l.yy + l.yy,
+         s.l.yz + l.yz, s.l.zx + l.zx, s.l.zy + l.zy, s.l.zz + l.zz};
+  s.drho_mass -= mj * pair::relative_velocity_divergence(dv, g);  // paper Eq. (10)
+  s.ax += mj * f.x;
+  s.ay += mj * f.y;
+  s.az += mj * f.z;
+  const double wpj = v.WP[j];
+  s.de += pair::conjugate_energy_share(pi.wp, wpj) * mj * pair::pair_work(dv, f);
+  const double wk = pair::xsph_weight(mk * wpj * w * mj, pi.rho, rhoj);  // docs/numerics.md §3.3
+  s.xsx += wk * dv.x;
+  s.xsy += wk * dv.y;
+  s.xsz += wk * dv.z;
+  s.cnt += mk;
+}
+}  // namespace
+
+// 3D: the gather over the full Verlet list (each particle writes only itself: deterministic), then per
+// particle the Jaumann rate of all six components (jaumann_rate<3>), continuity, acceleration, energy and
+// the XSPH correction, as finish_particle does in 2D.
+template <class K, bool AsN4>
+void Solver::pair_loop_3d(const K& kern) {
+  if (nlist_.size() != p_.size()) throw std::logic_error("Solver::pair_loop_3d: neighbour list out of date");
+  const PairView v = pair_view();
+  const NeighbourList& nl = nlist_;
+  for_each_particle_in_ranges(ranges_, p_.size(), [&](std::size_t i) {
+    const PairI3 pi{v.X[i], v.Y[i], v.Z[i], v.VX[i], v.VY[i], v.VZ[i], v.RHO[i], 1.0 / v.RHO[i], v.C[i], v.WP[i],
+                    {v.SEXX[i], v.SEYY[i], v.SEZZ[i], v.SXY[i], v.SXZ[i], v.SYZ[i]},
+                    {v.RXX[i], v.RYY[i], v.RZZ[i], v.RXY[i], v.RXZ[i], v.RYZ[i]}, v.B[i] == kTool};
+    PairSums3 s;
+    const std::uint32_t* nb = nl.list(i);
+    for (std::uint32_t k = 0, nc = nl.count(i); k < nc; ++k) add_pair_terms_3d<K, AsN4>(kern, v, pi, nb[k], s);
+    const Deviator<3> S{v.SXX[i], v.SYY[i], v.SZZ[i], v.SXY[i], v.SXZ[i], v.SYZ[i]};
+    const Deviator<3> sr = jaumann_rate<3>(v.G, s.l, S);  // docs/numerics.md §2.5, §11
+    v.DSXX[i] = pi.tool ? 0.0 : sr.xx;
+    v.DSYY[i] = pi.tool ? 0.0 : sr.yy;
+    v.DSZZ[i] = pi.tool ? 0.0 : sr.zz;
+    v.DSXY[i] = pi.tool ? 0.0 : sr.xy;
+    v.DSXZ[i] = pi.tool ? 0.0 : sr.xz;
+    v.DSYZ[i] = pi.tool ? 0.0 : sr.yz;
+    v.NNB[i] = static_cast<int>(s.cnt);
+    v.DRHO[i] = v.mass_form ? s.drho_mass : -v.RHO[i] * trace(s.l);  // docs/numerics.md §2.2
+    v.AX[i] = s.ax;
+    v.AY[i] = s.ay;
+    v.AZ[i] = s.az;
+    v.DE[i] = s.de;
+    v.XSX[i] = v.xe * pi.wp * s.xsx;
+    v.XSY[i] = v.xe * pi.wp * s.xsy;
+    v.XSZ[i] = v.xe * pi.wp * s.xsz;
+  });
+}
+
 void Solver::dispatch_pair_loop() {
   const bool n4 = cfg_.as_n == 4.0, corr = cfg_.gradient_correction;
+  if (three_d_) {  // the full list, double (initialize() refused the rest)
+    if (cfg_.kernel == KernelType::CubicSpline) {
+      if (n4) pair_loop_3d<CubicSplineT<double, 3>, true>(CubicSplineT<double, 3>(h_));
+      else pair_loop_3d<CubicSplineT<double, 3>, false>(CubicSplineT<double, 3>(h_));
+    } else {
+      if (n4) pair_loop_3d<WendlandC2T<double, 3>, true>(WendlandC2T<double, 3>(h_));
+      else pair_loop_3d<WendlandC2T<double, 3>, false>(WendlandC2T<double, 3>(h_));
+    }
+    return;
+  }
   // the loop of the configured list, instantiated for the kernel and the compile-time switches
   auto loop = [&]<class Kern, bool N4, bool Corr, bool Heat>(const Kern& kern) {
     using R = typename Kern::Scalar;  // the pair terms' scalar type (--precision)

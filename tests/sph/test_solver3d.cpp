@@ -1,0 +1,208 @@
+// The solver in 3D (issue 33, docs/numerics.md §11; the full pair list, EPP, no tools so far): an isolated
+// block conserves momentum to round-off and energy to the integrator's error, a rigid translation creates
+// no stress, a smooth mode rings at the elastic speed, the result does not depend on the thread count, and
+// what 3D does not support yet is refused with its name. Each test says its tolerance and the mutation
+// checked against it.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "sph/solver.hpp"
+#include "one_thread.hpp"
+
+using namespace cc::sph;
+
+namespace {
+constexpr double kDx = 1e-4;
+
+SolverConfig config3d() {
+  SolverConfig cfg;
+  cfg.pair_list = PairList::Full;
+  cfg.xsph_eps = 0.0;
+  return cfg;
+}
+
+// An nx x ny x nz lattice block of workpiece particles, spacing kDx, filling [0, n kDx] in each direction.
+void add_block3d(Particles& p, int nx, int ny, int nz, double rho0) {
+  const double m = rho0 * kDx * kDx * kDx;
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i)
+        p.add((i + 0.5) * kDx, (j + 0.5) * kDx, (k + 0.5) * kDx, m, rho0, Body::Workpiece);
+}
+
+std::unique_ptr<Solver> block_solver(const SolverConfig& cfg, int nx, int ny, int nz) {
+  const ElasticPlastic mat;
+  auto s = std::make_unique<Solver>(cfg, mat, kDx, -10 * kDx, (nx + 10) * kDx, -10 * kDx, (ny + 10) * kDx,
+                                    -10 * kDx, (nz + 10) * kDx);
+  add_block3d(s->particles(), nx, ny, nz, mat.rho0);
+  return s;
+}
+
+void momentum(const Particles& p, double& px, double& py, double& pz) {
+  px = py = pz = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    px += p.m[i] * p.vx[i];
+    py += p.m[i] * p.vy[i];
+    pz += p.m[i] * p.vz[i];
+  }
+}
+}  // namespace
+
+// An isolated 8 x 8 x 8 block with a drift and a random velocity field of +-2 m/s (it rings and dissipates
+// through the AV): sum m v stays constant to 1e-12 of sum m |v| over 200 steps (antisymmetric pair forces:
+// round-off only). Checked: with the j side's S_xz taken as i's in the pair tensor the drift is 0.069.
+TEST(Solver3D, IsolatedBlockMomentum) {
+  auto s_ptr = block_solver(config3d(), 8, 8, 8);
+  Solver& s = *s_ptr;
+  auto& p = s.particles();
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  double scale = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.vx[i] = 1.0 + u(rng);
+    p.vy[i] = -0.5 + u(rng);
+    p.vz[i] = 0.25 + u(rng);
+    scale += p.m[i] * std::sqrt(p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i]);
+  }
+  s.initialize();
+  ASSERT_EQ(s.dimension(), 3);
+  double px0, py0, pz0;
+  momentum(p, px0, py0, pz0);
+  const double ke0 = s.budgets().kinetic;
+  double worst = 0;
+  for (int k = 0; k < 200; ++k) {
+    s.step();
+    double px, py, pz;
+    momentum(p, px, py, pz);
+    worst = std::max(worst, std::sqrt((px - px0) * (px - px0) + (py - py0) * (py - py0) + (pz - pz0) * (pz - pz0)) / scale);
+  }
+  std::printf("3D isolated: momentum drift %.3g (rel. sum m|v|), KE %.3g -> %.3g J\n", worst, ke0, s.budgets().kinetic);
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_LT(s.budgets().kinetic, 0.95 * ke0) << "the test must exercise the AV dissipation path";
+  EXPECT_GT(s.neighbours(p.size() / 2 + 4 + 32), 100) << "an interior particle has about 4/3 pi 3^3 neighbours";
+}
+
+// The free-free axial mode v_x = 2 cos(pi x / L) m/s of a 16 x 5 x 5 bar (zero mean) with a small lateral
+// one, v_z = 0.3 cos(pi z / W), rings for 2 us (about three periods of the bar mode, 2 L / c_bar ~ 0.6 us),
+// at the default CFL 0.3 and at 0.15. KE + sum m e is closed to the integrator's error, which falls with dt
+// at second order or faster: below 5e-3 at CFL 0.3 (measured 4.1e-3; 7.5e-4 at 0.15), and at least 3 x
+// smaller at CFL 0.15 (a term missing from the budget would not fall with dt). The kinetic energy falls
+// below 10 % of its start (a quarter period of the bar mode: the elastic response stores it).
+// Checked: with v_z left out of the budget's kinetic energy (a 2D sum in 3D) the error is 0.034 at both CFLs.
+TEST(Solver3D, IsolatedBarEnergy) {
+  double err[2] = {0, 0};
+  for (int c = 0; c < 2; ++c) {
+    SolverConfig cfg = config3d();
+    cfg.cfl = c == 0 ? 0.3 : 0.15;
+    auto s_ptr = block_solver(cfg, 16, 5, 5);
+    Solver& s = *s_ptr;
+    auto& p = s.particles();
+    const double L = 16 * kDx;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      p.vx[i] = 2.0 * std::cos(3.141592653589793 * p.x[i] / L);
+      p.vz[i] = 0.3 * std::cos(3.141592653589793 * p.z[i] / (5 * kDx));
+    }
+    s.initialize();
+    const double ke0 = s.budgets().kinetic;
+    double ke_min = ke0;
+    while (s.time() < 2.0e-6) {
+      s.step();
+      err[c] = std::max(err[c], s.budgets().energy_error());
+      ke_min = std::min(ke_min, s.budgets().kinetic);
+    }
+    std::printf("3D bar, CFL %.2f: energy error %.3g over %ld steps, KE %.3g -> min %.3g J\n", cfg.cfl, err[c],
+                s.step_count(), ke0, ke_min);
+    EXPECT_LT(ke_min, 0.1 * ke0);
+  }
+  EXPECT_LT(err[0], 5e-3);
+  EXPECT_LT(err[1], err[0] / 3.0) << "the energy error must fall with dt^2 (the integrator's), not stay";
+}
+
+// A rigid translation at (3, -2, 1) m/s: every relative velocity is 0, so no stress, no density change and
+// no acceleration arise, and each particle moves by v t (to 1e-15 m: 100 half-step drifts, each rounding a
+// coordinate of ~1e-3 m at 1e-16 relative).
+// Checked: with v_x of j in place of its v_z in the relative velocity, the stress reaches 2.3e7 Pa in 50 steps.
+TEST(Solver3D, RigidTranslationCreatesNoStress) {
+  auto s_ptr = block_solver(config3d(), 6, 6, 6);
+  Solver& s = *s_ptr;
+  auto& p = s.particles();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.vx[i] = 3.0;
+    p.vy[i] = -2.0;
+    p.vz[i] = 1.0;
+  }
+  const Field z0 = p.z, x0 = p.x;
+  s.initialize();
+  for (int k = 0; k < 50; ++k) s.step();
+  double smax = 0, dz = 0, dx = 0, rho = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (const double v : {p.sxx[i], p.syy[i], p.szz[i], p.sxy[i], p.sxz[i], p.syz[i]}) smax = std::max(smax, std::abs(v));
+    dz = std::max(dz, std::abs(p.z[i] - z0[i] - 1.0 * s.time()));
+    dx = std::max(dx, std::abs(p.x[i] - x0[i] - 3.0 * s.time()));
+    rho = std::max(rho, std::abs(p.rho[i] / s.material().rho0 - 1.0));
+  }
+  EXPECT_EQ(smax, 0.0);
+  EXPECT_EQ(rho, 0.0);
+  EXPECT_LT(dz, 1e-15);
+  EXPECT_LT(dx, 1e-15);
+  EXPECT_GT(3.0 * s.time(), 1e3 * 1e-15) << "the block must have moved well beyond the tolerance";
+}
+
+// 1 and 2 threads give the same bits (each particle gathers its own sums in list order; the budget blocks
+// are added in block order).
+TEST(Solver3D, ThreadCountDeterminism) {
+  std::vector<double> out[2];
+  for (int threads : {1, 2}) {
+    const cc::test::Threads use(threads);
+    auto s_ptr = block_solver(config3d(), 7, 6, 5);
+  Solver& s = *s_ptr;
+    auto& p = s.particles();
+    std::mt19937_64 rng(9);
+    std::uniform_real_distribution<double> u(-3.0, 3.0);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      p.vx[i] = u(rng);
+      p.vy[i] = u(rng);
+      p.vz[i] = u(rng);
+    }
+    s.initialize();
+    for (int k = 0; k < 60; ++k) s.step();
+    for (std::size_t i = 0; i < p.size(); ++i)
+      for (const double v : {p.x[i], p.y[i], p.z[i], p.vz[i], p.sxz[i], p.syz[i], p.rho[i]}) out[threads - 1].push_back(v);
+    out[threads - 1].push_back(s.budgets().kinetic);
+  }
+  ASSERT_EQ(out[0].size(), out[1].size());
+  EXPECT_EQ(std::memcmp(out[0].data(), out[1].data(), out[0].size() * sizeof(double)), 0);
+}
+
+// What 3D does not support yet is refused by initialize() with its name, and a 2D solver refuses 3D particles.
+TEST(Solver3D, RefusesWhatItDoesNotSupport) {
+  SolverConfig cfg = config3d();
+  cfg.pair_list = PairList::Cluster;
+  auto a_ptr = block_solver(cfg, 3, 3, 3);
+  Solver& a = *a_ptr;
+  try {
+    a.initialize();
+    FAIL() << "the cluster list in 3D must be refused";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("pair list"), std::string::npos) << e.what();
+  }
+  cfg = config3d();
+  cfg.gradient_correction = true;
+  auto b_ptr = block_solver(cfg, 3, 3, 3);
+  Solver& b = *b_ptr;
+  EXPECT_THROW(b.initialize(), std::invalid_argument);
+  const ElasticPlastic mat;
+  Solver c(config3d(), mat, kDx, 0, 1e-3, 0, 1e-3);
+  c.particles().add(1e-4, 1e-4, 1e-4, 1e-8, mat.rho0, Body::Workpiece);
+  EXPECT_THROW(c.initialize(), std::invalid_argument);
+}
