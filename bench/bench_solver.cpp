@@ -110,6 +110,51 @@ void BM_SolverStep(benchmark::State& state) {
   state.counters["solver_bytes_per_particle"] = static_cast<double>(s.memory_bytes()) / p.size();
 }
 
+// 3D (issue 33): a cube of side n (Arg 0: 22 -> 10 648 particles, 46 -> 97 336) of elastic-plastic aluminium
+// with a random velocity field of +-5 m/s and one face held by three layers of fixed particles, on the full
+// pair list in double (what the 3D solver supports so far; no tool: 3D tools are not built); Arg 1: threads.
+// The same counters as above.
+void BM_SolverStep3D(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  omp_set_num_threads(static_cast<int>(state.range(1)));
+  const ElasticPlastic mat;
+  SolverConfig cfg;
+  cfg.pair_list = PairList::Full;
+  cfg.xsph_eps = 0.5;
+  const double dx = 1e-5, L = n * dx;
+  Solver s(cfg, mat, dx, -10 * dx, L + 10 * dx, -10 * dx, L + 10 * dx, -10 * dx, L + 10 * dx);
+  auto& p = s.particles();
+  const double m = mat.rho0 * dx * dx * dx;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-5.0, 5.0);
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n + 3; ++i) {
+        const std::size_t q = p.add((i + 0.5) * dx, (j + 0.5) * dx, (k + 0.5) * dx, m, mat.rho0,
+                                    i >= n ? Body::Fixed : Body::Workpiece);
+        if (i < n) {
+          p.vx[q] = u(rng);
+          p.vy[q] = u(rng);
+          p.vz[q] = u(rng);
+        }
+      }
+  s.initialize();
+  for (int w = 0; w < 5; ++w) s.step();  // warm-up: the first list build and the first rates
+  s.reset_phase_times();
+  for (auto _ : state) s.step();
+  const PhaseTimes& ph = s.phase_times();
+  const double per = 1e9 / (static_cast<double>(p.size()) * static_cast<double>(state.iterations()));
+  state.counters["ns_pair_loop"] = ph.pair_loop * per;
+  state.counters["ns_total"] = ph.total() * per;
+  state.counters["particles"] = static_cast<double>(p.size());
+  const std::size_t mid = (static_cast<std::size_t>(n / 2) * n + n / 2) * (n + 3) + n / 2;  // the cube's centre
+  state.counters["neighbours_centre"] = static_cast<double>(s.neighbours(mid));
+  state.counters["particle_steps/s"] =
+      benchmark::Counter(static_cast<double>(p.size()) * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["VmHWM_MiB"] = cc::bench::vm_hwm_mib();
+  state.counters["solver_bytes_per_particle"] = static_cast<double>(s.memory_bytes()) / p.size();
+}
+
 }  // namespace
 
 BENCHMARK(BM_SolverStep)
@@ -123,4 +168,10 @@ BENCHMARK(BM_SolverStep)
     ->ArgNames({"side", "threads", "skin_pct", "order", "pairs", "precision"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+BENCHMARK(BM_SolverStep3D)
+    ->ArgsProduct({{22, 46}, {1, 2}})
+    ->ArgNames({"side", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
 BENCHMARK_MAIN();
