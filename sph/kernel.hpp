@@ -30,7 +30,6 @@ template <class R, int Dim = 2>
 struct CubicSplineT {
   static_assert(Dim == 2 || Dim == 3, "kernels are 2D or 3D");
   using Scalar = R;
-  static constexpr int kDim = Dim;
   R h, inv_h, sigma;
   explicit CubicSplineT(double h_)
       : h(static_cast<R>(h_)), inv_h(static_cast<R>(1.0 / h_)),
@@ -55,7 +54,6 @@ template <class R, int Dim = 2>
 struct WendlandC2T {
   static_assert(Dim == 2 || Dim == 3, "kernels are 2D or 3D");
   using Scalar = R;
-  static constexpr int kDim = Dim;
   R h, inv_h, sigma;
   explicit WendlandC2T(double h_)
       : h(static_cast<R>(h_)), inv_h(static_cast<R>(1.0 / h_)),

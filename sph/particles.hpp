@@ -55,7 +55,6 @@ struct Particles {
   std::size_t add(double px, double py, double mass, double density, Body b);
   // The same in 3D (all particles of a 3D set are added so; mass [kg]).
   std::size_t add(double px, double py, double pz, double mass, double density, Body b);
-  bool three_d() const { return !z.empty(); }
   // Number of particles of a given body.
   std::size_t count(Body b) const;
 };

@@ -54,15 +54,6 @@ template <class R, int Dim>
   requires SpaceDim<Dim>
 using TensorT = std::conditional_t<Dim == 2, Tensor2T<R>, Tensor3T<R>>;
 
-// The dimension of a small vector or tensor type.
-template <class T> inline constexpr int kDimOf = 0;
-template <class R> inline constexpr int kDimOf<Vec2T<R>> = 2;
-template <class R> inline constexpr int kDimOf<Vec3T<R>> = 3;
-template <class R> inline constexpr int kDimOf<Sym2T<R>> = 2;
-template <class R> inline constexpr int kDimOf<Sym3T<R>> = 3;
-template <class R> inline constexpr int kDimOf<Tensor2T<R>> = 2;
-template <class R> inline constexpr int kDimOf<Tensor3T<R>> = 3;
-
 // a . b, fused as the 2D terms have always been: fma(a_x, b_x, a_y b_y), and in 3D fma(a_x, b_x, fma(a_y, b_y, a_z b_z)).
 template <class R>
 [[gnu::always_inline]] inline R dot(const Vec2T<R>& a, const Vec2T<R>& b) {
@@ -156,11 +147,14 @@ inline Tensor3T<R> lerp(const Tensor3T<R>& a, const Tensor3T<R>& b, R theta) {
   return {f(a.xx, b.xx), f(a.xy, b.xy), f(a.xz, b.xz), f(a.yx, b.yx), f(a.yy, b.yy),
           f(a.yz, b.yz), f(a.zx, b.zx), f(a.zy, b.zy), f(a.zz, b.zz)};
 }
-// The symmetric part (t + t^T) / 2.
+// acc += t, entry by entry (a sum over neighbours).
 template <class R>
-inline Sym2T<R> symmetric_part(const Tensor2T<R>& t) {
-  return {t.xx, t.yy, R(0.5) * (t.xy + t.yx)};
+inline void add_to(Tensor3T<R>& acc, const Tensor3T<R>& t) {
+  acc.xx += t.xx; acc.xy += t.xy; acc.xz += t.xz;
+  acc.yx += t.yx; acc.yy += t.yy; acc.yz += t.yz;
+  acc.zx += t.zx; acc.zy += t.zy; acc.zz += t.zz;
 }
+// The symmetric part (t + t^T) / 2 (3D: lambda_min of N; the 2D closed form needs none).
 template <class R>
 inline Sym3T<R> symmetric_part(const Tensor3T<R>& t) {
   return {t.xx, t.yy, t.zz, R(0.5) * (t.xy + t.yx), R(0.5) * (t.xz + t.zx), R(0.5) * (t.yz + t.zy)};

@@ -620,9 +620,7 @@ inline void add_pair_terms_3d(const K& kern, const View& v, const PairI3& pi, st
   const Sym3T<double> sig_j{v.SEXX[j], v.SEYY[j], v.SEZZ[j], v.SXY[j], v.SXZ[j], v.SYZ[j]};
   const Sym3T<double> r_j{v.RXX[j], v.RYY[j], v.RZZ[j], v.RXY[j], v.RXZ[j], v.RYZ[j]};
   const Vec3T<double> f = pair::pair_force(pair::momentum_pair_tensor(pi.sig, sig_j, inv_rr, f_as, pi.r, r_j, visc), g);
-  const Tensor3T<double> l = weighted_outer(volj, dv, g);  // paper Eq. (16)
-  s.l = {s.l.xx + l.xx, s.l.xy + l.xy, s.l.xz + l.xz, s.l.yx + l.yx, s.l.yy + l.yy,
-         s.l.yz + l.yz, s.l.zx + l.zx, s.l.zy + l.zy, s.l.zz + l.zz};
+  add_to(s.l, weighted_outer(volj, dv, g));  // paper Eq. (16)
   s.drho_mass -= mj * pair::relative_velocity_divergence(dv, g);  // paper Eq. (10)
   s.ax += mj * f.x;
   s.ay += mj * f.y;

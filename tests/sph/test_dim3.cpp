@@ -109,10 +109,6 @@ TEST(CorrectedGradient3D, ExactForLinearField) {
   const double vi[3] = {vel(xi.data(), 0), vel(xi.data(), 1), vel(xi.data(), 2)};
   const CubicSplineT<double, 3> kern(h);
   Tensor3T<double> L{}, N{};
-  const auto add = [](Tensor3T<double>& t, const Tensor3T<double>& d) {
-    t.xx += d.xx; t.xy += d.xy; t.xz += d.xz; t.yx += d.yx; t.yy += d.yy; t.yz += d.yz;
-    t.zx += d.zx; t.zy += d.zy; t.zz += d.zz;
-  };
   int nb = 0;
   for (const auto& xj : pos) {
     const Vec3T<double> r{xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
@@ -123,8 +119,8 @@ TEST(CorrectedGradient3D, ExactForLinearField) {
     const Vec3T<double> g{f * r.x, f * r.y, f * r.z};
     const double V = dx * dx * dx;
     const Vec3T<double> dv{vel(xj.data(), 0) - vi[0], vel(xj.data(), 1) - vi[1], vel(xj.data(), 2) - vi[2]};
-    add(L, weighted_outer(V, dv, g));
-    add(N, weighted_outer(V, Vec3T<double>{-r.x, -r.y, -r.z}, g));
+    add_to(L, weighted_outer(V, dv, g));
+    add_to(N, weighted_outer(V, Vec3T<double>{-r.x, -r.y, -r.z}, g));
   }
   EXPECT_GT(nb, 90) << "a 3D support at h/dx = 1.5 holds about 4/3 pi 3^3 = 113 particles";
   EXPECT_GT(pair::correction_matrix_lambda_min(N), 0.5) << "an interior particle's N is well conditioned";

@@ -89,7 +89,8 @@ TEST(Solver3D, IsolatedBlockMomentum) {
   std::printf("3D isolated: momentum drift %.3g (rel. sum m|v|), KE %.3g -> %.3g J\n", worst, ke0, s.budgets().kinetic);
   EXPECT_LT(worst, 1e-12);
   EXPECT_LT(s.budgets().kinetic, 0.95 * ke0) << "the test must exercise the AV dissipation path";
-  EXPECT_GT(s.neighbours(p.size() / 2 + 4 + 32), 100) << "an interior particle has about 4/3 pi 3^3 neighbours";
+  const std::size_t centre = (4 * 8 + 4) * 8 + 4;  // i = j = k = 4 of the 8 x 8 x 8 block
+  EXPECT_GT(s.neighbours(centre), 100) << "an interior particle has about 4/3 pi 3^3 neighbours";
 }
 
 // The free-free axial mode v_x = 2 cos(pi x / L) m/s of a 16 x 5 x 5 bar (zero mean) with a small lateral
