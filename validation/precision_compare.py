@@ -65,6 +65,7 @@ def load_job(path):
         for q in ("Fc", "Ff"):
             y = h["force/%s_N" % q][()][m]
             out[q] = cutlib.mean_estimate(y)
+            out[q].steady = a.get("steady", "n/a")  # the driver's verdict on the window (docs/numerics.md §5.5)
             # the recomputed mean must be the driver's (same window, same samples)
             drv = a.get("%s_mean_N" % q)
             if drv is not None and abs(out[q].value - drv) > 1e-9 * max(1.0, abs(drv)):
@@ -104,6 +105,8 @@ def fmt_diff(d, dm, digits=1, pct_of=None):
     dag = "" if (d.source.startswith("block") and dm.source.startswith("block")) else "†"
     pct = " (%+.2f %%)" % (100.0 * diff / pct_of) if pct_of else ""
     verdict = "not resolved" if abs(diff) <= h else "**resolved**"
+    if d.steady != "yes" or dm.steady != "yes":  # a difference of means is a result only on steady windows
+        verdict += " (a window not steady)"
     return "%+.*f%s ± %.*f%s: %s" % (digits, diff, pct, digits, h, dag, verdict), abs(diff) <= h
 
 
@@ -146,22 +149,28 @@ def table(found):
 
 
 def within(points, tol):
-    """points: (label, cost, error, error half-width). The cheapest point whose whole error interval
-    [e - h, e + h] is <= tol, and the points cheaper than it whose interval straddles tol (not resolved)."""
-    sure = sweeplib.cheapest_within([(p[0], p[1], p[2] + p[3]) for p in points], tol)
+    """points: (label, cost, error, error half-width, steady). The cheapest point with a steady window whose
+    whole error interval [e - h, e + h] is <= tol; the steady points cheaper than it whose interval straddles
+    tol (not resolved); and the points cheaper than it whose window is not steady (no result)."""
+    steady = [p for p in points if p[4]]
+    sure = sweeplib.cheapest_within([(p[0], p[1], p[2] + p[3]) for p in steady], tol)
     limit = sure[1] if sure else float("inf")
-    unsure = [p for p in points if p[1] < limit and p[2] - p[3] <= tol < p[2] + p[3]]
-    return sure, sorted(unsure, key=lambda p: p[1])
+    unsure = [p for p in steady if p[1] < limit and p[2] - p[3] <= tol < p[2] + p[3]]
+    unsteady = [p for p in points if not p[4] and p[1] < limit and p[2] - p[3] <= tol]
+    return sure, sorted(unsure, key=lambda p: p[1]), sorted(unsteady, key=lambda p: p[1])
 
 
 def points(found, model):
-    """(resolution, precision, CPU s, Fc error, its half-width) of the orthogonal model's completed runs
-    against the converged Fc of its double runs, and that reference (sweeplib.converged_value)."""
+    """(resolution, precision, CPU s, Fc error, its half-width, window steady) of the orthogonal model's
+    completed runs against the converged Fc of its double runs, and that reference (sweeplib.converged_value,
+    with conv["unsteady"]: the resolutions of the double runs it used whose window is not steady)."""
     keys = sorted(k for k in found if k[0] == "orthogonal" and k[1] == model)
     dbl = [(k[2], found[k]["double"]) for k in keys if found[k].get("double", {}).get("status") == "completed"]
     if not dbl:
         return [], None
     conv = sweeplib.converged_value([1.0 / r for r, _ in dbl], [j["Fc"].value for _, j in dbl])
+    conv["unsteady"] = [r for r, j in dbl if j["Fc"].steady != "yes" and any(abs(1.0 / r - h) <= 1e-12 * h
+                                                                               for h in conv["used_h"])]
     ref = conv["f_ref"]
     out = []
     for k in keys:
@@ -169,7 +178,8 @@ def points(found, model):
             j = found[k].get(prec)
             if j and j["status"] == "completed":
                 hw = j["Fc"].ci95 / abs(ref) if math.isfinite(j["Fc"].ci95) else float("inf")
-                out.append((k[2], prec, j["result"].get("cpu_s"), sweeplib.rel_error(j["Fc"].value, ref), hw))
+                out.append((k[2], prec, j["result"].get("cpu_s"), sweeplib.rel_error(j["Fc"].value, ref), hw,
+                            j["Fc"].steady == "yes"))
     return out, conv
 
 
@@ -188,11 +198,12 @@ def figure(found, path):
             ax.errorbar([p[2] for p in q], [100 * p[3] for p in q], yerr=[100 * p[4] for p in q], fmt=mk,
                         color=colours.get(model, "k"), capsize=3, label="%s, %s" % (MODEL_NAMES.get(model, model), prec))
             for p in q:
-                ax.annotate("r%d" % p[0], (p[2], 100 * p[3]), textcoords="offset points", xytext=(4, 4), fontsize=7)
+                ax.annotate("r%d%s" % (p[0], "" if p[5] else "‡"), (p[2], 100 * p[3]), textcoords="offset points",
+                            xytext=(4, 4), fontsize=7)
     ax.set_xscale("log")
     ax.set_xlabel("CPU time of the run, one thread [s]")
     ax.set_ylabel("|Fc - Fc ref| / Fc ref [%] (ref: double runs)")
-    ax.set_title("Orthogonal, 0.3 ms: double (o) and mixed (x) precision")
+    ax.set_title("Orthogonal, 0.3 ms: double (o) and mixed (x) precision; ‡ window not steady")
     ax.axhline(10, color="0.6", lw=0.8, ls="--")
     ax.axhline(5, color="0.6", lw=0.8, ls=":")
     ax.legend(fontsize=7)
@@ -203,25 +214,29 @@ def figure(found, path):
 def pareto(found):
     """Per orthogonal model: the converged Fc of the double runs and the cheapest (res, precision) within
     10 % and 5 % by CPU time, judged on each run's interval (the reference's own error is not counted)."""
-    lines = ["| model | Fc ref [N] (double) | points (res, precision: CPU s, Fc error ± its 95 % half-width) | "
-             "cheapest within 10 % | cheapest within 5 % |", "|---|---|---|---|---|"]
+    lines = ["| model | Fc ref [N] (double) | points (res, precision: CPU s, Fc error ± its 95 % half-width; ‡ window "
+             "not steady) | cheapest within 10 % | cheapest within 5 % |", "|---|---|---|---|---|"]
     models = sorted({k[1] for k in found if k[0] == "orthogonal"})
     for model in models:
         raw, conv = points(found, model)
         if conv is None:
             continue
         ref = conv["f_ref"]
-        pts = [("r%d %s" % (p[0], p[1]), p[2], p[3], p[4]) for p in raw]
-        cell = "; ".join("%s: %.0f s, %.1f ± %.1f %%" % (p[0], p[1], 100 * p[2], 100 * p[3])
+        pts = [("r%d %s" % (p[0], p[1]), p[2], p[3], p[4], p[5]) for p in raw]
+        cell = "; ".join("%s%s: %.0f s, %.1f ± %.1f %%" % (p[0], "" if p[4] else "‡", p[1], 100 * p[2], 100 * p[3])
                          for p in sorted(pts, key=lambda p: p[1]))
 
         def name(tol):
-            sure, unsure = within(pts, tol)
+            sure, unsure, unsteady = within(pts, tol)
             out = "%s (%.0f s)" % (sure[0], sure[1]) if sure else "none"
             if unsure:
                 out += "; not resolved: " + ", ".join("%s (%.0f s)" % (p[0], p[1]) for p in unsure)
+            if unsteady:
+                out += "; not steady: " + ", ".join("%s (%.0f s)" % (p[0], p[1]) for p in unsteady)
             return out
         refs = "%.1f%s" % (ref, " (finest)" if conv["ref_is_finest"] else " (p = %.2f)" % conv["p"])
+        if conv["unsteady"]:
+            refs += "; uses the not steady r%s" % ", r".join(str(r) for r in conv["unsteady"])
         lines.append("| %s | %s | %s | %s | %s |" % (MODEL_NAMES.get(model, model), refs, cell, name(0.10), name(0.05)))
     return lines
 

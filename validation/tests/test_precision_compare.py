@@ -14,7 +14,7 @@ sys.path.insert(0, os.path.dirname(HERE))
 import precision_compare  # noqa: E402
 
 
-def write_job(root, model, prec, res, fc, ff, noise, seed, cpu, driver_fc=None):
+def write_job(root, model, prec, res, fc, ff, noise, seed, cpu, driver_fc=None, steady="yes"):
     """A completed job whose force is fc + AR(1) noise over 400 samples of a 0.3 ms run (window 0.15-0.3 ms)."""
     d = os.path.join(root, "orthogonal", model, prec, "r%03d" % res)
     os.makedirs(d)
@@ -31,7 +31,7 @@ def write_job(root, model, prec, res, fc, ff, noise, seed, cpu, driver_fc=None):
         h["force/Ff_N"] = ffs
     attrs = {"steady_window_start_s": 1.5e-4, "steady_window_end_s": 3e-4,
              "Fc_mean_N": float(np.mean(fcs[m])) if driver_fc is None else driver_fc, "Ff_mean_N": float(np.mean(ffs[m])),
-             "chip_thickness_m": 6e-4, "contact_length_m": 1e-3, "energy_error": 1e-5, "steady": "yes"}
+             "chip_thickness_m": 6e-4, "contact_length_m": 1e-3, "energy_error": 1e-5, "steady": steady}
     with open(os.path.join(d, "result.json"), "w") as f:
         json.dump({"status": "completed", "attrs": attrs, "cpu_s": cpu}, f)
 
@@ -62,6 +62,23 @@ class PrecisionCompare(unittest.TestCase):
             d, m = found[("orthogonal", "fem0", 10)]["double"], found[("orthogonal", "fem0", 10)]["mixed"]
             h = (d["Fc"].ci95 ** 2 + m["Fc"].ci95 ** 2) ** 0.5
             self.assertIn("± %.1f" % h, fem0)
+
+    def test_windows_not_steady(self):
+        # a difference of means on a window the driver found not steady is flagged; such a run is never the
+        # cheapest within a tolerance, however close and cheap it is (here mixed r10 is on the reference exactly)
+        with tempfile.TemporaryDirectory() as root:
+            for res, fc in ((10, 760.0), (14, 730.0), (20, 700.0)):
+                write_job(root, "fem0", "double", res, fc, -200.0, 0.5, res, 10.0 * res)
+            write_job(root, "fem0", "mixed", 10, 700.0, -200.0, 0.5, 99, 50.0, steady="no")
+            found = precision_compare.jobs(root)
+            rows, _, _, _ = precision_compare.table(found)
+            r10 = [r for r in rows if "orthogonal r10" in r][0]
+            self.assertIn("(a window not steady)", r10)
+            pareto = "\n".join(precision_compare.pareto(found))
+            self.assertIn("r10 mixed‡", pareto)
+            self.assertIn("not steady: r10 mixed", pareto)
+            # within 5 % of the finest (700 N): r14 double (4.4 %), not the cheaper r10 mixed on its unsteady window
+            self.assertIn("| r14 double (140 s); not steady: r10 mixed (50 s) |", pareto)
 
     def test_refuses_a_window_mean_unlike_the_drivers(self):
         with tempfile.TemporaryDirectory() as root:
