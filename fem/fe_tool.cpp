@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 #include "contact/distance2d.hpp"
 #include "contact/laws.hpp"
@@ -42,7 +43,21 @@ void validate(const FeToolParams& p) {
   if (!(p.tool_heat_capacity > 0.0) || !std::isfinite(p.tool_heat_capacity))
     bad("tool_heat_capacity", p.tool_heat_capacity, "(0, inf) J/(m K)");
   if (!(p.tool_T0 > 0.0) || !std::isfinite(p.tool_T0)) bad("tool_T0", p.tool_T0, "(0, inf) K");
+  if (!(p.half_width_m >= 0.0) || !std::isfinite(p.half_width_m)) bad("half_width_m", p.half_width_m, "[0, inf) m");
 }
+
+// The in-plane part of a vector, its z part, and a vector of the contact's space V (Vec2 or Vec3) from an
+// in-plane one and a z; the tool's rotation is about z, so a pose turns the in-plane part only.
+using contact::Vec3;
+inline Vec2 planar(Vec2 a) { return a; }
+inline Vec2 planar(Vec3 a) { return {a.x, a.y}; }
+inline double z_of(Vec2) { return 0.0; }
+inline double z_of(Vec3 a) { return a.z; }
+template <class V> V spatial(Vec2 a, double z);
+template <> inline Vec2 spatial<Vec2>(Vec2 a, double) { return a; }
+template <> inline Vec3 spatial<Vec3>(Vec2 a, double z) { return {a.x, a.y, z}; }
+template <class V> V dir_to_world(const Pose2& pose, V a) { return spatial<V>(pose.dir_to_world(planar(a)), z_of(a)); }
+template <class V> V dir_to_local(const Pose2& pose, V a) { return spatial<V>(pose.dir_to_local(planar(a)), z_of(a)); }
 
 }  // namespace
 
@@ -52,7 +67,7 @@ FeTool::FeTool(contact::ToolProfile profile, sph::RigidMotion motion, Pose2 refe
       motion_(motion),
       reference_(Pose2::make(reference.angle, reference.t)),
       params_(params),
-      mesh_(std::make_unique<contact::FclProfileMesh>(profile_.polygon())) {
+      mesh_(std::make_unique<contact::FclProfileMesh>(profile_.polygon(), 0.0, params.half_width_m)) {
   validate(params_);
   T_tool_ = params_.tool_T0;
   set_time(0.0);
@@ -109,6 +124,10 @@ Vec2 FeTool::torque_centre() const {
 void FeTool::ensure_size(std::size_t n) {
   if (htx_.size() == n) return;
   for (auto* a : {&htx_, &hty_, &pfx_, &pfy_}) a->assign(n, 0.0);
+  for (auto* a : {&htz_, &pfz_, &qftz_}) {  // 3D only
+    if (three_d_) a->assign(n, 0.0);
+    else std::vector<double>().swap(*a);
+  }
   for (auto* a : {&cqx_, &cqy_, &cqt_}) a->assign(n, 0.0);
   cqd_.assign(n, -std::numeric_limits<double>::infinity());  // no query yet: must query
   // compact per-query scratch: capacity n once, so a step never allocates
@@ -156,6 +175,11 @@ void FeTool::add_contribution(sph::Particles& p, double t, double dt) {
   const std::size_t n = p.size();
   if (n > std::numeric_limits<std::uint32_t>::max())
     throw std::length_error("FeTool: more than 2^32 - 1 particles");
+  const bool three_d = !p.z.empty();
+  if (three_d && !(params_.half_width_m > 0.0))
+    throw std::invalid_argument("FeTool: 3D particles need a 3D tool (FeToolParams.half_width_m > 0)");
+  if (three_d != three_d_) htx_.clear();  // (re)size for the particles' dimension
+  three_d_ = three_d;
   ensure_size(n);
   const double min_dist = select_queries(p);
   forget_last_contacts();
@@ -164,7 +188,10 @@ void FeTool::add_contribution(sph::Particles& p, double t, double dt) {
   // microseconds (FCL), and the selected particles cluster in index order.
   const long nq = static_cast<long>(query_.size());
 #pragma omp parallel for schedule(dynamic, 2) if (nq >= kParallelMinQueries)
-  for (long k = 0; k < nq; ++k) contact_of_query(p, static_cast<std::size_t>(k), t, dt);
+  for (long k = 0; k < nq; ++k) {
+    if (three_d) contact_of_query<contact::Vec3>(p, static_cast<std::size_t>(k), t, dt);
+    else contact_of_query<Vec2>(p, static_cast<std::size_t>(k), t, dt);
+  }
   reduce_contacts(p, min_dist, dt);
 }
 
@@ -181,11 +208,14 @@ double FeTool::select_queries(const sph::Particles& p) {
   const double skip_beyond = margin + params_.cache_horizon, travel = travel_;
   const double* X = p.x.data();
   const double* Y = p.y.data();
+  const double* Z = three_d_ ? p.z.data() : nullptr;  // 3D: beside the prism (|z| > half width) is no contact
+  const double zmax = params_.half_width_m;
   const std::uint8_t* B = p.body.data();
   double min_dist = std::numeric_limits<double>::infinity();
   query_.clear();
   for (std::size_t i = 0; i < n; ++i) {
     if (B[i] != wp || X[i] < lo.x || X[i] > hi.x || Y[i] < lo.y || Y[i] > hi.y) continue;
+    if (Z != nullptr && !(std::abs(Z[i]) <= zmax)) continue;
     if (cache) {
       const double lower = cqd_[i] - std::hypot(X[i] - cqx_[i], Y[i] - cqy_[i]) - (travel - cqt_[i]);
       if (lower > skip_beyond) {  // provably out of reach: no query, no contact
@@ -204,22 +234,32 @@ void FeTool::forget_last_contacts() {
   std::size_t k = 0;
   for (const std::uint32_t i : contacts_) {
     pfx_[i] = pfy_[i] = 0.0;
+    if (three_d_) pfz_[i] = 0.0;
     while (k < query_.size() && query_[k] < i) ++k;
-    if (k == query_.size() || query_[k] != i) htx_[i] = hty_[i] = 0.0;
+    if (k == query_.size() || query_[k] != i) {
+      htx_[i] = hty_[i] = 0.0;
+      if (three_d_) htz_[i] = 0.0;
+    }
   }
 }
 
 // Step 3, one queried particle i = query_[k]: signed distance, gap, penalty + approach damping,
 // Coulomb return map (docs/numerics.md §6.1-§6.3); adds (f_N + f_T)/m to its acceleration and fills
 // slot k of the per-query scratch for the reductions. Writes only particle i and slot k.
+template <class V>
 void FeTool::contact_of_query(sph::Particles& p, std::size_t k, double t, double dt) {
+  constexpr bool kThreeD = std::is_same_v<V, contact::Vec3>;
   const std::size_t i = query_[k];
   const double mu = params_.cf, alpha = params_.alpha_c, xi = params_.damping_xi;
   qftx_[k] = qfty_[k] = qpow_[k] = qint_[k] = qtq_[k] = qheat_tool_[k] = qheat_fric_[k] = qheat_part_[k] = 0.0;
+  if constexpr (kThreeD) qftz_[k] = 0.0;
   qstick_[k] = 0;
   const Vec2 xw{p.x[i], p.y[i]};
-  const SignedDistance sd =
-      params_.use_fcl ? mesh_->query(xw) : contact::signed_distance(profile_.polygon(), pose_.to_local(xw));
+  SignedDistance sd;
+  if constexpr (kThreeD)  // the prism's side faces (|z| <= half width, select_queries)
+    sd = params_.use_fcl ? mesh_->query(xw, p.z[i]) : contact::signed_distance(profile_.polygon(), pose_.to_local(xw));
+  else
+    sd = params_.use_fcl ? mesh_->query(xw) : contact::signed_distance(profile_.polygon(), pose_.to_local(xw));
   cqx_[i] = xw.x;
   cqy_[i] = xw.y;
   cqd_[i] = sd.distance;
@@ -229,33 +269,44 @@ void FeTool::contact_of_query(sph::Particles& p, std::size_t k, double t, double
   qgap_[k] = g;
   if (!(g < 0.0)) {
     htx_[i] = hty_[i] = 0.0;
+    if constexpr (kThreeD) htz_[i] = 0.0;
     return;
   }
   const double m = p.m[i];
-  const Vec2 nw = pose_.dir_to_world(sd.normal);
+  const V nw = spatial<V>(pose_.dir_to_world(sd.normal), 0.0);  // (a side face's normal has no z part)
   const Vec2 pw = pose_.to_world(sd.nearest);
-  Vec2 vt;
-  motion_.velocity(t, pw.x, pw.y, vt.x, vt.y);
-  const Vec2 v_rel = Vec2{p.vx[i], p.vy[i]} - vt;
+  Vec2 vt2;
+  motion_.velocity(t, pw.x, pw.y, vt2.x, vt2.y);
+  const V vt = spatial<V>(vt2, 0.0);  // the in-plane motion: v_z = 0
+  V vi;
+  if constexpr (kThreeD) vi = V{p.vx[i], p.vy[i], p.vz[i]};
+  else vi = V{p.vx[i], p.vy[i]};
+  const V v_rel = vi - vt;
   const double k_pen = contact::penalty_stiffness(alpha, m, dt);
-  const Vec2 f_n = contact::penalty_normal_force(alpha, m, dt, g, nw) +
-                   contact::approach_damping_force(xi, k_pen, m, dot(v_rel, nw), nw);
-  const Vec2 f_old = pose_.dir_to_world({htx_[i], hty_[i]});
-  const contact::FrictionResult fr = contact::coulomb_return_map(f_old, v_rel, nw, k_pen, dt, mu, norm(f_n));
-  const Vec2 h = pose_.dir_to_local(fr.force);
+  const V f_n = contact::penalty_normal_force(alpha, m, dt, g, nw) +
+                contact::approach_damping_force(xi, k_pen, m, dot(v_rel, nw), nw);
+  const V f_old = dir_to_world(pose_, spatial<V>({htx_[i], hty_[i]}, kThreeD ? htz_[i] : 0.0));
+  const contact::FrictionResultT<V> fr = contact::coulomb_return_map(f_old, v_rel, nw, k_pen, dt, mu, norm(f_n));
+  const V h = dir_to_local(pose_, fr.force);
   htx_[i] = h.x;
   hty_[i] = h.y;
   qstick_[k] = (mu > 0.0 && !fr.slip) ? 1 : 0;
-  const Vec2 f = f_n + fr.force;
+  const V f = f_n + fr.force;
   p.ax[i] += f.x / m;
   p.ay[i] += f.y / m;
   pfx_[i] = f.x;
   pfy_[i] = f.y;
   qftx_[k] = fr.force.x;
   qfty_[k] = fr.force.y;
+  if constexpr (kThreeD) {
+    htz_[i] = z_of(h);
+    p.az[i] += z_of(f) / m;
+    pfz_[i] = z_of(f);
+    qftz_[k] = z_of(fr.force);
+  }
   qpow_[k] = dot(f, vt);                   // f_i . v_tool(p_i), docs/numerics.md §7.1
   qint_[k] = -dot(f, v_rel);               // -f_i . (v_i - v_tool(p_i)), docs/numerics.md §7.1 (FE tool)
-  qtq_[k] = cross(pw - torque_centre(), -f);  // ((p_i - c) x F_tool,i)_z
+  qtq_[k] = cross(pw - torque_centre(), -planar(f));  // ((p_i - c) x F_tool,i)_z
   if (params_.heat && p.has_heat_flow()) {
     // interface conductance h A_i (T_tool - T_i) into the particle, and the friction heat of a slipping
     // contact -f_T . v_t >= 0 split beta : 1 - beta between tool and particle (docs/numerics.md §6.6)
@@ -274,7 +325,7 @@ void FeTool::contact_of_query(sph::Particles& p, std::size_t k, double t, double
 // Step 4: serial reductions in index order (query_ is ascending), so every output is bit-identical
 // for any thread count; the new contact list; the diagnostics.
 void FeTool::reduce_contacts(const sph::Particles& p, double min_dist, double dt) {
-  double sfx = 0, sfy = 0, sftx = 0, sfty = 0, spow = 0, sint = 0, stq = 0, sqt = 0, sqf = 0, sqp = 0;
+  double sfx = 0, sfy = 0, sfz = 0, sftx = 0, sfty = 0, spow = 0, sint = 0, stq = 0, sqt = 0, sqf = 0, sqp = 0;
   double t_iface = -std::numeric_limits<double>::infinity();
   sph::ToolDiagnostics d;
   long stick = 0;
@@ -287,6 +338,7 @@ void FeTool::reduce_contacts(const sph::Particles& p, double min_dist, double dt
     contacts_.push_back(i);
     sfx += pfx_[i];
     sfy += pfy_[i];
+    if (three_d_) sfz += pfz_[i];
     sftx += qftx_[k];
     sfty += qfty_[k];
     spow += qpow_[k];
@@ -303,6 +355,7 @@ void FeTool::reduce_contacts(const sph::Particles& p, double min_dist, double dt
   d.min_distance_m = min_dist;
   fx_ = -sfx;
   fy_ = -sfy;
+  fz_ = -sfz;
   ffx_ = -sftx;
   ffy_ = -sfty;
   power_ = spow;

@@ -63,6 +63,12 @@ struct FeToolParams {
   double friction_to_tool = 0.1;    // beta [-], [0, 1] (Roethlin et al. 2019 code: 0.9 to the workpiece)
   double tool_heat_capacity = 1.0;  // C = rho c A_profile of the lumped tool [J/(m K)], > 0
   double tool_T0 = 298.15;          // initial tool temperature [K], > 0
+  // 3D (particles with z, issue 33): the tool is the profile extruded over z in [-half_width_m, half_width_m]
+  // [m], > 0 (0: a 2D tool). Contact acts on the prism's side faces: penalty along their normal (which has no
+  // z part), Coulomb friction in the tangent plane (it takes v_z); a particle with |z| > half_width_m is
+  // beside the tool and not queried (the end faces are not contact surfaces: the scenes make the tool wider
+  // than the workpiece and its side flow).
+  double half_width_m = 0.0;
 };
 
 class FeTool : public sph::Tool {
@@ -76,6 +82,7 @@ class FeTool : public sph::Tool {
   void add_contribution(sph::Particles& p, double t, double dt) override;
   double force_x() const override { return fx_; }
   double force_y() const override { return fy_; }
+  double force_z() const override { return fz_; }
   double torque() const override { return mz_; }
   double power_on_workpiece() const override { return power_; }
   double interface_power() const override { return iface_power_; }
@@ -124,7 +131,8 @@ class FeTool : public sph::Tool {
   // The four steps of add_contribution (fe_tool.cpp says what each does).
   double select_queries(const sph::Particles& p);
   void forget_last_contacts();
-  void contact_of_query(sph::Particles& p, std::size_t k, double t, double dt);
+  // V: contact::Vec2 (2D) or contact::Vec3 (3D particles: the prism's side faces, friction in 3D)
+  template <class V> void contact_of_query(sph::Particles& p, std::size_t k, double t, double dt);
   void reduce_contacts(const sph::Particles& p, double min_dist, double dt);
 
   contact::ToolProfile profile_;
@@ -140,6 +148,7 @@ class FeTool : public sph::Tool {
   // per-particle state (sized on first use, never inside a step afterwards)
   std::vector<double> htx_, hty_;           // friction history, tool frame
   std::vector<double> pfx_, pfy_;           // applied force (0 except at the last step's contacts)
+  std::vector<double> htz_, pfz_, qftz_;    // 3D only (else empty): their z parts and the tangential force's
   // per-query scratch, slot k = the k-th queried particle query_[k] (ascending index)
   std::vector<std::uint32_t> query_;        // particles queried this step
   std::vector<std::uint32_t> contacts_;     // particles in contact at the last step (ascending)
@@ -153,7 +162,8 @@ class FeTool : public sph::Tool {
   double travel_ = 0.0;  // sum over pose changes of the largest vertex displacement [m]
   long queries_ = 0;     // proximity queries in the last add_contribution
 
-  double fx_ = 0, fy_ = 0, mz_ = 0, power_ = 0, iface_power_ = 0, ffx_ = 0, ffy_ = 0;
+  double fx_ = 0, fy_ = 0, fz_ = 0, mz_ = 0, power_ = 0, iface_power_ = 0, ffx_ = 0, ffy_ = 0;
+  bool three_d_ = false;  // the particles of the last add_contribution had z
   long stick_ = 0;
   double T_tool_ = 298.15, q_tool_ = 0, q_part_ = 0, q_fric_ = 0;
   double T_iface_ = std::numeric_limits<double>::quiet_NaN();

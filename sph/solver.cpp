@@ -83,7 +83,6 @@ void Solver::initialize() {
                           : cfg_.gradient_correction             ? "the gradient correction"
                           : heat_                                ? "a thermal mode or the Johnson-Cook material"
                           : cfg_.material != MaterialModel::ElasticPerfectlyPlastic ? "a material other than EPP"
-                          : !tools_.empty()                      ? "tools"
                                                                  : nullptr;
     if (refused != nullptr)
       throw std::invalid_argument(std::string("solver: 3D does not support ") + refused + " yet (issue 33)");
@@ -245,21 +244,26 @@ const NeighbourList& Solver::wall_neighbours() {
 void Solver::apply_tools_and_supports(double t_half) {
   for (auto* tool : tools_) tool->add_contribution(p_, t_half, dt_);
   // Fixed particles: record the unconstrained acceleration (support reaction), then hold them.
-  double sx = 0, sy = 0;
+  double sx = 0, sy = 0, sz = 0;
   for (const std::uint32_t i : fixed_idx_) {  // index order
     sx -= p_.m[i] * p_.ax[i];
     sy -= p_.m[i] * p_.ay[i];
     p_.ax[i] = p_.ay[i] = 0.0;
     dxdt_[i] = dydt_[i] = 0.0;
-    if (three_d_) p_.az[i] = dzdt_[i] = 0.0;
+    if (three_d_) {
+      sz -= p_.m[i] * p_.az[i];
+      p_.az[i] = dzdt_[i] = 0.0;
+    }
   }
   supp_x_ = sx;
   supp_y_ = sy;
+  supp_z_ = sz;
 }
 
 void Solver::apply_tool_particle_state() {
   const ParticleStateContext wall{p_, wall_neighbours(), cfg_.kernel, h_, mat_.K(), mat_.rho0,
-                                  c_.data(), vol_.data(), sexx_.data(), seyy_.data()};
+                                  c_.data(), vol_.data(), sexx_.data(), seyy_.data(),
+                                  three_d_ ? sezz_.data() : nullptr};
   for (auto* tool : tools_) tool->update_particle_state(wall);
 }
 

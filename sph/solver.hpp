@@ -172,8 +172,8 @@ class Solver {
          double ymax);
   // 3D (issue 33, docs/numerics.md §11): domain [xmin, xmax] x [ymin, ymax] x [zmin, zmax] [m], every
   // particle added with z. So far: the full pair list, double precision, the elastic - perfectly plastic
-  // material, XSPH, fixed particles; no tools, no heat, no gradient correction, no restart (initialize()
-  // refuses the rest, naming it).
+  // material, XSPH, fixed particles, tools (Tool::force_z, p.az); no heat, no gradient correction, no
+  // restart (initialize() refuses the rest, naming it). Budgets, forces and reactions are totals [J], [N].
   Solver(SolverConfig cfg, ElasticPlastic mat, double dx, double xmin, double xmax, double ymin,
          double ymax, double zmin, double zmax);
   int dimension() const { return three_d_ ? 3 : 2; }
@@ -207,9 +207,10 @@ class Solver {
   // CFL time step for the current state [s].
   double cfl_dt() const;
 
-  // Reaction of the fixed particles on the workpiece, F_supp = -sum_fixed m a_unc [N/m].
+  // Reaction of the fixed particles on the workpiece, F_supp = -sum_fixed m a_unc [N/m] ([N] in 3D).
   double support_force_x() const { return supp_x_; }
   double support_force_y() const { return supp_y_; }
+  double support_force_z() const { return supp_z_; }  // 3D only (0 in 2D) [N]
   const Budgets& budgets() const { return budgets_; }
   // Recomputes kinetic/internal energy and momentum from the current state.
   void update_budgets();
@@ -345,7 +346,7 @@ class Solver {
   std::vector<std::uint32_t> thi_, thj_;
   Field thg_;
   bool heat_ = false, conduct_ = false;
-  double supp_x_ = 0, supp_y_ = 0;
+  double supp_x_ = 0, supp_y_ = 0, supp_z_ = 0;
   std::vector<double> budget_blocks_;  // per-block partial sums of update_budgets()
   std::vector<double> budget_chunks_;  // per-chunk sums of the block sums (add_budget_blocks)
   std::vector<unsigned char> budget_chunk_ready_;  // chunk summed in the corrector by its thread this step

@@ -25,6 +25,19 @@ SphTool::SphTool(const std::vector<double>& X, const std::vector<double>& Y, Rig
   build_reference_grid();
 }
 
+SphTool::SphTool(const std::vector<double>& X, const std::vector<double>& Y, const std::vector<double>& Z,
+                 RigidMotion motion, double mass, double rho0, double dx, double h, Particles& p)
+    : motion_(motion), X_(X), Y_(Y), three_d_(true), dx_(dx), h_(h) {
+  if (X.size() != Y.size() || X.size() != Z.size() || X.empty())
+    throw std::invalid_argument("SphTool: needs at least one particle and equal X/Y/Z sizes");
+  if (p.z.size() != p.size()) throw std::invalid_argument("SphTool: a 3D tool needs 3D particles (added with z)");
+  first_ = p.size();
+  for (std::size_t k = 0; k < X_.size(); ++k) p.add(X_[k], Y_[k], Z[k], mass, rho0, Body::Tool);
+  refX_ = motion_.is_rotation() ? motion_.center_x() : X_[0];
+  refY_ = motion_.is_rotation() ? motion_.center_y() : Y_[0];
+  build_reference_grid();
+}
+
 void SphTool::build_reference_grid() {
   const auto [xmin, xmax] = std::minmax_element(X_.begin(), X_.end());
   const auto [ymin, ymax] = std::minmax_element(Y_.begin(), Y_.end());
@@ -122,7 +135,7 @@ void SphTool::add_contribution(Particles& p, double t, double /*dt*/) {
   } else {
     motion_.place(t, refX_, refY_, cx, cy);
   }
-  double fx = 0, fy = 0, mz = 0, pw = 0;
+  double fx = 0, fy = 0, fz = 0, mz = 0, pw = 0;
   for (std::size_t k = 0; k < X_.size(); ++k) {
     const std::size_t i = first_ + k;
     const double f_x = p.m[i] * p.ax[i], f_y = p.m[i] * p.ay[i];
@@ -130,9 +143,11 @@ void SphTool::add_contribution(Particles& p, double t, double /*dt*/) {
     fy += f_y;
     mz += (p.x[i] - cx) * f_y - (p.y[i] - cy) * f_x;
     pw -= f_x * p.vx[i] + f_y * p.vy[i];  // work rate of the tool on the workpiece
+    if (three_d_) fz += p.m[i] * p.az[i];  // (v_z = 0: no work)
   }
   fx_ = fx;
   fy_ = fy;
+  fz_ = fz;
   mz_ = mz;
   power_ = pw;
   // heat (thermal modes): the flow into the tool particles, summed in index order (any thread count), and

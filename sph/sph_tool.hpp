@@ -28,12 +28,17 @@ class SphTool : public Tool {
   // the smoothing length.
   SphTool(const std::vector<double>& X, const std::vector<double>& Y, RigidMotion motion,
           double mass, double rho0, double dx, double h, Particles& p);
+  // 3D (issue 33): the particles also get z [m] (the in-plane motion leaves z and v_z = 0 as they are);
+  // mass [kg] = rho0 dx^3. The solver's particles must be 3D (every particle added with z).
+  SphTool(const std::vector<double>& X, const std::vector<double>& Y, const std::vector<double>& Z,
+          RigidMotion motion, double mass, double rho0, double dx, double h, Particles& p);
 
   std::string name() const override { return "sph"; }
   void move_to(double t, Particles& p) override;
   void add_contribution(Particles& p, double t, double dt) override;
   double force_x() const override { return fx_; }
   double force_y() const override { return fy_; }
+  double force_z() const override { return fz_; }
   double torque() const override { return mz_; }
   double power_on_workpiece() const override { return power_; }
   void velocity_at(double x, double y, double& vx, double& vy) const override {
@@ -97,9 +102,10 @@ class SphTool : public Tool {
 
   RigidMotion motion_;
   std::vector<double> X_, Y_;
+  bool three_d_ = false;
   std::size_t first_ = 0;
   double dx_, h_, t_ = 0;
-  double fx_ = 0, fy_ = 0, mz_ = 0, power_ = 0;
+  double fx_ = 0, fy_ = 0, fz_ = 0, mz_ = 0, power_ = 0;
   double q_in_ = 0;
   double T_tool_ = std::numeric_limits<double>::quiet_NaN(), T_iface_ = std::numeric_limits<double>::quiet_NaN();
   double refX_ = 0, refY_ = 0;

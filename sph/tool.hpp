@@ -30,6 +30,7 @@ struct ParticleStateContext {
   double* vol;                       // m / rho [m^2]
   double* sexx;                      // S_xx - p [Pa]
   double* seyy;                      // S_yy - p [Pa]
+  double* sezz = nullptr;            // S_zz - p [Pa] (3D only; nullptr in 2D)
 };
 
 struct ToolDiagnostics {
@@ -49,13 +50,17 @@ class Tool {
   virtual void move_to(double t, Particles& p) = 0;
 
   // Called once per step after the solver evaluated the pair rates of p at time t [s] with step dt [s].
-  // Adds the tool's contribution to the workpiece accelerations (p.ax, p.ay) where it has one, and
+  // Adds the tool's contribution to the workpiece accelerations (p.ax, p.ay; p.az in 3D) where it has one, and
   // computes the reaction force on the tool. Must only gather (each particle written by one thread).
   virtual void add_contribution(Particles& p, double t, double dt) = 0;
 
-  // Force on the tool per unit thickness [N/m] (x, y), and torque about the rotation centre [N m/m].
+  // Force on the tool per unit thickness [N/m] (x, y), and torque about the rotation centre [N m/m]. In 3D
+  // (particles with z, issue 33) the totals [N] and [N m] (torque about the z axis through the centre), and
+  // force_z the out-of-plane force [N] (0 in 2D). Every per-unit-thickness quantity below is likewise a total
+  // in 3D ([W] for [W/m]).
   virtual double force_x() const = 0;
   virtual double force_y() const = 0;
+  virtual double force_z() const { return 0.0; }
   virtual double torque() const = 0;
 
   // Rate of work done by the tool on the workpiece [W/m], and the rate of energy that goes into the
@@ -76,7 +81,8 @@ class Tool {
   virtual double tool_temperature() const { return std::numeric_limits<double>::quiet_NaN(); }
   virtual double interface_temperature() const { return std::numeric_limits<double>::quiet_NaN(); }
 
-  // Velocity of the tool's material point at (x, y) at the current time [m/s].
+  // Velocity of the tool's material point at (x, y) at the current time [m/s] (in 3D the motion is in the
+  // x-y plane: v_z = 0).
   virtual void velocity_at(double x, double y, double& vx, double& vy) const = 0;
 
   virtual ToolDiagnostics diagnostics() const = 0;

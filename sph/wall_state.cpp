@@ -14,6 +14,7 @@ void extrapolate_wall_state(const ParticleStateContext& ctx, const WallAccelerat
   const double h = ctx.h, K = ctx.K, rho0 = ctx.rho0;
   const double supp2 = 4.0 * h * h;
   const long nw = static_cast<long>(count);
+  const bool three_d = !p.z.empty();  // 3D: r includes z; the prescribed motion is in-plane (a_z = 0)
 #pragma omp parallel for schedule(static)
   for (long k = 0; k < nw; ++k) {
     const std::size_t i = first + static_cast<std::size_t>(k);
@@ -24,7 +25,11 @@ void extrapolate_wall_state(const ParticleStateContext& ctx, const WallAccelerat
       const std::uint32_t j = nb[q];
       if (p.body[j] == kTool) continue;
       const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j];
-      const double r2 = dx * dx + dy * dy;
+      double r2 = dx * dx + dy * dy;
+      if (three_d) {
+        const double dz = p.z[i] - p.z[j];
+        r2 += dz * dz;
+      }
       if (!(r2 < supp2)) continue;
       const double w = kernel_W(kernel, h, std::sqrt(r2));
       sw += w;
@@ -43,6 +48,10 @@ void extrapolate_wall_state(const ParticleStateContext& ctx, const WallAccelerat
     ctx.vol[i] = p.m[i] / rho;
     ctx.sexx[i] = -pw;
     ctx.seyy[i] = -pw;
+    if (three_d) {
+      p.sxz[i] = p.syz[i] = 0.0;
+      ctx.sezz[i] = -pw;
+    }
   }
 }
 
