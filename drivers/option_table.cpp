@@ -166,8 +166,8 @@ void scene_and_tool_rows(TableBuilder& t, const ToolRegistry& tools) {
     return out + "]";
   };
   t.integer("resolution", &Options::resolution,
-            "particles across the uncut chip thickness (orthogonal) or the radial depth (rotational)", "10",
-            closed(4, 200));
+            "particles across the uncut chip thickness (orthogonal) or the radial depth (rotational)",
+            "10 (2D), 6 (3D)", closed(4, 200), &Options::resolution_given);
   // t-end-ms also records that it was given (the rotational default depends on it).
   t.real("t-end-ms", &Options::t_end_ms, "ms", "simulated time", "0.3 (orthogonal), whole engagement (rotational)",
          open_lo(0, 100), &Options::t_end_given);
@@ -194,8 +194,25 @@ void profile_rows(TableBuilder& t) {
   t.real("clearance-deg", &Options::clearance_deg, "deg", "clearance angle (assumption)", "7", open_lo(0, 45));
   t.real("edge-radius-um", &Options::edge_radius_um, "um", "cutting-edge radius, 0 = sharp (assumption)", "0",
          closed(0, 1000));
-  t.real("width-mm", &Options::width_mm, "mm", "out-of-plane width b = depth of cut (plane strain; force x b)",
-         "4 (orthogonal), 0.1 (rotational)", open_lo(0, 1000), &Options::width_given);
+  t.real("width-mm", &Options::width_mm, "mm",
+         "out-of-plane width b = depth of cut: 2D, the plane-strain forces per unit width times b; 3D, the "
+         "workpiece slab's width (z from -b/2 to b/2; forces are the slab's totals)",
+         "4 (orthogonal 2D), the feed (orthogonal 3D), 0.1 (rotational)", open_lo(0, 1000), &Options::width_given);
+}
+
+void dimension_rows(TableBuilder& t) {
+  t.group("Three dimensions (docs/numerics.md §11)");
+  t.named<int>("dimension", {{"2", 2}, {"3", 3}},
+               "2 = plane strain (the 2D solver; forces x --width-mm); 3 = the workpiece is a slab of width "
+               "--width-mm, the tool the profile extruded over it and beyond (free sides: max(4 h, feed) further "
+               "on each side), every force a total [N], also per unit width [N/mm]. 3D runs the EPP material in "
+               "double precision, without heat, gradient correction or restart",
+               "2", &Options::dimension);
+  t.named<Sides>("sides", {{"free", Sides::Free}, {"periodic", Sides::Periodic}},
+                 "3D: the slab's faces at z = +-b/2: free (material may flow out sideways: side flow, burr) or "
+                 "periodic (plane strain by construction; orthogonal scene only)",
+                 "free", &Options::sides)
+      .use = OptionUse::ThreeD;
 }
 
 void sph_tool_rows(TableBuilder& t) {
@@ -427,6 +444,7 @@ std::vector<OptionSpec> option_table(const ToolRegistry& tools) {
   scene_and_tool_rows(t, tools);
   orthogonal_rows(t);
   profile_rows(t);
+  dimension_rows(t);
   sph_tool_rows(t);
   rotational_rows(t);
   output_rows(t);
@@ -446,6 +464,8 @@ Unused unused_by(const OptionSpec& s, const Options& o) {
     return {"applies only to --damage jc (damage is none)", "not used by damage none"};
   if (s.use == OptionUse::Thermal && o.thermal == cc::sph::ThermalMode::Off)
     return {"applies only to --thermal adiabatic or conduction (thermal is off)", "not used by thermal off"};
+  if (s.use == OptionUse::ThreeD && o.dimension != 3)
+    return {"applies only to --dimension 3 (the dimension is 2)", "not used in 2D"};
   if (s.use == OptionUse::Conduction && o.thermal != cc::sph::ThermalMode::Conduction)
     return {std::string("applies only to --thermal conduction (thermal is ") + cc::sph::to_string(o.thermal) + ")",
             std::string("not used by thermal ") + cc::sph::to_string(o.thermal)};

@@ -16,7 +16,7 @@ namespace cc::drivers {
 enum class OptionKind { Real, Integer, Choice, Flag, CfList, Path };
 // Who reads an option beyond the scene/tool ownership: every run, the command line only (never in
 // a config file, never written), Johnson-Cook runs, Johnson-Cook damage runs.
-enum class OptionUse { Any, CliOnly, Jc, JcDamage, Thermal, Conduction };
+enum class OptionUse { Any, CliOnly, Jc, JcDamage, Thermal, Conduction, ThreeD };
 
 // Allowed interval; open ends are excluded. Integers use the same notation, e.g. [4, 200].
 struct Range {

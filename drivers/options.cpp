@@ -39,6 +39,7 @@
 namespace cc::drivers {
 
 const char* to_string(Support s) { return s == Support::Right ? "right" : "right-bottom"; }
+const char* to_string(Sides s) { return s == Sides::Free ? "free" : "periodic"; }
 const char* to_string(cc::sph::ToolWallState s) {
   return s == cc::sph::ToolWallState::Evolved ? "evolved" : "extrapolated";
 }
@@ -512,7 +513,7 @@ std::map<std::string, Given> collect_given(const std::vector<OptionSpec>& table,
 void apply_given(const std::vector<OptionSpec>& table, const std::map<std::string, Given>& given, Options& o,
                  std::vector<std::string>& warnings) {
   // Scene and tool first: they decide which of the other values apply.
-  for (const char* key : {"scene", "tool", "material", "damage", "thermal"})
+  for (const char* key : {"scene", "tool", "material", "damage", "thermal", "dimension"})
     if (auto it = given.find(key); it != given.end()) find_option(table, key)->set(o, it->second.value);
   // --thermal's default follows the material: Johnson-Cook heats (its flow stress softens with T), EPP does not
   const bool jc = o.material == cc::sph::MaterialModel::JohnsonCook;
@@ -582,6 +583,29 @@ void resolve_defaults(const std::map<std::string, Given>& given, Options& o, std
   }
 }
 
+// 3D (--dimension 3): the defaults that follow the dimension, and what 3D does not run yet, refused with
+// the option's name (docs/numerics.md §11).
+void resolve_dimension(const std::map<std::string, Given>& given, Options& o) {
+  if (o.dimension != 3) return;
+  if (!o.resolution_given) o.resolution = kThreeDResolution;
+  if (given.find("pair-list") == given.end()) o.pair_list = cc::sph::PairList::Full;  // the 3D solver's list
+  const auto refuse = [&](const std::string& what, const std::string& why) {
+    const auto it = given.find(what);
+    fail((it != given.end() ? it->second.where : "--" + what) + " cannot be combined with --dimension 3 (" + why + ")");
+  };
+  const std::string not_yet = "not built in 3D yet, docs/numerics.md §11";
+  if (o.material != cc::sph::MaterialModel::ElasticPerfectlyPlastic) refuse("material", not_yet);
+  if (o.thermal != cc::sph::ThermalMode::Off) refuse("thermal", not_yet);
+  if (o.gradient_correction) refuse("gradient-correction", not_yet);
+  if (o.pair_list != cc::sph::PairList::Full) refuse("pair-list", "3D runs the full list so far");
+  if (o.precision != cc::sph::Precision::Double) refuse("precision", not_yet);
+  if (!o.restart_path.empty()) refuse("restart", "no restart in 3D yet");
+  if (o.checkpoint_every_ms > 0) refuse("checkpoint-every-ms", "no restart in 3D yet");
+  if (o.sides == Sides::Periodic && o.scene != "orthogonal")
+    refuse("sides", "periodic sides are the orthogonal scene's plane-strain check; the rotational cut has free sides");
+  if (o.sides == Sides::Periodic) refuse("sides", "periodic z needs the periodic cell grid, " + not_yet);
+}
+
 void check_restart(const Options& o) {
   if (o.restart_path.empty()) return;
   if (o.tool == "all")
@@ -608,6 +632,7 @@ ParseResult parse_impl(int argc, const char* const* argv, const ToolRegistry& to
   o.tool_models = &tools;
   const std::map<std::string, Given> given = collect_given(table, cli, o);
   apply_given(table, given, o, result.warnings);
+  resolve_dimension(given, o);
   resolve_defaults(given, o, result.warnings);
   o.command_line = join_command_line(argc, argv);
   check_scene(o, result.warnings);  // the geometry rules live with the scenes (scene.hpp)
@@ -667,7 +692,11 @@ std::vector<PlannedRun> planned_runs(const Options& o) {
 
 double estimate_particles(const Options& o) {
   const double tool = std::pow(3.0 * o.resolution + 3.0, 2);
-  return scene_model(o.scene).workpiece_particles(o) + tool;
+  if (o.dimension != 3) return scene_model(o.scene).workpiece_particles(o) + tool;
+  // 3D: every site a column of b / dx layers; the tool wider by max(4 h, feed) on each side (SceneSetup::set_slab)
+  const double dx = o.dx_mm(), layers = std::max(1.0, std::round(o.width_mm / dx));
+  const double side = o.sides == Sides::Periodic ? 0.0 : std::ceil(std::max(4.0 * o.h_mm(), scene_model(o.scene).depth_mm(o)) / dx);
+  return scene_model(o.scene).workpiece_particles(o) * layers + tool * (layers + 2.0 * side);
 }
 
 std::string options_to_toml(const Options& o) {

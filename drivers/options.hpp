@@ -44,6 +44,8 @@ namespace cc::drivers {
 enum class Support { Right, RightBottom };           // orthogonal workpiece clamp: 3 fixed layers each
 
 const char* to_string(Support s);
+enum class Sides { Free, Periodic };                 // 3D: the slab's faces at z = +-b/2 (--sides)
+const char* to_string(Sides s);
 const char* to_string(cc::sph::ToolWallState s);     // "evolved" | "extrapolated" (--sph-tool-state)
 
 // Every field carries its unit in the name (or in the comment where it is a count or dimensionless).
@@ -52,6 +54,11 @@ const char* to_string(cc::sph::ToolWallState s);     // "evolved" | "extrapolate
 // default SPH.NO.F force settles by about 0.15 ms (docs/numerics.md §5.2), so 0.3 ms gives a window that is
 // steady for every tool model (0.2 ms left SPH.NO.F still rising through the window).
 inline constexpr double kOrthogonalTEndMs = 0.3;
+// 3D defaults (--dimension 3; docs/scenes.md): the resolution when --resolution is not given, and the orthogonal
+// slab's width / feed when --width-mm is not given, chosen so that the default 3D comparison runs in minutes
+// (docs/performance.md, 3D); the paper's 4 mm is --width-mm 4.
+inline constexpr int kThreeDResolution = 6;
+inline constexpr double kThreeDWidthOverFeed = 1.0;
 
 struct Options {
   // --- scene and tool -----------------------------------------------------------------------------------------
@@ -64,6 +71,9 @@ struct Options {
   bool cf_given = false;                  // --cf came from the command line or the config file
   int resolution = 10;                    // --resolution particles across the uncut chip thickness (orthogonal)
                                           //   or the radial depth (rotational) [count], 4..200
+  int dimension = 2;                      // --dimension 2 (plane strain) | 3 (a slab of width b, issue 33)
+  Sides sides = Sides::Free;              // --sides free|periodic: the slab's z faces (3D; periodic: orthogonal only)
+  bool resolution_given = false;          // --resolution came from the command line or the config file
   double t_end_ms = kOrthogonalTEndMs;    // --t-end-ms simulated time [ms], (0, 100]. Orthogonal default 0.3;
                                           //   rotational default NaN = unset: the whole engagement (scene computes)
   bool t_end_given = false;
@@ -82,7 +92,8 @@ struct Options {
   double clearance_deg = 7.0;             // --clearance-deg clearance angle [deg], (0, 45] (assumption)
   double edge_radius_um = 0.0;            // --edge-radius-um cutting-edge radius [um], [0, 1000]; 0 = sharp (assumption)
   double width_mm = 4.0;                  // --width-mm out-of-plane width b (depth of cut) [mm], (0, 1000];
-                                          //   default 4 orthogonal, 0.1 rotational
+                                          //   default 4 orthogonal (3D: the feed, kThreeDWidthOverFeed), 0.1
+                                          //   rotational; 2D: the forces per unit width times b; 3D: the slab
   bool width_given = false;
 
   // --- SPH.NO.F tool ------------------------------------------------------------------------------------------

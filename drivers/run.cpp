@@ -204,6 +204,12 @@ void write_setup_attributes(RunWriter& out, const Options& opt, const PlannedRun
   out.set_attribute("tool", model.name);
   if (model.uses_cf) out.set_attribute("cf", plan.cf);
   out.set_attribute("resolution", static_cast<long>(opt.resolution));
+  out.set_attribute("dimension", static_cast<long>(scene.dimension));
+  if (scene.dimension == 3) {
+    out.set_attribute("sides", to_string(opt.sides));
+    out.set_attribute("n_z_layers", static_cast<long>(scene.nz));
+    out.set_attribute("tool_half_width_m", scene.tool_half_width_m);
+  }
   set_attributes(out, {{"dx_m", scene.dx_m}, {"h_m", scene.h_m}, {"dt_s", solver.dt()}});
   out.set_attribute("n_particles", static_cast<long>(p.size()));
   out.set_attribute(model.element_count_attribute, static_cast<long>(tb.n_tool_elements));
@@ -280,6 +286,31 @@ void write_window_statistics(RunWriter& out, ComparisonRow& row, const ForceSeri
   write_window_trend(out, row, f, t0, t1);
 }
 
+// 3D: the chip metrics of the middle slice, the particles within dx/2 of z = 0 (one layer for an odd number of
+// layers, the two middle ones for an even number), each measured as in 2D.
+ChipMetrics middle_slice_chip_metrics(const cc::sph::Particles& p, const ChipFrame& frame, const ChipMetricOptions& cmo,
+                                      const SceneSetup& scene) {
+  std::vector<double> x, y;
+  std::vector<std::uint8_t> b;
+  const double half = 0.5 * scene.dx_m * (1.0 + 1e-9);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (std::abs(p.z[i]) <= half) {
+      x.push_back(p.x[i]);
+      y.push_back(p.y[i]);
+      b.push_back(p.body[i]);
+    }
+  return compute_chip_metrics(x, y, b, frame, cmo);
+}
+
+// 3D with free sides: how far the workpiece has flowed out beyond its faces z = +-b/2 [m] (side flow, burr):
+// max |z| - b/2 over the workpiece particles (the outer layer starts dx/2 inside, so 0 flow gives -dx/2).
+double side_flow_m(const cc::sph::Particles& p, const SceneSetup& scene) {
+  double zmax = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.body[i] == static_cast<std::uint8_t>(cc::sph::Body::Workpiece)) zmax = std::max(zmax, std::abs(p.z[i]));
+  return zmax - 0.5 * scene.width_m;
+}
+
 // Chip thickness, chip length, contact length and rake stand-off of the final state.
 void write_chip_metrics(RunWriter& out, ComparisonRow& row, const SceneSetup& scene, const cc::sph::Solver& solver) {
   double tx, ty;
@@ -288,7 +319,8 @@ void write_chip_metrics(RunWriter& out, ComparisonRow& row, const SceneSetup& sc
       orthogonal_chip_frame(tx, ty, scene.rake_deg * std::numbers::pi / 180.0, scene.y_surface_m, scene.dx_m);
   ChipMetricOptions cmo;
   cmo.rake_length_m = scene.rake_length_m;
-  const ChipMetrics cm = compute_chip_metrics(solver.particles(), frame, cmo);
+  const ChipMetrics cm = scene.dimension == 3 ? middle_slice_chip_metrics(solver.particles(), frame, cmo, scene)
+                                              : compute_chip_metrics(solver.particles(), frame, cmo);
   row.chip_thickness_mm = cm.thickness_m * 1e3;
   row.chip_length_mm = cm.length_m * 1e3;
   row.contact_length_mm = cm.contact_length_m * 1e3;
@@ -371,11 +403,18 @@ Simulation::Simulation(const Options& opt, const PlannedRun& plan)
   }
   scene_ = build_scene(opt);
   RunWriter::check_writable(plan.out_path, opt.overwrite);
-  solver_ = std::make_unique<cc::sph::Solver>(solver_config(opt, scene_), mat_, scene_.dx_m, scene_.xmin_m,
-                                              scene_.xmax_m, scene_.ymin_m, scene_.ymax_m);
+  const bool three_d = scene_.dimension == 3;
+  solver_ = three_d ? std::make_unique<cc::sph::Solver>(solver_config(opt, scene_), mat_, scene_.dx_m, scene_.xmin_m,
+                                                        scene_.xmax_m, scene_.ymin_m, scene_.ymax_m, scene_.zmin_m,
+                                                        scene_.zmax_m)
+                    : std::make_unique<cc::sph::Solver>(solver_config(opt, scene_), mat_, scene_.dx_m, scene_.xmin_m,
+                                                        scene_.xmax_m, scene_.ymin_m, scene_.ymax_m);
   auto& p = solver_->particles();
-  const double m = mat_.rho0 * scene_.dx_m * scene_.dx_m;
-  for (std::size_t i = 0; i < scene_.x.size(); ++i) p.add(scene_.x[i], scene_.y[i], m, mat_.rho0, scene_.body[i]);
+  const double dx = scene_.dx_m, m = three_d ? mat_.rho0 * dx * dx * dx : mat_.rho0 * dx * dx;  // [kg] / [kg/m]
+  for (std::size_t i = 0; i < scene_.x.size(); ++i) {
+    if (three_d) p.add(scene_.x[i], scene_.y[i], scene_.z[i], m, mat_.rho0, scene_.body[i]);
+    else p.add(scene_.x[i], scene_.y[i], m, mat_.rho0, scene_.body[i]);
+  }
   tb_ = make_tool(opt, plan, scene_, mat_, p);
   solver_->add_tool(tb_.tool.get());
   solver_->initialize();
@@ -462,7 +501,8 @@ void Simulation::record_sample(double t) {
 // Forces of the step (Fc, Ff along the scene's directions, for the full width b), then whatever
 // sample, frame, checkpoint or flush is due.
 void Simulation::after_step() {
-  const double t = solver_->time(), b = scene_.width_m;
+  // 2D: the tool's forces are per unit width, times b; 3D: they are the slab's totals already
+  const double t = solver_->time(), b = scene_.dimension == 3 ? 1.0 : scene_.width_m;
   double ecx, ecy, efx, efy;
   scene_.directions(t, ecx, ecy, efx, efy);
   const double Fx = tb_.tool->force_x(), Fy = tb_.tool->force_y();
@@ -497,7 +537,7 @@ void Simulation::loop() {
       if (const int sig = interrupt_signal().load()) {
         status_ = "interrupted";
         code_ = 128 + sig;
-        save_checkpoint();  // every interrupted run can be resumed with --restart
+        if (scene_.dimension != 3) save_checkpoint();  // every 2D interrupted run can be resumed with --restart
         break;
       }
       // results do not depend on the thread count, so the adaptive policy may change it at any step
@@ -609,6 +649,14 @@ RunResult Simulation::finish() {
   // Absent when the steady window holds no sample (a run shorter than the window's start).
   set_if_finite(out, "Fc_mean_N", row.Fc_mean_N);
   set_if_finite(out, "Ff_mean_N", row.Ff_mean_N);
+  // per unit width [N/mm], so that 2D (the plane-strain force per unit width) and 3D (the slab's total / b) compare
+  const double b_mm = scene_.width_m * 1e3;
+  set_if_finite(out, "Fc_mean_N_per_mm", row.Fc_mean_N / b_mm);
+  set_if_finite(out, "Ff_mean_N_per_mm", row.Ff_mean_N / b_mm);
+  set_if_finite(out, "Fc_ci95_N_per_mm", row.Fc_ci95_N / b_mm);
+  set_if_finite(out, "Ff_ci95_N_per_mm", row.Ff_ci95_N / b_mm);
+  if (scene_.dimension == 3 && !scene_.periodic_z && code_ == kExitCompleted)
+    set_if_finite(out, "side_flow_m", side_flow_m(p, scene_));
   if (thermal()) write_heat_results(out, row);
   r.status = out.close(status_);
   if (r.status != "completed" && code_ == kExitCompleted) code_ = kExitUnstable;

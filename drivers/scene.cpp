@@ -138,6 +138,19 @@ cc::contact::ToolProfileParams tool_profile_params(const Options& o) {
   return pp;
 }
 
+void SceneSetup::set_slab(const Options& o) {
+  if (o.dimension != 3) return;
+  dimension = 3;
+  periodic_z = o.sides == Sides::Periodic;
+  nz = std::max(1, static_cast<int>(std::lround(width_m / dx_m)));
+  width_m = nz * dx_m;
+  tool_side_layers = periodic_z ? 0 : static_cast<int>(std::ceil(std::max(4.0 * h_m, feed_m) / dx_m - 1e-9));
+  tool_half_width_m = 0.5 * width_m + tool_side_layers * dx_m;
+  const double m = periodic_z ? 0.0 : 6.0 * h_m;
+  zmin_m = -tool_half_width_m - m;
+  zmax_m = tool_half_width_m + m;
+}
+
 void SceneSetup::set_tool_profile(const cc::contact::ToolProfileParams& pp) {
   rake_deg = pp.rake_deg;
   clearance_deg = pp.clearance_deg;

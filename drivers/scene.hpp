@@ -39,6 +39,19 @@ struct SceneSetup {
   double xmin_m = 0, xmax_m = 0, ymin_m = 0, ymax_m = 0;  // neighbour-grid domain
   std::vector<double> x, y;              // workpiece and fixed particle centres [m]
   std::vector<cc::sph::Body> body;
+  // 3D (--dimension 3, docs/numerics.md §11; dimension 2 leaves the rest 0 / empty): the slab of nz particle
+  // layers z_k = -b/2 + (k + 1/2) dx (width_m = b = nz dx), z of every particle above, the grid's z range [m],
+  // the tool's half width in z [m] (the FE prism and the SPH tool's layers: b/2 + tool_side_layers dx), and
+  // whether the z faces are periodic.
+  int dimension = 2;
+  int nz = 0, tool_side_layers = 0;
+  std::vector<double> z;
+  double zmin_m = 0, zmax_m = 0, tool_half_width_m = 0;
+  bool periodic_z = false;
+  // Makes the scene 3D when opt asks for it (after dx_m, h_m, width_m and feed_m are set, before add_block):
+  // nz = round(b / dx) >= 1 layers, b = nz dx; free sides: the tool max(4 h, feed) wider on each side (rounded
+  // up to whole layers), the grid 6 h beyond the tool; periodic: tool and grid exactly [-b/2, b/2).
+  void set_slab(const Options& opt);
   // tool profile (tool frame) and placement
   double rake_deg = 0, clearance_deg = 0, edge_radius_m = 0, rake_length_m = 0, flank_length_m = 0;
   double tool_angle0_rad = 0, tool_x0_m = 0, tool_y0_m = 0;
@@ -63,9 +76,25 @@ struct SceneSetup {
   // right, row by row inside a tile), so that 8 consecutive particles are a compact 4 x 2 patch: the
   // solver's cluster of 8 (sph/neighbour_list.hpp) then visits ≈ 65 lanes per particle instead of the
   // 83 of a row strip (docs/performance.md, session 6). The order changes no physics.
-  static constexpr int kTileX = 4, kTileY = 2;
+  // In 3D (set_slab) every site is a column of nz particles, stored in tiles of 2 x 2 x 2 (z innermost among
+  // the tiles), so that a cluster of 8 is a compact cube.
+  static constexpr int kTileX = 4, kTileY = 2, kTile3 = 2;
   template <class Fixed>
   void add_block(double x0, double y0, int nx, int ny, Fixed fixed) {
+    if (dimension == 3) {
+      for (int jt = 0; jt < ny; jt += kTile3)
+        for (int it = 0; it < nx; it += kTile3)
+          for (int kt = 0; kt < nz; kt += kTile3)
+            for (int k = kt; k < std::min(nz, kt + kTile3); ++k)
+              for (int j = jt; j < std::min(ny, jt + kTile3); ++j)
+                for (int i = it; i < std::min(nx, it + kTile3); ++i) {
+                  x.push_back(x0 + (i + 0.5) * dx_m);
+                  y.push_back(y0 + (j + 0.5) * dx_m);
+                  z.push_back(-0.5 * width_m + (k + 0.5) * dx_m);
+                  body.push_back(fixed(i, j) ? cc::sph::Body::Fixed : cc::sph::Body::Workpiece);
+                }
+      return;
+    }
     for (int jt = 0; jt < ny; jt += kTileY)
       for (int it = 0; it < nx; it += kTileX)
         for (int j = jt; j < std::min(ny, jt + kTileY); ++j)

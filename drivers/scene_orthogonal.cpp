@@ -17,6 +17,7 @@ namespace {
 
 void orthogonal_defaults(Options& o) {
   if (!o.length_given) o.length_mm = default_length_mm(o);
+  if (o.dimension == 3 && !o.width_given) o.width_mm = kThreeDWidthOverFeed * o.feed_mm;
 }
 
 void check_orthogonal(const Options& o, std::vector<std::string>&) {
@@ -64,7 +65,7 @@ SceneSetup build_orthogonal(const Options& o) {
   const double V = o.speed_m_min / 60.0;
   s.dx_m = f / o.resolution;
   s.h_m = o.h_over_dx * s.dx_m;
-  s.width_m = (o.width_given ? o.width_mm : 4.0) * 1e-3;
+  s.width_m = o.width_mm * 1e-3;  // (orthogonal_defaults: 4 mm in 2D, the feed in 3D)
   s.feed_m = f;
   s.y_surface_m = H;
   s.v_ref_m_s = V;
@@ -73,6 +74,7 @@ SceneSetup build_orthogonal(const Options& o) {
   s.set_tool_profile(pp);
   const int nx = static_cast<int>(std::lround(L / s.dx_m)), ny = static_cast<int>(std::lround(H / s.dx_m));
   // clamp: the last 3 columns (the paper's right boundary), with --support right-bottom also the 3 bottom rows
+  s.set_slab(o);  // 3D: the slab's layers (before add_block)
   const bool bottom = o.support == Support::RightBottom;
   s.add_block(0.0, 0.0, nx, ny, [nx, bottom](int i, int j) { return i >= nx - 3 || (bottom && j < 3); });
   // tool at depth f below the surface, its whole profile >= 1 dx clear of the workpiece (for a

@@ -50,6 +50,7 @@ SceneSetup build_rotational(const Options& o) {
   const int nx = static_cast<int>(std::ceil(2.0 * (x_e + margin) / s.dx_m));
   const int ny = static_cast<int>(std::ceil((a + margin) / s.dx_m));
   const double x0 = -0.5 * nx * s.dx_m, y0 = -ny * s.dx_m;
+  s.set_slab(o);  // 3D: the slab's layers (before add_block)
   s.add_block(x0, y0, nx, ny, [nx](int i, int j) { return i < 3 || i >= nx - 3 || j < 3; });
   const double omega = V / R;
   const double cx = 0.0, cy = R - a;

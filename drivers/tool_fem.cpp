@@ -18,6 +18,7 @@ ToolBuild build_fe_tool(const ToolContext& c) {
   fp.r_c = 0.5 * s.dx_m;
   fp.cache_horizon = 2.0 * s.dx_m;  // exact distances (diagnostics) within 2.5 dx of the tool
   fp.use_fcl = c.options.contact_fcl;
+  fp.half_width_m = s.dimension == 3 ? s.tool_half_width_m : 0.0;  // 3D: the prism over the tool's width
   const Options& o = c.options;
   fp.tool_T0 = o.jc_troom_c + cc::sph::kCelsiusToKelvin;  // the tool's temperature without heat exchange too
   if (o.thermal == cc::sph::ThermalMode::Conduction) {  // lumped tool body: rho c times the profile's area

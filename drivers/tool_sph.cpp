@@ -33,8 +33,24 @@ ToolBuild build_sph_tool(const ToolContext& c) {
     X.push_back(xy[k]);
     Y.push_back(xy[k + 1]);
   }
-  auto t = std::make_unique<cc::sph::SphTool>(X, Y, s.motion, c.material.rho0 * s.dx_m * s.dx_m, c.material.rho0,
-                                              s.dx_m, s.h_m, c.particles);
+  std::unique_ptr<cc::sph::SphTool> t;
+  if (s.dimension == 3) {  // the 2D fill in every layer z = -w + (k + 1/2) dx of the tool's half width w
+    const int layers = s.nz + 2 * s.tool_side_layers;
+    std::vector<double> X3, Y3, Z3;
+    for (int k = 0; k < layers; ++k)
+      for (std::size_t q = 0; q < X.size(); ++q) {
+        X3.push_back(X[q]);
+        Y3.push_back(Y[q]);
+        Z3.push_back(-s.tool_half_width_m + (k + 0.5) * s.dx_m);
+      }
+    X.swap(X3);
+    Y.swap(Y3);
+    t = std::make_unique<cc::sph::SphTool>(X, Y, Z3, s.motion, c.material.rho0 * s.dx_m * s.dx_m * s.dx_m,
+                                           c.material.rho0, s.dx_m, s.h_m, c.particles);
+  } else {
+    t = std::make_unique<cc::sph::SphTool>(X, Y, s.motion, c.material.rho0 * s.dx_m * s.dx_m, c.material.rho0,
+                                           s.dx_m, s.h_m, c.particles);
+  }
   // a translating tool reports its torque about its own tip; a rotating one about the rotation centre
   if (!s.motion.is_rotation()) t->set_torque_reference(s.tool_x0_m, s.tool_y0_m);
   t->set_wall_state(c.options.sph_tool_state);  // --sph-tool-state (sph/wall_state.hpp)

@@ -694,3 +694,43 @@ TEST_F(OptionsTest, EdgeRadiusBelowSpacingWarns) {
   ASSERT_EQ(r.warnings.size(), 1u);
   EXPECT_NE(r.warnings[0].find("--resolution"), std::string::npos);
 }
+
+// --dimension 3 (docs/numerics.md §11): the 3D defaults (resolution 6, the orthogonal slab as wide as the feed,
+// the full pair list), an explicit value kept, 2D unchanged, and what 3D does not run refused with exit 2 and
+// the option's name; --sides only in 3D.
+TEST_F(OptionsTest, ThreeDDefaultsAndRefusals) {
+  const ParseResult d2 = parse({});
+  ASSERT_EQ(d2.action, Action::Run) << d2.message;
+  EXPECT_EQ(d2.options.dimension, 2);
+  EXPECT_EQ(d2.options.resolution, 10);
+  EXPECT_DOUBLE_EQ(d2.options.width_mm, 4.0);
+  EXPECT_EQ(d2.options.pair_list, cc::sph::PairList::Cluster);
+  const ParseResult d3 = parse({"--dimension", "3"});
+  ASSERT_EQ(d3.action, Action::Run) << d3.message;
+  EXPECT_EQ(d3.options.resolution, cc::drivers::kThreeDResolution);
+  EXPECT_DOUBLE_EQ(d3.options.width_mm, cc::drivers::kThreeDWidthOverFeed * d3.options.feed_mm);
+  EXPECT_EQ(d3.options.pair_list, cc::sph::PairList::Full);
+  const ParseResult given = parse({"--dimension", "3", "--resolution", "8", "--width-mm", "4"});
+  ASSERT_EQ(given.action, Action::Run) << given.message;
+  EXPECT_EQ(given.options.resolution, 8);
+  EXPECT_DOUBLE_EQ(given.options.width_mm, 4.0);
+  EXPECT_DOUBLE_EQ(parse({"--dimension", "3", "--scene", "rotational"}).options.width_mm, 0.1);
+  struct Refused {
+    std::vector<std::string> args;
+    std::string names;
+  };
+  for (const Refused& c : {Refused{{"--dimension", "3", "--thermal", "adiabatic"}, "--thermal"},
+                           Refused{{"--dimension", "3", "--material", "jc"}, "--material"},
+                           Refused{{"--dimension", "3", "--gradient-correction"}, "--gradient-correction"},
+                           Refused{{"--dimension", "3", "--pair-list", "half"}, "--pair-list"},
+                           Refused{{"--dimension", "3", "--precision", "mixed"}, "--precision"},
+                           Refused{{"--dimension", "3", "--checkpoint-every-ms", "0.01"}, "--checkpoint-every-ms"},
+                           Refused{{"--dimension", "3", "--scene", "rotational", "--sides", "periodic"}, "--sides"},
+                           Refused{{"--sides", "free"}, "--sides"},
+                           Refused{{"--dimension", "4"}, "--dimension"}}) {
+    const ParseResult r = parse(c.args);
+    EXPECT_EQ(r.action, Action::Exit) << c.names;
+    EXPECT_EQ(r.exit_code, 2) << c.names;
+    EXPECT_NE(r.message.find(c.names), std::string::npos) << r.message;
+  }
+}
