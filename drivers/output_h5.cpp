@@ -135,7 +135,109 @@ std::string dataset_units(const std::string& name) {
 
 namespace {
 
+struct Point2 {
+  double x, y;
+};
+
+// Twice the signed area of the triangle (o, a, b) [m^2]: > 0 when o, a, b turn counter-clockwise.
+double cross2(Point2 o, Point2 a, Point2 b) { return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x); }
+
+[[noreturn]] void fail_polygon(const std::string& why) {
+  throw std::invalid_argument("tool outline polygon: " + why);
+}
+
 }  // namespace
+
+std::vector<std::array<std::int32_t, 3>> triangulate_polygon(std::span<const double> xy_m) {
+  if (xy_m.size() % 2 != 0 || xy_m.size() < 6) {
+    fail_polygon(std::to_string(xy_m.size()) + " coordinates; expected x, y pairs of at least 3 vertices");
+  }
+  const std::size_t k = xy_m.size() / 2;
+  if (k > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max() / 2)) {
+    fail_polygon(std::to_string(k) + " vertices; at most 2^30 - 1 (int32 indices of the extruded surface)");
+  }
+  for (std::size_t i = 0; i < xy_m.size(); ++i) {
+    if (!std::isfinite(xy_m[i])) fail_polygon("coordinate " + std::to_string(i) + " is not finite");
+  }
+  const auto pt = [&](std::int32_t i) {
+    return Point2{xy_m[2 * static_cast<std::size_t>(i)], xy_m[2 * static_cast<std::size_t>(i) + 1]};
+  };
+  double twice_area = 0.0;  // shoelace about vertex 0 (no cancellation far from the origin)
+  for (std::int32_t i = 1; i + 1 < static_cast<std::int32_t>(k); ++i) twice_area += cross2(pt(0), pt(i), pt(i + 1));
+  if (!(twice_area > 0.0)) {
+    fail_polygon("signed area " + fmt_g17(0.5 * twice_area) +
+                 " m^2; the vertices must run counter-clockwise (area > 0)");
+  }
+  std::vector<std::int32_t> ring(k);  // the vertices not clipped yet, in polygon order
+  for (std::size_t i = 0; i < k; ++i) ring[i] = static_cast<std::int32_t>(i);
+  std::vector<std::array<std::int32_t, 3>> tris;
+  tris.reserve(k - 2);
+  // Ear clipping: vertex b with neighbours a, c is an ear when a, b, c turn counter-clockwise (convex
+  // corner) and no other remaining vertex lies in or on the triangle a b c; clipping it leaves a
+  // simple polygon. A simple polygon with more than 3 vertices always has an ear.
+  while (ring.size() > 3) {
+    const std::size_t n = ring.size();
+    bool clipped = false;
+    for (std::size_t s = 0; s < n && !clipped; ++s) {
+      const std::int32_t a = ring[(s + n - 1) % n], b = ring[s], c = ring[(s + 1) % n];
+      const Point2 pa = pt(a), pb = pt(b), pc = pt(c);
+      if (!(cross2(pa, pb, pc) > 0.0)) continue;  // reflex or collinear corner
+      bool empty = true;
+      for (std::size_t q = 0; q < n && empty; ++q) {
+        const std::int32_t v = ring[q];
+        if (v == a || v == b || v == c) continue;
+        const Point2 pv = pt(v);
+        empty = !(cross2(pa, pb, pv) >= 0.0 && cross2(pb, pc, pv) >= 0.0 && cross2(pc, pa, pv) >= 0.0);
+      }
+      if (!empty) continue;
+      tris.push_back({a, b, c});
+      ring.erase(ring.begin() + static_cast<std::ptrdiff_t>(s));
+      clipped = true;
+    }
+    if (clipped) continue;
+    // No ear: drop a vertex that is collinear with its neighbours (its triangle has zero area), if any.
+    for (std::size_t s = 0; s < n && !clipped; ++s) {
+      if (cross2(pt(ring[(s + n - 1) % n]), pt(ring[s]), pt(ring[(s + 1) % n])) == 0.0) {
+        ring.erase(ring.begin() + static_cast<std::ptrdiff_t>(s));
+        clipped = true;
+      }
+    }
+    if (!clipped) fail_polygon("no ear among " + std::to_string(n) + " remaining vertices: not a simple polygon");
+  }
+  const double last = cross2(pt(ring[0]), pt(ring[1]), pt(ring[2]));
+  if (last > 0.0) {
+    tris.push_back({ring[0], ring[1], ring[2]});
+  } else if (last < 0.0) {
+    fail_polygon("the last triangle turns clockwise: not a simple polygon");
+  }
+  return tris;
+}
+
+ExtrudedSurface extrude_polygon(std::span<const double> xy_m, double half_width_m) {
+  if (!(std::isfinite(half_width_m) && half_width_m > 0.0)) {
+    throw std::invalid_argument("extrude_polygon: half_width_m = " + fmt_g17(half_width_m) +
+                                "; allowed: a finite number > 0 [m]");
+  }
+  const auto cap = triangulate_polygon(xy_m);  // validates the polygon
+  const std::size_t k = xy_m.size() / 2;
+  const auto K = static_cast<std::int32_t>(k);
+  ExtrudedSurface out;
+  out.vertices_m.reserve(6 * k);
+  for (const double z : {-half_width_m, half_width_m}) {
+    for (std::size_t i = 0; i < k; ++i) {
+      out.vertices_m.insert(out.vertices_m.end(), {xy_m[2 * i], xy_m[2 * i + 1], z});
+    }
+  }
+  out.triangles.reserve(3 * (2 * k + 2 * cap.size()));
+  for (std::int32_t e = 0; e < K; ++e) {  // side of edge e (vertex e to e + 1): outward normal (dy, -dx, 0)
+    const std::int32_t a = e, b = e + 1 == K ? 0 : e + 1;
+    out.triangles.insert(out.triangles.end(), {a, b, K + b});
+    out.triangles.insert(out.triangles.end(), {a, K + b, K + a});
+  }
+  for (const auto& t : cap) out.triangles.insert(out.triangles.end(), {K + t[0], K + t[1], K + t[2]});  // +z
+  for (const auto& t : cap) out.triangles.insert(out.triangles.end(), {t[0], t[2], t[1]});  // -z: reversed
+  return out;
+}
 
 // ------------------------------------------------------------------------------------------------
 // RunWriter
@@ -365,7 +467,7 @@ void RunWriter::flush() {
 }
 
 std::size_t RunWriter::write_frame(double t_s, const cc::sph::Particles& P,
-                                   std::span<const double> tool_outline_m) {
+                                   std::span<const double> tool_outline_m, double tool_half_width_m) {
   if (!open_) fail_output(current_.h5, "write_frame() after close()");
   const std::size_t n = P.size();
   const auto check_size = [&](std::size_t s, const char* what) {
@@ -384,10 +486,44 @@ std::size_t RunWriter::write_frame(double t_s, const cc::sph::Particles& P,
   check_size(P.szz.size(), "szz");
   check_size(P.sxy.size(), "sxy");
   check_size(P.body.size(), "body");
+  const bool three_d = !P.z.empty();  // a 3-D particle set (sph/particles.hpp): z, vz, sxz, syz sized
+  if (three_d) {
+    check_size(P.z.size(), "z");
+    check_size(P.vz.size(), "vz");
+    check_size(P.sxz.size(), "sxz");
+    check_size(P.syz.size(), "syz");
+  }
+  const int dim = three_d ? 3 : 2;
+  if (dimension_ != 0 && dim != dimension_) {
+    fail_output(current_.h5, "write_frame: the particles are " + std::to_string(dim) +
+                                 "-D, the file's earlier frames " + std::to_string(dimension_) +
+                                 "-D (root attribute dimension); one run has one dimension");
+  }
   if (tool_outline_m.size() % 2 != 0 || (!tool_outline_m.empty() && tool_outline_m.size() < 6)) {
     fail_output(current_.h5, "write_frame: the tool outline has " +
                                  std::to_string(tool_outline_m.size()) +
                                  " coordinates; expected x, y pairs of at least 3 vertices");
+  }
+  if (!(std::isfinite(tool_half_width_m) && tool_half_width_m >= 0.0)) {
+    fail_output(current_.h5, "write_frame: tool_half_width_m = " + fmt_g17(tool_half_width_m) +
+                                 "; allowed: 0 (no extrusion) or a finite number > 0 [m]");
+  }
+  if (tool_half_width_m > 0.0 && (!three_d || tool_outline_m.empty())) {
+    fail_output(current_.h5, std::string("write_frame: tool_half_width_m > 0 extrudes the tool outline in z, "
+                                         "which needs ") +
+                                 (three_d ? "a tool outline (none given)" : "3-D particles (these are 2-D)"));
+  }
+  // 3D tool: the outline extruded over z in [-w, w]. A non-finite outline (written as it is and
+  // recorded, see NON-FINITE DATA) cannot be triangulated: that frame keeps the outline only.
+  ExtrudedSurface tool_surface;
+  const bool outline_finite = std::all_of(tool_outline_m.begin(), tool_outline_m.end(),
+                                          [](double v) { return std::isfinite(v); });
+  if (tool_half_width_m > 0.0 && outline_finite) {
+    try {
+      tool_surface = extrude_polygon(tool_outline_m, tool_half_width_m);
+    } catch (const std::invalid_argument& e) {
+      fail_output(current_.h5, std::string("write_frame: ") + e.what());
+    }
   }
   if (n > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max())) {
     fail_output(current_.h5, "write_frame: more than 2^31 - 1 particles (XDMF int32 connectivity)");
@@ -400,42 +536,28 @@ std::size_t RunWriter::write_frame(double t_s, const cc::sph::Particles& P,
   std::snprintf(name, sizeof name, "%04zu", index);
   const std::string group = std::string("/frames/") + name;
 
-  // XDMF attributes of the frame: the derived fields, then the table's, then body (filled below)
-  std::vector<XdmfField> fields = {{"v_m_s", 3, "Float", 8, "v_xyz_m_s"}, {"von_mises_Pa", 1, "Float", 8, ""}};
+  // XDMF attributes of the frame: the derived fields, then the table's, then body (filled below);
+  // 3D: v_m_s is itself N x 3, and the 6-component deviatoric stress follows body
+  std::vector<XdmfField> fields = {{"v_m_s", 3, "Float", 8, three_d ? "" : "v_xyz_m_s"},
+                                   {"von_mises_Pa", 1, "Float", 8, ""}};
   guarded(current_.h5, "cannot write frame", [&] {
+    if (dimension_ == 0) {  // root attribute "dimension", int64 like set_attribute(long)
+      H5::Group root = file_->openGroup("/");
+      remove_attr_if_exists(root, "dimension");
+      const std::int64_t d = dim;
+      root.createAttribute("dimension", H5::PredType::NATIVE_INT64, H5::DataSpace(H5S_SCALAR))
+          .write(H5::PredType::NATIVE_INT64, &d);
+    }
     H5::Group g = file_->createGroup(group);
     H5::Attribute a = g.createAttribute("t_s", H5::PredType::NATIVE_DOUBLE,
                                         H5::DataSpace(H5S_SCALAR));
     a.write(H5::PredType::NATIVE_DOUBLE, &t_s);
 
-    scratch_.resize(2 * n);
-    for (std::size_t i = 0; i < n; ++i) {
-      scratch_[2 * i] = P.x[i];
-      scratch_[2 * i + 1] = P.y[i];
+    if (three_d) {
+      write_frame_3d(g, group, t_s, P);
+    } else {
+      write_frame_2d(g, group, t_s, P);
     }
-    note_non_finite(scratch_, group + "/x_m", t_s);
-    write_2d(g, "x_m", scratch_.data(), n, 2, "m");
-    for (std::size_t i = 0; i < n; ++i) {
-      scratch_[2 * i] = P.vx[i];
-      scratch_[2 * i + 1] = P.vy[i];
-    }
-    note_non_finite(scratch_, group + "/v_m_s", t_s);
-    write_2d(g, "v_m_s", scratch_.data(), n, 2, "m/s");
-    scratch_.resize(3 * n);  // the same velocity with vz = 0, for the XDMF vector (xdmf.hpp)
-    for (std::size_t i = 0; i < n; ++i) {
-      scratch_[3 * i] = P.vx[i];
-      scratch_[3 * i + 1] = P.vy[i];
-      scratch_[3 * i + 2] = 0.0;
-    }
-    write_2d(g, "v_xyz_m_s", scratch_.data(), n, 3, "m/s");
-
-    scratch_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      scratch_[i] = std::sqrt(1.5 * (P.sxx[i] * P.sxx[i] + P.syy[i] * P.syy[i] +
-                                     P.szz[i] * P.szz[i] + 2.0 * P.sxy[i] * P.sxy[i]));
-    }
-    note_non_finite(scratch_, group + "/von_mises_Pa", t_s);
-    write_1d(g, "von_mises_Pa", scratch_.data(), n, "Pa");
     // the fields of the particle-field table with a frame name (sph/particle_fields.hpp), as they are;
     // optional ones (T_K, damage) only when the material model has them
     for (const cc::sph::ParticleField& f : cc::sph::kParticleFields) {
@@ -446,6 +568,7 @@ std::size_t RunWriter::write_frame(double t_s, const cc::sph::Particles& P,
       fields.push_back({f.frame_name, 1, "Float", 8, ""});
     }
     fields.push_back({"body", 1, "UChar", 1, ""});
+    if (three_d) fields.push_back({"stress_dev_Pa", 6, "Float", 8, ""});
     set_particle_fields(g, fields);
 
     hsize_t dims[1] = {static_cast<hsize_t>(n)};
@@ -456,6 +579,16 @@ std::size_t RunWriter::write_frame(double t_s, const cc::sph::Particles& P,
     if (k_tool > 0) {
       note_non_finite(tool_outline_m, group + "/tool_outline_m", t_s);
       write_2d(g, "tool_outline_m", tool_outline_m.data(), k_tool, 2, "m");
+    }
+    if (!tool_surface.triangles.empty()) {
+      write_2d(g, "tool_surface_m", tool_surface.vertices_m.data(), 2 * k_tool, 3, "m");
+      H5::DataSet ds = g.openDataSet("tool_surface_m");
+      ds.createAttribute("half_width_m", H5::PredType::NATIVE_DOUBLE, H5::DataSpace(H5S_SCALAR))
+          .write(H5::PredType::NATIVE_DOUBLE, &tool_half_width_m);
+      hsize_t d2[2] = {static_cast<hsize_t>(tool_surface.triangles.size() / 3), 3};
+      H5::DataSet tri = g.createDataSet("tool_triangles", H5::PredType::NATIVE_INT32, H5::DataSpace(2, d2));
+      tri.write(tool_surface.triangles.data(), H5::PredType::NATIVE_INT32);
+      set_units(tri, "1");
     }
     // XDMF connectivity 0 ... n-1 of the particle grid, one per particle count (written once)
     if (!file_->nameExists("/xdmf")) file_->createGroup("/xdmf");
@@ -474,12 +607,102 @@ std::size_t RunWriter::write_frame(double t_s, const cc::sph::Particles& P,
   f.t_s = t_s;
   f.n_points = n;
   f.connectivity_dataset = ids;
+  f.dimension = dim;
   f.n_tool_vertices = k_tool;
+  if (!tool_surface.triangles.empty()) {
+    f.n_tool_vertices = 2 * k_tool;
+    f.tool_dataset = "tool_surface_m";
+    f.n_tool_triangles = tool_surface.triangles.size() / 3;
+  }
   f.fields = std::move(fields);
   frames_.push_back(std::move(f));
+  dimension_ = dim;
   flush();
   rewrite_xdmf();
   return index;
+}
+
+void RunWriter::write_frame_2d(H5::Group& g, const std::string& group, double t_s,
+                               const cc::sph::Particles& P) {
+  const std::size_t n = P.size();
+  scratch_.resize(2 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    scratch_[2 * i] = P.x[i];
+    scratch_[2 * i + 1] = P.y[i];
+  }
+  note_non_finite(scratch_, group + "/x_m", t_s);
+  write_2d(g, "x_m", scratch_.data(), n, 2, "m");
+  for (std::size_t i = 0; i < n; ++i) {
+    scratch_[2 * i] = P.vx[i];
+    scratch_[2 * i + 1] = P.vy[i];
+  }
+  note_non_finite(scratch_, group + "/v_m_s", t_s);
+  write_2d(g, "v_m_s", scratch_.data(), n, 2, "m/s");
+  scratch_.resize(3 * n);  // the same velocity with vz = 0, for the XDMF vector (xdmf.hpp)
+  for (std::size_t i = 0; i < n; ++i) {
+    scratch_[3 * i] = P.vx[i];
+    scratch_[3 * i + 1] = P.vy[i];
+    scratch_[3 * i + 2] = 0.0;
+  }
+  write_2d(g, "v_xyz_m_s", scratch_.data(), n, 3, "m/s");
+
+  scratch_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    scratch_[i] = std::sqrt(1.5 * (P.sxx[i] * P.sxx[i] + P.syy[i] * P.syy[i] +
+                                   P.szz[i] * P.szz[i] + 2.0 * P.sxy[i] * P.sxy[i]));
+  }
+  note_non_finite(scratch_, group + "/von_mises_Pa", t_s);
+  write_1d(g, "von_mises_Pa", scratch_.data(), n, "Pa");
+}
+
+void RunWriter::write_frame_3d(H5::Group& g, const std::string& group, double t_s,
+                               const cc::sph::Particles& P) {
+  const std::size_t n = P.size();
+  scratch_.resize(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    scratch_[3 * i] = P.x[i];
+    scratch_[3 * i + 1] = P.y[i];
+    scratch_[3 * i + 2] = P.z[i];
+  }
+  note_non_finite(scratch_, group + "/x_m", t_s);
+  write_2d(g, "x_m", scratch_.data(), n, 3, "m");
+  for (std::size_t i = 0; i < n; ++i) {
+    scratch_[3 * i] = P.vx[i];
+    scratch_[3 * i + 1] = P.vy[i];
+    scratch_[3 * i + 2] = P.vz[i];
+  }
+  note_non_finite(scratch_, group + "/v_m_s", t_s);
+  write_2d(g, "v_m_s", scratch_.data(), n, 3, "m/s");
+
+  // the deviatoric stress, columns in kStressDevComponents order: xx, yy, zz, xy, yz, xz
+  scratch_.resize(6 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    double* row = &scratch_[6 * i];
+    row[0] = P.sxx[i];
+    row[1] = P.syy[i];
+    row[2] = P.szz[i];
+    row[3] = P.sxy[i];
+    row[4] = P.syz[i];
+    row[5] = P.sxz[i];
+  }
+  note_non_finite(scratch_, group + "/stress_dev_Pa", t_s);
+  write_2d(g, "stress_dev_Pa", scratch_.data(), n, 6, "Pa");
+  {
+    H5::DataSet ds = g.openDataSet("stress_dev_Pa");
+    const std::string order = kStressDevComponents;
+    H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
+    st.setCset(H5T_CSET_UTF8);
+    ds.createAttribute("components", st, H5::DataSpace(H5S_SCALAR)).write(st, order);
+  }
+
+  scratch_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double shear = P.sxy[i] * P.sxy[i] + P.syz[i] * P.syz[i] + P.sxz[i] * P.sxz[i];
+    scratch_[i] = std::sqrt(1.5 * (P.sxx[i] * P.sxx[i] + P.syy[i] * P.syy[i] + P.szz[i] * P.szz[i] +
+                                   2.0 * shear));
+  }
+  note_non_finite(scratch_, group + "/von_mises_Pa", t_s);
+  write_1d(g, "von_mises_Pa", scratch_.data(), n, "Pa");
 }
 
 void RunWriter::add_frame_dataset(const std::string& name, std::span<const double> values,

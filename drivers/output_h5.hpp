@@ -4,21 +4,35 @@
 // FILE CONTRACT (public; names are fixed, change them only on purpose with docs/output.md and tests)
 //   <stem>.h5
 //     root attributes   cutcompare_version, build_isa, git_commit, body_codes (kBodyCodes), status ("running" while the run is going, then
-//                       "completed", "interrupted" or "unstable: <reason>"), and everything the
+//                       "completed", "interrupted" or "unstable: <reason>"), dimension (int64 2 or 3,
+//                       written with the first frame: 3 when the particles are 3D), and everything the
 //                       driver sets with set_attribute(): scene, tool, cf (FE only), resolution, dx_m,
 //                       h_m, dt_s, n_particles, n_tool_particles | n_tool_segments, n_steps, wall_s,
 //                       particle_steps_per_s, command_line, every scene parameter (unit in its name).
 //     /force/t_s, /force/Fc_N, /force/Ff_N            1-D double, chunked, unlimited max size
 //     /force/Fx_N, /force/Fy_N, /force/torque_Nm      rotational runs only, same layout
 //     /frames/NNNN/   (4-digit zero-padded snapshot index, attribute t_s [s])
+//       2D (plane strain; the particles have no z):
 //         x_m (N x 2), v_m_s (N x 2), rho_kg_m3, p_Pa, von_mises_Pa, eps_p   double
 //         body (uint8: 0 workpiece, 1 fixed, 2 tool)
 //         v_xyz_m_s (N x 3: v_m_s with vz = 0; what the XDMF attribute "v_m_s" reads)
 //         tool_outline_m (K x 2, when the caller passes the tool outline)
 //         optional extra datasets (add_frame_dataset), e.g. T_K
+//       3D (Particles::z sized), the same datasets except:
+//         x_m (N x 3), v_m_s (N x 3; the XDMF vector reads it directly, no v_xyz_m_s)
+//         stress_dev_Pa (N x 6) the deviatoric stress, columns in kStressDevComponents order
+//           xx, yy, zz, xy, yz, xz (ParaView's component order of a 6-component array); string
+//           attribute "components" = kStressDevComponents
+//         tool_outline_m (K x 2, the profile polygon at the frame's pose, as in 2D) and, when the
+//           caller passes a tool half width w > 0, the profile extruded over z in [-w, w]:
+//           tool_surface_m (2K x 3: the K outline vertices at z = -w, then the K at z = +w; attribute
+//           half_width_m = w) and tool_triangles (int32, (4K - 4) x 3 indices into tool_surface_m:
+//           per outline edge two side triangles, then both caps triangulated by ear clipping; every
+//           triangle counter-clockwise seen from outside, so its normal points out of the tool)
 //     /xdmf/particle_index_<N>   int32 0 ... N-1, the XDMF Polyvertex connectivity
 //     every dataset has a string attribute "units" (dataset_units(): "m", "m/s", "Pa", "1", ...)
-//       von_mises_Pa = sqrt(1.5 (sxx^2 + syy^2 + szz^2 + 2 sxy^2)) from the deviatoric stress.
+//       von_mises_Pa = sqrt(1.5 (sxx^2 + syy^2 + szz^2 + 2 sxy^2)) from the deviatoric stress (2D);
+//       sqrt(1.5 (sxx^2 + syy^2 + szz^2 + 2 (sxy^2 + syz^2 + sxz^2))) from all six components (3D).
 //   <stem>.xmf          temporal collection of the frames (see xdmf.hpp); HDF5 file named by basename
 //   <stem>_force.csv    header "t_s,Fc_N,Ff_N[,Fx_N,Fy_N,torque_Nm]", one row per force sample
 //   <stem> is the HDF5 path without its extension (".h5").
@@ -55,6 +69,7 @@
 //   (for diagnosis), but never under status "completed".
 #include <H5Cpp.h>
 
+#include <array>
 #include <concepts>
 #include <cstddef>
 #include <cstdint>
@@ -71,6 +86,30 @@ namespace cc::drivers {
 
 // Root attribute body_codes: what the values of the per-particle dataset "body" mean.
 inline constexpr const char* kBodyCodes = "0 workpiece, 1 fixed (clamped boundary), 2 tool (SPH tool particles)";
+
+// The column order of the 3-D frame dataset stress_dev_Pa (its attribute "components"). It is the order
+// in which ParaView names the components of a 6-component array (XX, YY, ZZ, XY, YZ, XZ), so the names
+// ParaView shows are the components stored.
+inline constexpr const char* kStressDevComponents = "xx,yy,zz,xy,yz,xz";
+
+// Triangulation of a simple polygon given as x0, y0, x1, y1, ... [m] (K >= 3 vertices, counter-clockwise,
+// first vertex not repeated) by ear clipping: K - 2 triangles (fewer only where collinear vertices are
+// dropped), each a triple of vertex indices ordered counter-clockwise, so their areas add up to the
+// polygon's. Convex or not. Throws std::invalid_argument naming the problem if the polygon is not
+// counter-clockwise (signed area <= 0), has a non-finite coordinate or no ear can be found (self-crossing).
+std::vector<std::array<std::int32_t, 3>> triangulate_polygon(std::span<const double> xy_m);
+
+// The closed surface of the polygon xy_m (as above) extruded over z in [-half_width_m, half_width_m]:
+// vertices_m = 2K x 3 (the K vertices at z = -w, then at z = +w), triangles = T x 3 indices, T = 2K side
+// triangles (edge k: (k, k+1, K+k+1) and (k, K+k+1, K+k), indices mod K within each layer) followed by
+// the caps (z = +w: triangulate_polygon's triangles, counter-clockwise seen from +z; z = -w: the same
+// reversed), so that every normal points outwards. Throws std::invalid_argument if half_width_m is not
+// a finite number > 0 [m] or the polygon is rejected by triangulate_polygon.
+struct ExtrudedSurface {
+  std::vector<double> vertices_m;        // 2K x 3, row-major [m]
+  std::vector<std::int32_t> triangles;   // T x 3, row-major
+};
+ExtrudedSurface extrude_polygon(std::span<const double> xy_m, double half_width_m);
 
 // The units attribute of a dataset from the unit suffix of its name (the file's naming rule):
 // "_m_s" m/s, "_kg_m3" kg/m^3, "_Pa" Pa, "_Nm" N m, "_N" N, "_K" K, "_s" s, "_m" m; any other
@@ -132,10 +171,18 @@ class RunWriter {
 
   // Writes snapshot /frames/NNNN of all particles at time t_s, flushes, rewrites the XDMF.
   // Returns the frame index NNNN.
+  // The particles are 3D when particles.z is sized (then vz, sxz, syz must be too): the frame has the
+  // 3-D layout of the FILE CONTRACT. The first frame writes the root attribute `dimension` (2 or 3); a
+  // later frame of the other dimension is refused (std::runtime_error).
   // tool_outline_m: the tool's outline polygon at t_s (sph::Tool::outline_m(), world [m], x0, y0,
-  // x1, y1, ...), stored as tool_outline_m (K x 2) and drawn as the XDMF "tool" grid; empty: none.
+  // x1, y1, ..., counter-clockwise), stored as tool_outline_m (K x 2); empty: none. It is drawn as the
+  // XDMF "tool" grid: a closed polyline when tool_half_width_m == 0, and, when tool_half_width_m > 0
+  // (3-D particles only), as the closed triangle surface of the outline extruded over z in
+  // [-tool_half_width_m, tool_half_width_m] [m] (tool_surface_m, tool_triangles; extrude_polygon()).
+  // Throws std::runtime_error naming the argument if tool_half_width_m is negative or not finite, or is
+  // > 0 without an outline or with 2-D particles.
   std::size_t write_frame(double t_s, const cc::sph::Particles& particles,
-                          std::span<const double> tool_outline_m = {});
+                          std::span<const double> tool_outline_m = {}, double tool_half_width_m = 0.0);
 
   // Adds a per-particle dataset `name` (values.size() == n_points * components) to the frame
   // written last (e.g. "T_K"), flushes and rewrites the XDMF. Throws if there is no frame yet, the
@@ -167,6 +214,10 @@ class RunWriter {
 
  private:
   void note_non_finite(std::span<const double> v, const std::string& what, double t_s);
+  // The kinematics and stress of one frame into its group. 2D: x_m, v_m_s (N x 2), v_xyz_m_s, von_mises_Pa;
+  // 3D: x_m, v_m_s (N x 3), stress_dev_Pa, von_mises_Pa from six components.
+  void write_frame_2d(H5::Group& g, const std::string& group, double t_s, const cc::sph::Particles& P);
+  void write_frame_3d(H5::Group& g, const std::string& group, double t_s, const cc::sph::Particles& P);
   void rewrite_xdmf();
   void write_root_string(const std::string& name, const std::string& value);
 
@@ -179,6 +230,7 @@ class RunWriter {
   std::vector<std::vector<double>> force_buf_;  // one buffer per force dataset (t_s first)
   std::size_t n_force_written_ = 0;
   std::vector<XdmfFrame> frames_;
+  int dimension_ = 0;  // 2 or 3 from the first frame (root attribute "dimension"); 0 before it
   std::string non_finite_;
   std::vector<double> scratch_;
 };

@@ -61,8 +61,13 @@ std::string xdmf_document(const std::string& h5_basename, std::span<const XdmfFr
                        f.connectivity_dataset);
       out += "          </Topology>\n";
     }
-    out += "          <Geometry GeometryType=\"XY\">\n";
-    append_data_item(out, "            ", f.n_points, 2, "Float", 8, h5_basename,
+    if (f.dimension != 2 && f.dimension != 3) {
+      throw std::invalid_argument("xdmf_document: frame " + f.group + " has dimension " +
+                                  std::to_string(f.dimension) + "; allowed: 2 or 3");
+    }
+    const std::size_t dim = static_cast<std::size_t>(f.dimension);
+    out += std::string("          <Geometry GeometryType=\"") + (dim == 3 ? "XYZ" : "XY") + "\">\n";
+    append_data_item(out, "            ", f.n_points, dim, "Float", 8, h5_basename,
                      f.group + "/" + f.geometry_dataset);
     out += "          </Geometry>\n";
     for (const XdmfField& a : f.fields) {
@@ -73,7 +78,20 @@ std::string xdmf_document(const std::string& h5_basename, std::span<const XdmfFr
       out += "          </Attribute>\n";
     }
     out += "        </Grid>\n";
-    if (f.n_tool_vertices > 0) {
+    if (f.n_tool_vertices > 0 && f.n_tool_triangles > 0) {
+      // 3D: the extruded tool as a closed triangle surface (connectivity T x 3 in the HDF5 file)
+      out += "        <Grid Name=\"tool\" GridType=\"Uniform\">\n";
+      out += "          <Topology TopologyType=\"Triangle\" NumberOfElements=\"" +
+             std::to_string(f.n_tool_triangles) + "\" NodesPerElement=\"3\">\n";
+      append_data_item(out, "            ", f.n_tool_triangles, 3, "Int", 4, h5_basename,
+                       f.group + "/" + f.tool_triangles_dataset);
+      out += "          </Topology>\n";
+      out += "          <Geometry GeometryType=\"XYZ\">\n";
+      append_data_item(out, "            ", f.n_tool_vertices, 3, "Float", 8, h5_basename,
+                       f.group + "/" + f.tool_dataset);
+      out += "          </Geometry>\n";
+      out += "        </Grid>\n";
+    } else if (f.n_tool_vertices > 0) {
       const std::size_t k = f.n_tool_vertices;
       out += "        <Grid Name=\"tool\" GridType=\"Uniform\">\n";
       out += "          <Topology TopologyType=\"Polyline\" NumberOfElements=\"1\" NodesPerElement=\"" +

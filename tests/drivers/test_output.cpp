@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdlib>
@@ -26,6 +27,7 @@
 #include <H5Cpp.h>
 
 #include "cutcompare_version.hpp"
+#include "contact/tool_profile.hpp"
 #include "drivers/checkpoint.hpp"
 #include "drivers/output_h5.hpp"
 #include "sph/particle_fields.hpp"
@@ -196,7 +198,8 @@ TEST(OutputH5, LayoutRoundTrip) {
       "cutcompare_version", "build_isa", "git_commit", "scene",          "tool",       "cf",
       "resolution",         "dx_m",           "h_m",        "dt_s",
       "n_particles",        "n_tool_segments", "n_steps",   "wall_s",
-      "particle_steps_per_s", "status",       "command_line", "cutting_speed_m_s", "body_codes"};
+      "particle_steps_per_s", "status",       "command_line", "cutting_speed_m_s", "body_codes",
+      "dimension"};  // dimension: written by the first frame (2 here: plane-strain particles)
   const auto names = r.attribute_names();
   EXPECT_EQ(std::set<std::string>(names.begin(), names.end()), want);
   EXPECT_EQ(r.attribute_string("cutcompare_version"), CUTCOMPARE_VERSION);
@@ -205,6 +208,7 @@ TEST(OutputH5, LayoutRoundTrip) {
       << r.attribute_string("git_commit");
   EXPECT_EQ(r.attribute_string("status"), "completed");
   EXPECT_EQ(r.attribute_string("body_codes"), kBodyCodes);
+  EXPECT_EQ(r.attribute_long("dimension"), 2);
   EXPECT_EQ(r.attribute_string("scene"), "orthogonal");
   EXPECT_EQ(r.attribute_string("tool"), "fe");
   EXPECT_EQ(r.attribute_string("command_line"), "cutcompare --scene orthogonal --tool fe --cf 0.17");
@@ -805,4 +809,387 @@ TEST(OutputH5, FramesFollowTheParticleFieldTable) {
   EXPECT_EQ(r.read_doubles("/frames/0001/T_K").at(2), 300.0);
   EXPECT_EQ(r.read_doubles("/frames/0001/damage").at(4), 0.25);
   EXPECT_FALSE(r.exists("/frames/0000/T_K"));
+}
+
+// ------------------------------------------------------------------------------------------------
+// 3D frames (issue 33): x_m and v_m_s N x 3, the six-component deviatoric stress, von Mises from all six,
+// root attribute dimension = 3, and the tool as the closed triangle surface of its extruded outline.
+
+namespace {
+
+// The synthetic 3-D set: a 3 x 4 x 5 lattice of spacing kDx3 (x, y, z), z centred on 0, so z spans
+// [-2 dx, 2 dx] (the slab z in [-W/2, W/2] with W = 4 dx), with distinct known values per particle.
+constexpr double kDx3 = 1e-5;                       // lattice spacing [m]
+constexpr std::size_t kNx3 = 3, kNy3 = 4, kNz3 = 5;  // particles along x, y, z
+constexpr double kSlabHalfWidth3 = 2.0 * kDx3;      // W/2 [m]
+constexpr double kToolHalfWidth3 = 3.0 * kDx3;      // Wt/2 > W/2 [m]
+// The deviatoric stress of particle 0 [Pa] (trace-free: 1 + 2 - 3 = 0); particle i has (1 + i/100) times it.
+// von Mises of it: sqrt(1.5 ((1^2 + 2^2 + 3^2) + 2 (0.4^2 + 0.5^2 + 0.6^2))) MPa = sqrt(1.5 * 15.54) MPa
+// = sqrt(23.31) MPa.
+constexpr double kSxx3 = 1e6, kSyy3 = 2e6, kSzz3 = -3e6, kSxy3 = 4e5, kSxz3 = 5e5, kSyz3 = 6e5;
+
+Particles make_lattice_3d() {
+  Particles P;
+  for (std::size_t iz = 0; iz < kNz3; ++iz)
+    for (std::size_t iy = 0; iy < kNy3; ++iy)
+      for (std::size_t ix = 0; ix < kNx3; ++ix) {
+        const std::size_t i = P.size();
+        const double k = static_cast<double>(i);
+        P.add(1e-3 + kDx3 * static_cast<double>(ix), 2e-4 + kDx3 * static_cast<double>(iy),
+              kDx3 * (static_cast<double>(iz) - 2.0), 2.7e-12, 2700.0 + k, static_cast<Body>(i % 3));
+        P.vx[i] = 13.3 + 0.1 * k;
+        P.vy[i] = -0.5 * k;
+        P.vz[i] = 0.25 * k - 3.0;
+        P.p[i] = 1e6 * k - 3e5;
+        P.eps_p[i] = 0.01 * k;
+        const double f = 1.0 + 0.01 * k;
+        P.sxx[i] = kSxx3 * f;
+        P.syy[i] = kSyy3 * f;
+        P.szz[i] = kSzz3 * f;
+        P.sxy[i] = kSxy3 * f;
+        P.sxz[i] = kSxz3 * f;
+        P.syz[i] = kSyz3 * f;
+      }
+  return P;
+}
+
+// The real tool profile (rounded edge: an arc of several vertices), placed in the world at (x0, y0).
+std::vector<double> tool_outline_3d(double x0, double y0) {
+  cc::contact::ToolProfileParams pp;
+  pp.edge_radius = 2e-5;
+  pp.rake_length = 2e-4;
+  pp.flank_length = 2e-4;
+  const cc::contact::ToolProfile prof(pp);
+  std::vector<double> xy;
+  for (const cc::contact::Vec2& v : prof.vertices()) xy.insert(xy.end(), {v.x + x0, v.y + y0});
+  return xy;
+}
+
+// Shoelace area [m^2], about vertex 0 (coordinates relative to it: no cancellation for a polygon far
+// from the origin).
+double polygon_area(std::span<const double> xy) {
+  const std::size_t k = xy.size() / 2;
+  double a2 = 0.0;
+  for (std::size_t i = 1; i + 1 < k; ++i) {
+    const double ax = xy[2 * i] - xy[0], ay = xy[2 * i + 1] - xy[1];
+    const double bx = xy[2 * i + 2] - xy[0], by = xy[2 * i + 3] - xy[1];
+    a2 += ax * by - bx * ay;
+  }
+  return 0.5 * a2;
+}
+
+double polygon_perimeter(std::span<const double> xy) {
+  const std::size_t k = xy.size() / 2;
+  double p = 0.0;
+  for (std::size_t i = 0; i < k; ++i) {
+    const std::size_t j = (i + 1) % k;
+    p += std::hypot(xy[2 * j] - xy[2 * i], xy[2 * j + 1] - xy[2 * i + 1]);
+  }
+  return p;
+}
+
+// Even-odd point-in-polygon test (the point is never on the boundary where it is used).
+bool inside_polygon(std::span<const double> xy, double px, double py) {
+  const std::size_t k = xy.size() / 2;
+  bool in = false;
+  for (std::size_t i = 0, j = k - 1; i < k; j = i++) {
+    const double xi = xy[2 * i], yi = xy[2 * i + 1], xj = xy[2 * j], yj = xy[2 * j + 1];
+    if ((yi > py) != (yj > py) && px < xi + (py - yi) * (xj - xi) / (yj - yi)) in = !in;
+  }
+  return in;
+}
+
+// The surface (2K x 3 vertices, T x 3 triangles) of the polygon xy (K vertices, CCW) extruded over
+// z in [-w, w]: the vertex layers, T = 4K - 4 (none of the test polygons has a collinear vertex that ear
+// clipping drops), the area 2 A + P 2 w to 1e-12 relative, closed and consistently oriented (every directed
+// edge once, and its reverse once), and every triangle's normal pointing out of the prism: a point a small
+// step along the normal from its centroid is outside the prism, the step against it inside.
+void expect_closed_outward_prism(std::span<const double> verts, std::span<const std::int32_t> tris,
+                                 std::span<const double> xy, double w, const std::string& what) {
+  SCOPED_TRACE(what);
+  const std::size_t k = xy.size() / 2;
+  ASSERT_EQ(verts.size(), 6 * k);
+  for (std::size_t layer = 0; layer < 2; ++layer)
+    for (std::size_t i = 0; i < k; ++i) {
+      const double* v = &verts[3 * (layer * k + i)];
+      EXPECT_EQ(v[0], xy[2 * i]);
+      EXPECT_EQ(v[1], xy[2 * i + 1]);
+      EXPECT_EQ(v[2], layer == 0 ? -w : w);
+    }
+  ASSERT_EQ(tris.size(), 3 * (4 * k - 4));
+  double area = 0.0;
+  std::map<std::pair<std::int32_t, std::int32_t>, int> edges;
+  double size = 0.0;
+  for (std::size_t i = 0; i < k; ++i) size = std::max({size, std::abs(xy[2 * i]), std::abs(xy[2 * i + 1])});
+  const double step = 1e-6 * std::max(size, w);
+  int outward = 0;
+  for (std::size_t t = 0; t < tris.size() / 3; ++t) {
+    const std::int32_t* c = &tris[3 * t];
+    for (int e = 0; e < 3; ++e) {
+      ASSERT_GE(c[e], 0);
+      ASSERT_LT(c[e], static_cast<std::int32_t>(2 * k));
+      ++edges[{c[e], c[(e + 1) % 3]}];
+    }
+    const double* p0 = &verts[3 * static_cast<std::size_t>(c[0])];
+    const double* p1 = &verts[3 * static_cast<std::size_t>(c[1])];
+    const double* p2 = &verts[3 * static_cast<std::size_t>(c[2])];
+    const double a[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+    const double b[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
+    const double n[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    ASSERT_GT(len, 0.0) << "degenerate triangle " << t;
+    area += 0.5 * len;
+    const auto in_prism = [&](double s) {
+      double q[3];
+      for (int d = 0; d < 3; ++d) q[d] = (p0[d] + p1[d] + p2[d]) / 3.0 + s * step * n[d] / len;
+      return std::abs(q[2]) < w && inside_polygon(xy, q[0], q[1]);
+    };
+    const bool ok = !in_prism(+1.0) && in_prism(-1.0);
+    EXPECT_TRUE(ok) << "triangle " << t << " (" << c[0] << ", " << c[1] << ", " << c[2]
+                    << ") has an inward normal";
+    outward += ok;
+  }
+  EXPECT_EQ(outward, static_cast<int>(tris.size() / 3));
+  const double want = 2.0 * polygon_area(xy) + polygon_perimeter(xy) * 2.0 * w;
+  EXPECT_NEAR(area, want, 1e-12 * want) << "surface area of the extruded prism";
+  for (const auto& [edge, count] : edges) {
+    EXPECT_EQ(count, 1) << "directed edge " << edge.first << " -> " << edge.second << " used " << count << " times";
+    EXPECT_EQ(edges.count({edge.second, edge.first}), 1u)
+        << "edge " << edge.first << " -> " << edge.second << " has no opposite: the surface is not closed";
+  }
+}
+
+// The directory of the 3-D file: $CC_OUTPUT3D_DIR when set (the ParaView test, tests/paraview.cmake, opens
+// the file written there; nothing is removed), else a fresh test directory.
+fs::path output3d_dir() {
+  if (const char* d = std::getenv("CC_OUTPUT3D_DIR"); d && *d) {
+    fs::create_directories(d);
+    return d;
+  }
+  return test_dir();
+}
+
+}  // namespace
+
+// The 3-D frame layout read back with the HDF5 C++ API: shapes, values (exact), units, von Mises from all
+// six components against the hand value, the tool's extruded surface. Also writes the ParaView test's file
+// (lattice3d.h5/.xmf, 2 frames; the second with the tool moved by -dx in x).
+TEST(Output3d, FrameLayoutValuesUnitsAndToolSurface) {
+  const fs::path dir = output3d_dir();
+  const std::string h5 = (dir / "lattice3d.h5").string();
+  const Particles P = make_lattice_3d();
+  const std::size_t n = P.size();
+  ASSERT_EQ(n, kNx3 * kNy3 * kNz3);
+  const std::vector<double> tool0 = tool_outline_3d(1.05e-3, 2.1e-4), tool1 = tool_outline_3d(1.05e-3 - kDx3, 2.1e-4);
+  const std::size_t k = tool0.size() / 2;
+  ASSERT_GE(k, 6u) << "the rounded profile has an arc of several vertices";
+  {
+    RunWriter w(h5, true, false);
+    EXPECT_EQ(w.write_frame(0.0, P, tool0, kToolHalfWidth3), 0u);
+    EXPECT_EQ(w.write_frame(1e-5, P, tool1, kToolHalfWidth3), 1u);
+    EXPECT_EQ(w.close("completed"), "completed");
+  }
+  RunReader r(h5);
+  EXPECT_EQ(r.attribute_long("dimension"), 3);
+  for (const char* g : {"/frames/0000", "/frames/0001"}) {
+    SCOPED_TRACE(g);
+    const std::string G = g;
+    const auto x = r.read_doubles(G + "/x_m"), v = r.read_doubles(G + "/v_m_s");
+    EXPECT_EQ(r.shape(G + "/x_m"), (std::vector<unsigned long long>{n, 3}));
+    EXPECT_EQ(r.shape(G + "/v_m_s"), (std::vector<unsigned long long>{n, 3}));
+    EXPECT_FALSE(r.exists(G + "/v_xyz_m_s")) << "3D: the XDMF vector reads v_m_s itself";
+    EXPECT_EQ(r.shape(G + "/stress_dev_Pa"), (std::vector<unsigned long long>{n, 6}));
+    EXPECT_EQ(r.object_attribute_string(G + "/stress_dev_Pa", "components"), "xx,yy,zz,xy,yz,xz");
+    EXPECT_EQ(std::string(kStressDevComponents), "xx,yy,zz,xy,yz,xz");
+    const auto s = r.read_doubles(G + "/stress_dev_Pa"), vm = r.read_doubles(G + "/von_mises_Pa");
+    ASSERT_EQ(x.size(), 3 * n);
+    ASSERT_EQ(s.size(), 6 * n);
+    ASSERT_EQ(vm.size(), n);
+    double zmin = 1.0, zmax = -1.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      EXPECT_EQ(x[3 * i], P.x[i]);
+      EXPECT_EQ(x[3 * i + 1], P.y[i]);
+      EXPECT_EQ(x[3 * i + 2], P.z[i]);
+      EXPECT_EQ(v[3 * i], P.vx[i]);
+      EXPECT_EQ(v[3 * i + 1], P.vy[i]);
+      EXPECT_EQ(v[3 * i + 2], P.vz[i]);
+      const double want_s[6] = {P.sxx[i], P.syy[i], P.szz[i], P.sxy[i], P.syz[i], P.sxz[i]};
+      for (int c = 0; c < 6; ++c) EXPECT_EQ(s[6 * i + c], want_s[c]) << "particle " << i << " column " << c;
+      const double hand = std::sqrt(23.31) * 1e6 * (1.0 + 0.01 * static_cast<double>(i));  // see kSxx3
+      EXPECT_NEAR(vm[i], hand, 1e-14 * hand) << "particle " << i;
+      zmin = std::min(zmin, x[3 * i + 2]);
+      zmax = std::max(zmax, x[3 * i + 2]);
+    }
+    EXPECT_EQ(zmin, -kSlabHalfWidth3);
+    EXPECT_EQ(zmax, kSlabHalfWidth3);
+    EXPECT_EQ(r.read_doubles(G + "/p_Pa"), std::vector<double>(P.p.begin(), P.p.end()));
+    EXPECT_EQ(r.read_doubles(G + "/eps_p"), std::vector<double>(P.eps_p.begin(), P.eps_p.end()));
+    EXPECT_EQ(r.read_u8(G + "/body"), P.body);
+    for (const auto& [ds, units] : std::vector<std::pair<std::string, std::string>>{
+             {"x_m", "m"}, {"v_m_s", "m/s"}, {"stress_dev_Pa", "Pa"}, {"von_mises_Pa", "Pa"}, {"p_Pa", "Pa"},
+             {"rho_kg_m3", "kg/m^3"}, {"eps_p", "1"}, {"body", "1"}, {"tool_outline_m", "m"},
+             {"tool_surface_m", "m"}, {"tool_triangles", "1"}})
+      EXPECT_EQ(r.object_attribute_string(G + "/" + ds, "units"), units) << ds;
+    // the tool: the outline (K x 2, as in 2D) and its extrusion over z in [-Wt/2, Wt/2]
+    const std::vector<double>& tool = G == "/frames/0000" ? tool0 : tool1;
+    EXPECT_EQ(r.shape(G + "/tool_outline_m"), (std::vector<unsigned long long>{k, 2}));
+    EXPECT_EQ(r.read_doubles(G + "/tool_outline_m"), tool);
+    EXPECT_EQ(r.shape(G + "/tool_surface_m"), (std::vector<unsigned long long>{2 * k, 3}));
+    EXPECT_EQ(r.shape(G + "/tool_triangles"), (std::vector<unsigned long long>{4 * k - 4, 3}));
+    EXPECT_EQ(r.object_attribute_double(G + "/tool_surface_m", "half_width_m"), kToolHalfWidth3);
+    expect_closed_outward_prism(r.read_doubles(G + "/tool_surface_m"), r.read_i32(G + "/tool_triangles"), tool,
+                                kToolHalfWidth3, "file " + G);
+  }
+}
+
+// The XDMF of a 3-D frame: geometry XYZ (N x 3), v_m_s a Vector on the N x 3 v_m_s itself, stress_dev_Pa a
+// 6-component Matrix (every ParaView reader keeps its 6 components; a Tensor6 becomes 9 in XDMFReader), the
+// tool a Triangle topology over tool_surface_m; every HDF DataItem's Dimensions equal the dataset's shape.
+TEST(Output3d, XdmfGridsOfA3dFrame) {
+  const fs::path dir = test_dir();
+  const std::string h5 = (dir / "run3d.h5").string();
+  const Particles P = make_lattice_3d();
+  const std::vector<double> tool = tool_outline_3d(1.05e-3, 2.1e-4);
+  const std::size_t n = P.size(), k = tool.size() / 2;
+  {
+    RunWriter w(h5, false, false);
+    w.write_frame(0.0, P, tool, kToolHalfWidth3);
+    w.close("completed");
+  }
+  const auto xml = parse_xml(slurp(dir / "run3d.xmf"));
+  RunReader r(h5);
+  std::string grid, attribute, parent;
+  std::map<std::string, std::string> seen;  // what each checked element said
+  std::size_t n_hdf = 0;
+  for (std::size_t q = 0; q < xml.size(); ++q) {
+    const XmlElement& e = xml[q];
+    if (e.name == "Grid" && e.attr.at("GridType") == "Uniform") grid = e.attr.at("Name"), attribute.clear();
+    if (e.name == "Topology") {
+      seen[grid + " topology"] = e.attr.at("TopologyType") + " " + e.attr.at("NumberOfElements") + " " +
+                                 e.attr.at("NodesPerElement");
+    }
+    if (e.name == "Geometry") seen[grid + " geometry"] = e.attr.at("GeometryType");
+    if (e.name == "Attribute") {
+      attribute = e.attr.at("Name");
+      seen[attribute] = e.attr.at("AttributeType");
+    }
+    if (e.name == "Topology" || e.name == "Geometry" || e.name == "Attribute") parent = e.name;
+    if (e.name != "DataItem") continue;
+    ASSERT_EQ(e.attr.at("Format"), "HDF") << "3D: no inline connectivity";
+    ++n_hdf;
+    const std::string ds = e.text.substr(e.text.find(':') + 1);
+    ASSERT_TRUE(r.exists(ds)) << ds;
+    std::string dims;
+    for (auto d : r.shape(ds)) dims += (dims.empty() ? "" : " ") + std::to_string(d);
+    EXPECT_EQ(e.attr.at("Dimensions"), dims) << ds;
+    const std::string key = grid + " " + (parent == "Attribute" ? attribute : parent) + " data";
+    seen[key] = ds.substr(ds.find_last_of('/') + 1) + " " + dims;
+  }
+  const std::string N = std::to_string(n), T = std::to_string(4 * k - 4), V = std::to_string(2 * k);
+  EXPECT_EQ(seen["particles geometry"], "XYZ");
+  EXPECT_EQ(seen["particles Geometry data"], "x_m " + N + " 3");
+  EXPECT_EQ(seen["v_m_s"], "Vector");
+  EXPECT_EQ(seen["particles v_m_s data"], "v_m_s " + N + " 3");
+  EXPECT_EQ(seen["stress_dev_Pa"], "Matrix");
+  EXPECT_EQ(seen["particles stress_dev_Pa data"], "stress_dev_Pa " + N + " 6");
+  EXPECT_EQ(seen["von_mises_Pa"], "Scalar");
+  EXPECT_EQ(seen["tool topology"], "Triangle " + T + " 3");
+  EXPECT_EQ(seen["tool Topology data"], "tool_triangles " + T + " 3");
+  EXPECT_EQ(seen["tool geometry"], "XYZ");
+  EXPECT_EQ(seen["tool Geometry data"], "tool_surface_m " + V + " 3");
+  // connectivity, x_m, v_m_s, von_mises_Pa, rho, p, eps_p, body, stress_dev_Pa; the tool's triangles, vertices
+  EXPECT_EQ(n_hdf, 9u + 2u);
+}
+
+// extrude_polygon on convex and non-convex profiles: closed, outward, the prism's surface area; and
+// triangulate_polygon's triangles add up to the polygon's area, each counter-clockwise.
+TEST(Output3d, ExtrudedSurfaceOfConvexAndNonConvexOutlines) {
+  const std::vector<std::pair<std::string, std::vector<double>>> polys = {
+      {"rounded tool profile", tool_outline_3d(0.0, 0.0)},
+      {"sharp tool profile, moved", [] {
+         cc::contact::ToolProfileParams pp;
+         pp.rake_deg = -10.0;
+         const cc::contact::ToolProfile prof(pp);
+         std::vector<double> xy;
+         for (const auto& v : prof.vertices()) xy.insert(xy.end(), {v.x + 0.3, v.y - 0.1});
+         return xy;
+       }()},
+      // a U (comb): reflex corners at vertices 4 and 5; area 5, perimeter 12
+      {"U shape", {0, 0, 3, 0, 3, 2, 2, 2, 2, 1, 1, 1, 1, 2, 0, 2}},
+      // the same U starting on a prong: a fan from vertex 0 would cross the notch (e.g. its triangle
+      // 0, 2, 3 covers (1.5, 1.5), outside the polygon)
+      {"U shape from a prong", {0, 2, 0, 0, 3, 0, 3, 2, 2, 2, 2, 1, 1, 1, 1, 2}},
+      // a square with a notch whose bottom, vertex 0, is reflex
+      {"notched square", {1.0, 0.8, 0.0, 2.0, 0.0, 0.0, 2.0, 0.0, 2.0, 2.0}},
+      // a collinear vertex (1, 0) on the bottom edge
+      {"rectangle with a collinear vertex", {0, 0, 1, 0, 2, 0, 2, 1, 0, 1}},
+  };
+  for (const auto& [name, xy] : polys) {
+    const auto tris = triangulate_polygon(xy);
+    EXPECT_EQ(tris.size(), xy.size() / 2 - 2) << name;
+    double area = 0.0;
+    for (const auto& t : tris) {
+      const double* a = &xy[2 * static_cast<std::size_t>(t[0])];
+      const double* b = &xy[2 * static_cast<std::size_t>(t[1])];
+      const double* c = &xy[2 * static_cast<std::size_t>(t[2])];
+      const double a2 = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+      EXPECT_GT(a2, 0.0) << name << ": a clockwise or degenerate triangle";
+      // each triangle lies inside the polygon (its centroid does; with the area sum: no overlap, no gap)
+      EXPECT_TRUE(inside_polygon(xy, (a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0)) << name;
+      area += 0.5 * a2;
+    }
+    EXPECT_NEAR(area, polygon_area(xy), 1e-12 * polygon_area(xy)) << name;
+    const double w = name.starts_with("U shape") || name.starts_with("notched") || name.starts_with("rect") ? 0.75
+                                                                                                     : 2.5e-4;
+    const ExtrudedSurface s = extrude_polygon(xy, w);
+    expect_closed_outward_prism(s.vertices_m, s.triangles, xy, w, name);
+  }
+  EXPECT_EQ(polygon_area(polys[2].second), 5.0);
+  EXPECT_EQ(polygon_perimeter(polys[2].second), 12.0);
+}
+
+// What the 3-D output refuses, each with a message that names the argument.
+TEST(Output3d, ArgumentChecks) {
+  const auto throws_with = [](auto&& f, const std::string& part) {
+    try {
+      f();
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+      return;
+    }
+    ADD_FAILURE() << "no exception; expected one naming '" << part << "'";
+  };
+  const std::vector<double> square = {0, 0, 1, 0, 1, 1, 0, 1};
+  const std::vector<double> clockwise = {0, 0, 0, 1, 1, 1, 1, 0};
+  const std::vector<double> bow_tie = {0, 0, 1, 1, 1, 0, 0, 1};
+  throws_with([&] { triangulate_polygon(clockwise); }, "counter-clockwise");
+  throws_with([&] { triangulate_polygon(bow_tie); }, "tool outline polygon");
+  throws_with([&] { triangulate_polygon(std::vector<double>{0, 0, 1, 0}); }, "at least 3 vertices");
+  throws_with([&] { triangulate_polygon(std::vector<double>{0, 0, 1, 0, NAN, 1}); }, "not finite");
+  throws_with([&] { extrude_polygon(square, 0.0); }, "half_width_m");
+  throws_with([&] { extrude_polygon(square, std::numeric_limits<double>::infinity()); }, "half_width_m");
+
+  const fs::path dir = test_dir();
+  RunWriter w((dir / "bad.h5").string(), false, false);
+  const Particles P3 = make_lattice_3d(), P2 = make_particles(4);
+  throws_with([&] { w.write_frame(0.0, P3, square, -1e-4); }, "tool_half_width_m");
+  throws_with([&] { w.write_frame(0.0, P3, square, NAN); }, "tool_half_width_m");
+  throws_with([&] { w.write_frame(0.0, P2, square, 1e-4); }, "3-D particles");
+  throws_with([&] { w.write_frame(0.0, P3, {}, 1e-4); }, "a tool outline");
+  throws_with([&] { w.write_frame(0.0, P3, clockwise, 1e-4); }, "counter-clockwise");
+  Particles short_vz = P3;
+  short_vz.vz.pop_back();
+  throws_with([&] { w.write_frame(0.0, short_vz); }, "'vz'");
+  EXPECT_EQ(w.n_frames(), 0u) << "a refused frame writes nothing";
+  // 3D without a half width: the outline alone, drawn as in 2D (closed polyline)
+  EXPECT_EQ(w.write_frame(0.0, P3, square), 0u);
+  throws_with([&] { w.write_frame(1e-6, P2); }, "one run has one dimension");
+  w.close("completed");
+  RunReader r((dir / "bad.h5").string());
+  EXPECT_EQ(r.attribute_long("dimension"), 3);
+  EXPECT_FALSE(r.exists("/frames/0000/tool_surface_m"));
+  EXPECT_EQ(r.shape("/frames/0000/tool_outline_m"), (std::vector<unsigned long long>{4, 2}));
+  const std::string xmf = slurp(dir / "bad.xmf");
+  EXPECT_NE(xmf.find("TopologyType=\"Polyline\""), std::string::npos);
+  EXPECT_EQ(xmf.find("TopologyType=\"Triangle\""), std::string::npos);
 }
