@@ -16,7 +16,9 @@ of the first input), with
 --gif also writes <scene>_comparison.gif: the chips forming, one picture per frame time (the frames of
 all runs at the nearest time), through matplotlib's Pillow writer (Debian python3-pil).
 Files of an unfinished run (status "running") are drawn too; the title says the status when it is not
-"completed". Exit code 2 with a message for unusable input.
+"completed". 3-D runs (x_m with 3 columns, root attribute dimension = 3) are drawn as their middle slice,
+the particles with |z| < dx (dx = the run's dx_m), in the same xy axes; the panel and the figure titles
+say so. Exit code 2 with a message for unusable input.
 """
 import argparse
 import glob
@@ -75,14 +77,36 @@ def label_of(r, several_resolutions):
     return r.label + (" (r%s)" % r.resolution if several_resolutions else "")
 
 
+SLICE_3D = "middle slice |z| < dx"  # what a 3-D run's panel shows (the titles say it)
+
+
 def read_frame(run, index):
-    """Frame arrays (x_m, body, von_mises_Pa, t_s) and the tool outline (K x 2 or None)."""
-    fr = run.frame(index)
-    name = run.frames[index][1]
+    """Frame arrays (x_m as N x 2, body, von_mises_Pa, t_s), the tool outline (K x 2 or None) and
+    "slice_3d" (bool). A 3-D frame (x_m N x 3) is cut to its middle slice: only the particles with
+    |z| < dx are returned, with their x, y."""
+    t, name = run.frames[index]
     with h5py.File(run.path, "r") as fh:
         g = fh["frames"][name]
-        fr["tool_outline_m"] = np.asarray(g["tool_outline_m"][()]) if "tool_outline_m" in g else None
+        three_d = "x_m" in g and g["x_m"].ndim == 2 and g["x_m"].shape[1] == 3
+        if three_d:
+            miss = [f for f in ("body", "von_mises_Pa") if f not in g]
+            if miss:
+                raise ContractError("%s: frame %s lacks %s" % (run.path, name, ", ".join(miss)))
+            x = np.asarray(g["x_m"][()])
+            mid = np.abs(x[:, 2]) < run.dx
+            fr = {"x_m": x[mid, :2], "body": np.asarray(g["body"][()])[mid],
+                  "von_mises_Pa": np.asarray(g["von_mises_Pa"][()])[mid], "t_s": t}
+        tool = np.asarray(g["tool_outline_m"][()]) if "tool_outline_m" in g else None
+    if not three_d:
+        fr = run.frame(index)
+    fr["tool_outline_m"] = tool
+    fr["slice_3d"] = three_d
     return fr
+
+
+def slice_note(fr):
+    """The title addition of a 3-D frame ("" for a 2-D one)."""
+    return " (3D: %s)" % SLICE_3D if fr is not None and fr.get("slice_3d") else ""
 
 
 def moving_average(t, y, width_s):
@@ -166,6 +190,7 @@ def vm_scale(frames):
 
 
 def figure(runs, out_png, ma_us):
+    """Writes the comparison figure of `runs` (one scene) to out_png; returns the figure's title."""
     runs = order(runs)
     several = len({float(r.resolution) for r in runs}) > 1
     colours = colour_of(runs)
@@ -186,7 +211,7 @@ def figure(runs, out_png, ma_us):
             continue
         tint = r.attr("T_interface_max_K")  # thermal runs: the peak tool-chip interface temperature
         heat = "\npeak interface T = %.0f K" % float(tint) if tint is not None and np.isfinite(float(tint)) else ""
-        s = draw_chip(ax, fig, fr, box, r.dx, vmax, label_of(r, several) + t + st + heat)
+        s = draw_chip(ax, fig, fr, box, r.dx, vmax, label_of(r, several) + t + st + slice_note(fr) + heat)
         sc = s if s is not None else sc
         if i == 0:
             ax.set_ylabel("y [mm]")
@@ -217,9 +242,13 @@ def figure(runs, out_png, ma_us):
                   "table mean over the steady window (black bar)" % ma_us, fontsize=9)
     axf.legend(fontsize=8, ncol=min(4, 2 * n + 1), loc="best")
     scene = runs[0].scene
-    fig.suptitle("cutcompare %s: %s" % (scene, ", ".join(label_of(r, several) for r in runs)), fontsize=12)
+    title = "cutcompare %s: %s" % (scene, ", ".join(label_of(r, several) for r in runs))
+    if any(fr is not None and fr["slice_3d"] for fr in last):
+        title += "\n3D runs drawn as their %s" % SLICE_3D
+    fig.suptitle(title, fontsize=12)
     fig.savefig(out_png, dpi=110)
     plt.close(fig)
+    return title
 
 
 def animation(runs, out_gif, fps):
@@ -241,7 +270,8 @@ def animation(runs, out_gif, fps):
             ax.clear()
             i = r.nearest_frame(times[k])
             fr = read_frame(r, i)
-            draw_chip(ax, fig, fr, box, r.dx, vmax, "%s at t = %.3f ms" % (label_of(r, several), fr["t_s"] * 1e3))
+            draw_chip(ax, fig, fr, box, r.dx, vmax,
+                      "%s at t = %.3f ms%s" % (label_of(r, several), fr["t_s"] * 1e3, slice_note(fr)))
         return []
 
     draw(len(times) - 1)

@@ -84,5 +84,74 @@ class FigureTest(unittest.TestCase):
         self.assertEqual(cm.exception.code, 2)
 
 
+def make_3d(path, layers_z_dx=(-1.5, -0.5, 0.5, 1.5), outer_von_mises_pa=1e12):
+    """Turns a synthetic 2-D run file into a 3-D one: every frame's particles repeated in layers at
+    z = layers_z_dx * dx_m, x_m (N x 3) and v_m_s (N x 3); the layers with |z| >= dx get the von Mises value
+    outer_von_mises_pa, so a figure that draws them shows it. Returns {frame: the 2-D x_m}."""
+    xy = {}
+    with h5py.File(path, "a") as f:
+        dx = float(f.attrs["dx_m"])
+        f.attrs["dimension"] = 3
+        for name in f["frames"]:
+            g = f["frames"][name]
+            x2 = np.asarray(g["x_m"][()])
+            n = x2.shape[0]
+            xy[name] = x2
+            for ds in [k for k in g if g[k].shape[:1] == (n,) and k != "x_m"]:
+                a = np.asarray(g[ds][()])
+                del g[ds]
+                if ds == "v_xyz_m_s":
+                    continue
+                if ds == "v_m_s":
+                    a = np.column_stack([a, np.zeros(n)])
+                a = np.concatenate([a] * len(layers_z_dx))
+                if ds == "von_mises_Pa":
+                    for j, zj in enumerate(layers_z_dx):
+                        if abs(zj) >= 1.0:
+                            a[j * n:(j + 1) * n] = outer_von_mises_pa
+                g[ds] = a
+            del g["x_m"]
+            g["x_m"] = np.concatenate([np.column_stack([x2, np.full(n, zj * dx)]) for zj in layers_z_dx])
+    return xy
+
+
+class Figure3dTest(unittest.TestCase):
+    """3-D run files (x_m N x 3): the xy figure draws the middle slice |z| < dx and its titles say so."""
+
+    def setUp(self):
+        self.dir = tempfile.mkdtemp(prefix="cc_plot_runs3d_")
+        self.paths = synth.write_orthogonal(self.dir, frame_times=[0.0, 0.1e-3])
+        self.xy = make_3d(self.paths[0])
+
+    def tearDown(self):
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+    def test_read_frame_keeps_the_middle_slice_only(self):
+        r = Run(self.paths[0])
+        fr = plot_runs.read_frame(r, len(r.frames) - 1)
+        x2 = self.xy[r.frames[-1][1]]
+        self.assertTrue(fr["slice_3d"])
+        # the two layers at z = -dx/2 and +dx/2, as x, y
+        np.testing.assert_array_equal(fr["x_m"], np.concatenate([x2, x2]))
+        self.assertEqual(fr["body"].shape, (2 * x2.shape[0],))
+        self.assertLess(float(np.max(fr["von_mises_Pa"])), 1e12)  # no particle of an outer layer
+        self.assertFalse(plot_runs.read_frame(Run(self.paths[1]), 0)["slice_3d"])  # a 2-D file is as before
+        self.assertEqual(plot_runs.slice_note(fr), " (3D: middle slice |z| < dx)")
+
+    def test_figure_of_a_3d_and_2d_runs_says_slice(self):
+        png = os.path.join(self.dir, "mixed.png")
+        title = plot_runs.figure([Run(p) for p in self.paths], png, 10.0)
+        self.assertIn("3D runs drawn as their middle slice |z| < dx", title)
+        self.assertGreater(os.path.getsize(png), 20000)
+        # the colour scale comes from the slice: the outer layers' 1e12 Pa would flatten it
+        r = Run(self.paths[0])
+        self.assertLess(plot_runs.vm_scale([plot_runs.read_frame(r, len(r.frames) - 1)]), 1e6)
+        title2d = plot_runs.figure([Run(p) for p in self.paths[1:]], os.path.join(self.dir, "two_d.png"), 10.0)
+        self.assertNotIn("3D", title2d)
+        # the command line (PNG and GIF) on the directory with the 3-D file
+        self.assertEqual(plot_runs.main([self.dir, "--gif", "--fps", "2"]), 0)
+        self.assertGreater(os.path.getsize(os.path.join(self.dir, "orthogonal_comparison.png")), 20000)
+
+
 if __name__ == "__main__":
     unittest.main()
