@@ -288,8 +288,8 @@ void RunWriter::check_writable(const std::string& h5_path, bool overwrite) {
   }
 }
 
-RunWriter::RunWriter(const std::string& h5_path, bool overwrite, bool rotational, bool thermal)
-    : rotational_(rotational), thermal_(thermal) {
+RunWriter::RunWriter(const std::string& h5_path, bool overwrite, bool rotational, bool thermal, bool out_of_plane)
+    : out_of_plane_(out_of_plane), rotational_(rotational), thermal_(thermal) {
   check_writable(h5_path, overwrite);
   H5::Exception::dontPrint();
   final_ = final_paths(h5_path);
@@ -301,6 +301,7 @@ RunWriter::RunWriter(const std::string& h5_path, bool overwrite, bool rotational
     force_names_.insert(force_names_.end(), {"Fx_N", "Fy_N", "torque_Nm"});
   }
   if (thermal_) force_names_.insert(force_names_.end(), {"q_tool_W", "T_interface_K", "T_tool_K"});
+  if (out_of_plane_) force_names_.push_back("Fz_N");
   force_buf_.assign(force_names_.size(), {});
 
   guarded(current_.h5, "cannot create HDF5 file", [&] {
@@ -406,16 +407,17 @@ void RunWriter::note_non_finite(std::span<const double> v, const std::string& wh
 }
 
 void RunWriter::append_force(double t_s, double Fc_N, double Ff_N, double Fx_N, double Fy_N,
-                             double torque_Nm, const ThermalSample& heat) {
+                             double torque_Nm, const ThermalSample& heat, double Fz_N) {
   if (!open_) fail_output(current_.h5, "append_force() after close()");
-  // the values in the order of force_names_: t, Fc, Ff, [Fx, Fy, torque], [q_tool, T_interface, T_tool]
-  double all[9];
+  // the values in the order of force_names_: t, Fc, Ff, [Fx, Fy, torque], [q_tool, T_interface, T_tool], [Fz]
+  double all[10];
   std::size_t m = 0;
   for (double v : {t_s, Fc_N, Ff_N}) all[m++] = v;
   if (rotational_)
     for (double v : {Fx_N, Fy_N, torque_Nm}) all[m++] = v;
   if (thermal_)
     for (double v : {heat.q_tool_W, heat.T_interface_K, heat.T_tool_K}) all[m++] = v;
+  if (out_of_plane_) all[m++] = Fz_N;
   for (std::size_t i = 0; i < force_names_.size(); ++i) {
     force_buf_[i].push_back(all[i]);
     // T_interface_K is NaN while no workpiece particle touches the tool (documented), not a blow-up

@@ -11,6 +11,7 @@
 //                       particle_steps_per_s, command_line, every scene parameter (unit in its name).
 //     /force/t_s, /force/Fc_N, /force/Ff_N            1-D double, chunked, unlimited max size
 //     /force/Fx_N, /force/Fy_N, /force/torque_Nm      rotational runs only, same layout
+//     /force/Fz_N                                     3D runs only: the out-of-plane force on the tool [N]
 //     /frames/NNNN/   (4-digit zero-padded snapshot index, attribute t_s [s])
 //       2D (plane strain; the particles have no z):
 //         x_m (N x 2), v_m_s (N x 2), rho_kg_m3, p_Pa, von_mises_Pa, eps_p   double
@@ -143,7 +144,9 @@ class RunWriter {
 
   // Opens the output (see OVERWRITE SAFETY), writes cutcompare_version and status="running" and
   // creates the force datasets (Fx/Fy/torque too when `rotational`).
-  RunWriter(const std::string& h5_path, bool overwrite, bool rotational, bool thermal = false);
+  // out_of_plane (3D runs): /force also holds Fz_N, the tool's out-of-plane force [N].
+  RunWriter(const std::string& h5_path, bool overwrite, bool rotational, bool thermal = false,
+            bool out_of_plane = false);
   RunWriter(const RunWriter&) = delete;
   RunWriter& operator=(const RunWriter&) = delete;
   // Closes with status "interrupted" if close() was not called; never throws.
@@ -167,7 +170,7 @@ class RunWriter {
   // Thermal runs (constructed with `thermal`) also store the ThermalSample.
   using ThermalSample = cc::drivers::ThermalSample;
   void append_force(double t_s, double Fc_N, double Ff_N, double Fx_N = 0.0, double Fy_N = 0.0,
-                    double torque_Nm = 0.0, const ThermalSample& heat = {});
+                    double torque_Nm = 0.0, const ThermalSample& heat = {}, double Fz_N = 0.0);
 
   // Writes snapshot /frames/NNNN of all particles at time t_s, flushes, rewrites the XDMF.
   // Returns the frame index NNNN.
@@ -222,6 +225,7 @@ class RunWriter {
   void write_root_string(const std::string& name, const std::string& value);
 
   Paths final_, current_;
+  bool out_of_plane_ = false;
   bool staged_ = false, rotational_ = false, thermal_ = false, open_ = false;
   std::string stored_status_;
   std::unique_ptr<H5::H5File> file_;

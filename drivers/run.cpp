@@ -422,7 +422,8 @@ Simulation::Simulation(const Options& opt, const PlannedRun& plan)
 }
 
 void Simulation::open_output() {
-  out_ = std::make_unique<RunWriter>(plan_.out_path, opt_.overwrite, scene_.model->force_xy_torque, thermal());
+  out_ = std::make_unique<RunWriter>(plan_.out_path, opt_.overwrite, scene_.model->force_xy_torque, thermal(),
+                                     scene_.dimension == 3);
   write_setup_attributes(*out_, opt_, plan_, scene_, *solver_, tb_);
   if (restarted_) {
     out_->set_attribute("restarted_from", opt_.restart_path);
@@ -459,7 +460,8 @@ void Simulation::write_frame() {
   // continuity update of the step leaves a density there that no step uses
   solver_->apply_tool_particle_state();
   const auto& p = solver_->particles();
-  out_->write_frame(solver_->time(), p, tb_.tool->outline_m());  // incl. T_K, damage where the model has them
+  // incl. T_K, damage where the model has them; 3D: the tool as the outline extruded over its half width
+  out_->write_frame(solver_->time(), p, tb_.tool->outline_m(), scene_.dimension == 3 ? scene_.tool_half_width_m : 0.0);
 }
 
 // Restart file <stem>.restart of the state after the last step (see checkpoint.hpp).
@@ -481,7 +483,8 @@ void Simulation::record_sample(double t) {
   const cc::sph::Tool& tool = *tb_.tool;
   const RunWriter::ThermalSample heat{tool.heat_into_tool() * scene_.width_m, tool.interface_temperature(),
                                       tool.tool_temperature()};
-  out_->append_force(t, acc.fc / n, acc.ff / n, acc.fx / n, acc.fy / n, acc.mz / n, heat);
+  out_->append_force(t, acc.fc / n, acc.ff / n, acc.fx / n, acc.fy / n, acc.mz / n, heat, acc.fz / n);
+  if (scene_.dimension == 3) f.Fz_N.push_back(acc.fz / n);
   if (thermal()) {
     f.q_tool_W.push_back(heat.q_tool_W);
     f.T_interface_K.push_back(heat.T_interface_K);
@@ -507,6 +510,7 @@ void Simulation::after_step() {
   scene_.directions(t, ecx, ecy, efx, efy);
   const double Fx = tb_.tool->force_x(), Fy = tb_.tool->force_y();
   state_.acc.add(-(Fx * ecx + Fy * ecy) * b, (Fx * efx + Fy * efy) * b, Fx * b, Fy * b, tb_.tool->torque() * b);
+  state_.acc.fz += tb_.tool->force_z();  // 3D: the out-of-plane total [N] (0 in 2D)
   state_.max_penetration_m = std::max(state_.max_penetration_m, tb_.tool->diagnostics().max_penetration_m);
   const bool last = t >= scene_.t_end_s - t_eps_;
   if (t >= state_.next_sample_s - t_eps_ || last) record_sample(t);
@@ -655,6 +659,10 @@ RunResult Simulation::finish() {
   set_if_finite(out, "Ff_mean_N_per_mm", row.Ff_mean_N / b_mm);
   set_if_finite(out, "Fc_ci95_N_per_mm", row.Fc_ci95_N / b_mm);
   set_if_finite(out, "Ff_ci95_N_per_mm", row.Ff_ci95_N / b_mm);
+  if (scene_.dimension == 3) {
+    const SeriesStats sz = steady_stats(state_.series.t_s, state_.series.Fz_N, scene_.t_window0_s, scene_.t_window1_s);
+    set_if_finite(out, "Fz_mean_N", sz.mean);
+  }
   if (scene_.dimension == 3 && !scene_.periodic_z && code_ == kExitCompleted)
     set_if_finite(out, "side_flow_m", side_flow_m(p, scene_));
   if (thermal()) write_heat_results(out, row);
