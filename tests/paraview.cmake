@@ -9,8 +9,8 @@ set_tests_properties(paraview_readers PROPERTIES LABELS "paraview" TIMEOUT 600 P
                      SKIP_RETURN_CODE 77)
 # issue 33: the 3-D output (3 x 4 x 5 lattice, six-component stress, extruded tool as a triangle surface),
 # written by the GoogleTest Output3d.FrameLayoutValuesUnitsAndToolSurface into the script's directory and read
-# with the same four readers; skipped (77) without pvpython, like the test above.
+# with the same four readers, and two real 3D driver runs (SPH.NO.F, FE); skipped (77) without pvpython.
 add_test(NAME paraview_readers_3d
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/paraview/test_paraview_readers_3d.py
-                 --writer $<TARGET_FILE:drivers_test_output>)
+                 --writer $<TARGET_FILE:drivers_test_output> --driver $<TARGET_FILE:cutcompare>)
 set_tests_properties(paraview_readers_3d PROPERTIES LABELS "paraview" TIMEOUT 300 SKIP_RETURN_CODE 77)

@@ -15,6 +15,10 @@ OpenDataFile's default choice; pv_dump.py, no rendering) must give, in every fra
     the order of the dataset's "components" attribute;
   * the tool block: the 2K tool_surface_m vertices and 4K - 4 triangles (VTK_TRIANGLE, 3 points each) whose
     point ids are tool_triangles.
+With --driver, the same readers also open a real 3D run of the driver (orthogonal SPH.NO.F and FE CF 0.17,
+--dimension 3, resolution 4, a few microseconds, 2 frames): points = x_m (N x 3, z spread over the slab),
+stress_dev_Pa with 6 components equal to the stored columns, and the tool as 4K - 4 triangles over the 2K
+tool_surface_m vertices.
 Exit code 77 (CTest SKIP_RETURN_CODE) with the reason when pvpython is not installed.
 """
 import argparse
@@ -118,9 +122,60 @@ def check_reader(reader, d, frames):
               "%s: the tool triangles' point ids differ from tool_triangles" % where)
 
 
+DRIVER_CASES = [
+    ("ortho3d_sph", ["--dimension", "3", "--tool", "sph", "--resolution", "4", "--t-end-ms", "0.004"]),
+    ("ortho3d_fem", ["--dimension", "3", "--tool", "fem", "--cf", "0.17", "--resolution", "4", "--t-end-ms", "0.004"]),
+]
+
+
+def check_driver_reader(tag, reader, d, frames):
+    times = d["times"]
+    check(len(times) == len(frames), "%s %s: %d time steps, the file has %d frames" % (tag, reader, len(times), len(frames)))
+    for k, fr in enumerate(frames):
+        where = "%s %s step %d" % (tag, reader, k)
+        x = fr["x_m"]
+        n = x.shape[0]
+        pts = d["%d/particles/points" % k]
+        check(x.shape[1] == 3 and pts.shape == (n, 3) and np.array_equal(pts, x), "%s: points differ from x_m" % where)
+        check(np.ptp(pts[:, 2]) > 0, "%s: the particles do not spread in z" % where)
+        st = d.get("%d/particles/array/stress_dev_Pa" % k)
+        check(st is not None and st.shape == (n, 6) and np.array_equal(st, fr["stress_dev_Pa"]),
+              "%s: stress_dev_Pa missing or differs from h5py's" % where)
+        tools = [key[len("%d/" % k):-len("/points")] for key in d
+                 if key.startswith("%d/tool" % k) and key.endswith("/points")]
+        check(len(tools) == 1, "%s: %d tool blocks, expected 1" % (where, len(tools)))
+        kk = fr["tool_outline_m"].shape[0]
+        check(np.array_equal(d["%d/%s/points" % (k, tools[0])], fr["tool_surface_m"]) and
+              int(d["%d/%s/n_cells" % (k, tools[0])]) == 4 * kk - 4 and
+              np.all(d["%d/%s/cell_types" % (k, tools[0])] == VTK_TRIANGLE),
+              "%s: the tool is not the %d triangles over tool_surface_m" % (where, 4 * kk - 4))
+
+
+def run_driver_cases(driver, pvpython, work):
+    for tag, args in DRIVER_CASES:
+        h5 = os.path.join(work, tag + ".h5")
+        p = subprocess.run([driver] + args + ["--frames", "2", "--threads", "2", "--quiet", "--out", h5],
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        check(p.returncode == 0, "%s: the driver failed (exit %d):\n%s" % (tag, p.returncode, p.stdout[-3000:]))
+        with h5py.File(h5, "r") as f:
+            check(int(f.attrs["dimension"]) == 3, "%s: root attribute dimension is not 3" % tag)
+            frames = [{"t_s": float(f["frames"][g].attrs["t_s"]), **{k: np.asarray(f["frames"][g][k][()]) for k in f["frames"][g]}}
+                      for g in sorted(f["frames"])]
+        for reader in READERS:
+            npz = os.path.join(work, "%s_%s.npz" % (tag, reader))
+            p = subprocess.run([pvpython, os.path.join(HERE, "pv_dump.py"), reader, h5[:-3] + ".xmf", npz],
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+            check(p.returncode == 0 and os.path.exists(npz),
+                  "%s %s: pvpython failed (exit %d):\n%s" % (tag, reader, p.returncode, p.stdout[-3000:]))
+            with np.load(npz) as d:
+                check_driver_reader(tag, reader, {k: d[k] for k in d.files}, frames)
+            print("ok: %s %s (%d frames, %d particles)" % (tag, reader, len(frames), frames[0]["x_m"].shape[0]))
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--writer", required=True, help="the GoogleTest binary with %s" % GTEST)
+    ap.add_argument("--driver", help="the cutcompare driver: also read its 3D runs")
     ap.add_argument("--pvpython", default=shutil.which("pvpython"))
     ap.add_argument("--keep", help="directory to keep the outputs in (default: a temporary one)")
     a = ap.parse_args()
@@ -150,6 +205,8 @@ def main():
             print("ok: lattice3d %s (%d frames, %d particles, stress 6 components, tool %d points / %d triangles)" %
                   (reader, len(frames), frames[0]["x_m"].shape[0], frames[0]["tool_surface_m"].shape[0],
                    frames[0]["tool_triangles"].shape[0]))
+        if a.driver:
+            run_driver_cases(a.driver, a.pvpython, work)
     except Failure as e:
         print("FAIL: %s" % e)
         return 1
