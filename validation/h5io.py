@@ -9,7 +9,7 @@ Contract (one file per run):
     radial_depth_mm, tool_radius_mm, ...);
   /force/t_s, /force/Fc_N, /force/Ff_N (full width, N); rotational also /force/Fx_N, /force/Fy_N,
     /force/torque_Nm;
-  /frames/NNNN/ with x_m (N x 2), v_m_s (N x 2), rho_kg_m3, p_Pa, von_mises_Pa, eps_p, body
+  /frames/NNNN/ with x_m (N x 2; N x 3 in 3D), v_m_s (N x 2; N x 3), rho_kg_m3, p_Pa, von_mises_Pa, eps_p, body
     (0 workpiece, 1 fixed, 2 tool), T_K and damage where the material model has them, and attributes
     t_s and particle_fields (the comma-separated names of the frame's per-particle datasets, written
     from the driver's particle-field table, sph/particle_fields.hpp; each dataset has a `units` attribute).
@@ -161,8 +161,9 @@ class Run:
             out = {k: np.asarray(g[k][()]) for k in g if k in names}
         out["t_s"] = t
         x = out["x_m"]
-        if x.ndim != 2 or x.shape[1] != 2:
-            raise ContractError("%s: frame %s x_m must be N x 2, is %s" % (self.path, name, x.shape))
+        dim = int(self.attrs.get("dimension", 2))  # 3D runs (--dimension 3): x_m and v_m_s are N x 3
+        if x.ndim != 2 or x.shape[1] != dim:
+            raise ContractError("%s: frame %s x_m must be N x %d (dimension %d), is %s" % (self.path, name, dim, dim, x.shape))
         return out
 
     def nearest_frame(self, t_s, tol_s=None):
