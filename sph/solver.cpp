@@ -103,7 +103,7 @@ void Solver::initialize() {
     Field().swap(tool_share_);
   const std::size_t lanes = NeighbourList::kClusterLanes;
   if (cfg_.pair_list == PairList::Cluster && cfg_.skip_clusters_outside_support) {
-    cluster_box_.assign(4 * ((n + lanes - 1) / lanes), 0.0);
+    cluster_box_.assign((three_d_ ? 6 : 4) * ((n + lanes - 1) / lanes), 0.0);
     cluster_skips_.assign(n, 0);
   } else {
     Field().swap(cluster_box_);

@@ -247,12 +247,12 @@ class Solver {
   struct PairView;  // what the pair loops read and write (sph/solver_pairs.cpp)
   PairView pair_view();
   // R: the scalar type of the pair terms (double, or float for Precision::Mixed); the sums stay double
-  template <class R, class K, bool AsN4, bool Corr, bool Heat> void pair_loop(const K& kern);
+  // Dim: 2 or 3 (the gathers are one code for both dimensions; the half list is 2D only)
+  template <class R, class K, bool AsN4, bool Corr, bool Heat, int Dim> void pair_loop(const K& kern);
   template <class R, class K, bool AsN4, bool Corr, bool Heat> void pair_loop_half(const K& kern);
-  template <class R, class K, bool AsN4, bool Corr, bool Heat> void pair_loop_cluster(const K& kern);
+  template <class R, class K, bool AsN4, bool Corr, bool Heat, int Dim> void pair_loop_cluster(const K& kern);
   void dispatch_pair_loop();
-  // 3D: the gather over the full list (sph/solver_pairs.cpp), and the z parts of the passes
-  template <class K, bool AsN4> void pair_loop_3d(const K& kern);
+  // 3D: the z parts of the passes
   void predictor_pass_z(long i0, long i1);
   bool prepare_pass_3d(long i0, long i1);
   void corrector_3d();
@@ -337,7 +337,7 @@ class Solver {
                                                        //   (double, so the pair loops load no bytes)
   std::vector<int> nnb_;
   Field tool_share_;  // gradient correction with tool particles: sum over tool neighbours of V_j W_ij [-]; else empty
-  Field cluster_box_;  // cluster list: per cluster of kClusterLanes particles x_min, x_max, y_min, y_max [m]
+  Field cluster_box_;  // cluster list: per cluster of kClusterLanes particles x_min, x_max, y_min, y_max (3D: z_min, z_max) [m]
   std::vector<std::uint32_t> cluster_skips_;  // cluster list: clusters of i's row the last pair loop skipped
   // heat (thermal modes only, else empty): 1/(m c) per particle, plastic heat of the step [J/m], T^n
   // (conduction), and the fixed conduction pairs between rigid tool particles (i, j, V_i V_j k_ij F r^2/(r^2+eta^2))

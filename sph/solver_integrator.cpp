@@ -272,7 +272,8 @@ bool Solver::predict_and_prepare() {
 }
 
 // Each cluster's bounding box (NeighbourList::build_clusters' clusters: kClusterLanes consecutive
-// particles; the last may be shorter), for the pair loop's skip test (cluster_outside_support).
+// particles; the last may be shorter), for the pair loop's skip test (cluster_outside_support):
+// x_min, x_max, y_min, y_max, and in 3D z_min, z_max.
 void Solver::cluster_boxes(long i0, long i1) {
   const long lanes = static_cast<long>(NeighbourList::kClusterLanes), n = static_cast<long>(p_.size());
   assert(i0 % lanes == 0 && (i1 % lanes == 0 || i1 == n));
@@ -287,11 +288,21 @@ void Solver::cluster_boxes(long i0, long i1) {
       y0 = std::min(y0, Y[j]);
       y1 = std::max(y1, Y[j]);
     }
-    double* box = cluster_box_.data() + 4 * c;
+    double* box = cluster_box_.data() + (three_d_ ? 6 : 4) * c;
     box[0] = x0;
     box[1] = x1;
     box[2] = y0;
     box[3] = y1;
+    if (three_d_) {
+      const double* __restrict Z = p_.z.data();
+      double z0 = Z[j0], z1 = Z[j0];
+      for (long j = j0 + 1; j < j1; ++j) {
+        z0 = std::min(z0, Z[j]);
+        z1 = std::max(z1, Z[j]);
+      }
+      box[4] = z0;
+      box[5] = z1;
+    }
   }
 }
 
