@@ -78,7 +78,7 @@ void Solver::initialize() {
   const std::size_t n = p_.size();
   if (three_d_) {
     if (p_.z.size() != n) throw std::invalid_argument("solver: a 3D solver needs every particle added with z");
-    const char* refused = cfg_.pair_list != PairList::Full       ? "a pair list other than full"
+    const char* refused = cfg_.pair_list == PairList::Half       ? "the half pair list"
                           : cfg_.precision != Precision::Double  ? "--precision mixed"
                           : cfg_.gradient_correction             ? "the gradient correction"
                           : heat_                                ? "a thermal mode or the Johnson-Cook material"
@@ -213,7 +213,8 @@ void Solver::build_neighbour_list_at_saved_positions() {
     pair_acc_.assign(nq * pair_blocks_.stride(), 0.0);  // slots must start at 0 (the merge clears them)
     tool_rows_.invalidate();  // out of date: wall_neighbours() builds them when a tool asks
   } else if (cfg_.pair_list == PairList::Cluster) {
-    nlist_.build_clusters(grid_, xb_.data(), yb_.data(), p_.size(), radius, tool_pair);
+    if (three_d_) nlist_.build_clusters(grid_, xb_.data(), yb_.data(), zb_.data(), p_.size(), radius, tool_pair);
+    else nlist_.build_clusters(grid_, xb_.data(), yb_.data(), p_.size(), radius, tool_pair);
     tool_rows_.invalidate();
   } else if (three_d_) {
     nlist_.build(grid_, xb_.data(), yb_.data(), zb_.data(), p_.size(), radius, tool_pair);
@@ -235,6 +236,9 @@ const NeighbourList& Solver::wall_neighbours() {
     const IsTool is_tool{p_.body.data()};
     if (cfg_.pair_list == PairList::Half)
       tool_rows_.build_full_rows(nlist_, is_tool);
+    else if (three_d_)
+      tool_rows_.build_rows(grid_, xb_.data(), yb_.data(), zb_.data(), p_.size(), list_radius(), is_tool,
+                            ToolToolPair{p_.body.data()});
     else
       tool_rows_.build_rows(grid_, xb_.data(), yb_.data(), p_.size(), list_radius(), is_tool,
                             ToolToolPair{p_.body.data()});

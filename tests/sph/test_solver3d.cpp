@@ -1,8 +1,8 @@
-// The solver in 3D (issue 33, docs/numerics.md §11; the full pair list, EPP, no tools so far): an isolated
-// block conserves momentum to round-off and energy to the integrator's error, a rigid translation creates
-// no stress, a smooth mode rings at the elastic speed, the result does not depend on the thread count, and
-// what 3D does not support yet is refused with its name. Each test says its tolerance and the mutation
-// checked against it.
+// The solver in 3D (issue 33, docs/numerics.md §11; the cluster and full pair lists, EPP, no tools so far):
+// an isolated block conserves momentum to round-off and energy to the integrator's error, a rigid
+// translation creates no stress, the result does not depend on the thread count (each on both lists), the
+// cluster list gives the full list's rates to round-off, and what 3D does not support yet is refused with
+// its name. Each test says its tolerance and the mutation checked against it.
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -24,9 +24,9 @@ using namespace cc::sph;
 namespace {
 constexpr double kDx = 1e-4;
 
-SolverConfig config3d() {
+SolverConfig config3d(PairList list = PairList::Cluster) {
   SolverConfig cfg;
-  cfg.pair_list = PairList::Full;
+  cfg.pair_list = list;
   cfg.xsph_eps = 0.0;
   return cfg;
 }
@@ -48,6 +48,10 @@ std::unique_ptr<Solver> block_solver(const SolverConfig& cfg, int nx, int ny, in
   return s;
 }
 
+// The tests that hold for every pair list the 3D solver supports run on each (Solver3D/Solver3DList.*/Cluster
+// and .../Full).
+class Solver3DList : public ::testing::TestWithParam<PairList> {};
+
 void momentum(const Particles& p, double& px, double& py, double& pz) {
   px = py = pz = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -61,8 +65,8 @@ void momentum(const Particles& p, double& px, double& py, double& pz) {
 // An isolated 8 x 8 x 8 block with a drift and a random velocity field of +-2 m/s (it rings and dissipates
 // through the AV): sum m v stays constant to 1e-12 of sum m |v| over 200 steps (antisymmetric pair forces:
 // round-off only). Checked: with the j side's S_xz taken as i's in the pair tensor the drift is 0.069.
-TEST(Solver3D, IsolatedBlockMomentum) {
-  auto s_ptr = block_solver(config3d(), 8, 8, 8);
+TEST_P(Solver3DList, IsolatedBlockMomentum) {
+  auto s_ptr = block_solver(config3d(GetParam()), 8, 8, 8);
   Solver& s = *s_ptr;
   auto& p = s.particles();
   std::mt19937_64 rng(3);
@@ -100,10 +104,10 @@ TEST(Solver3D, IsolatedBlockMomentum) {
 // smaller at CFL 0.15 (a term missing from the budget would not fall with dt). The kinetic energy falls
 // below 10 % of its start (a quarter period of the bar mode: the elastic response stores it).
 // Checked: with v_z left out of the budget's kinetic energy (a 2D sum in 3D) the error is 0.034 at both CFLs.
-TEST(Solver3D, IsolatedBarEnergy) {
+TEST_P(Solver3DList, IsolatedBarEnergy) {
   double err[2] = {0, 0};
   for (int c = 0; c < 2; ++c) {
-    SolverConfig cfg = config3d();
+    SolverConfig cfg = config3d(GetParam());
     cfg.cfl = c == 0 ? 0.3 : 0.15;
     auto s_ptr = block_solver(cfg, 16, 5, 5);
     Solver& s = *s_ptr;
@@ -133,8 +137,8 @@ TEST(Solver3D, IsolatedBarEnergy) {
 // no acceleration arise, and each particle moves by v t (to 1e-15 m: 100 half-step drifts, each rounding a
 // coordinate of ~1e-3 m at 1e-16 relative).
 // Checked: with v_x of j in place of its v_z in the relative velocity, the stress reaches 2.3e7 Pa in 50 steps.
-TEST(Solver3D, RigidTranslationCreatesNoStress) {
-  auto s_ptr = block_solver(config3d(), 6, 6, 6);
+TEST_P(Solver3DList, RigidTranslationCreatesNoStress) {
+  auto s_ptr = block_solver(config3d(GetParam()), 6, 6, 6);
   Solver& s = *s_ptr;
   auto& p = s.particles();
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -159,13 +163,15 @@ TEST(Solver3D, RigidTranslationCreatesNoStress) {
   EXPECT_GT(3.0 * s.time(), 1e3 * 1e-15) << "the block must have moved well beyond the tolerance";
 }
 
-// 1 and 2 threads give the same bits (each particle gathers its own sums in list order; the budget blocks
-// are added in block order).
-TEST(Solver3D, ThreadCountDeterminism) {
+// 1 and 2 threads give the same bits (each particle gathers its own sums in list order, the cluster list's
+// lanes added in lane order; the budget blocks are added in block order).
+// Checked (cluster list): with the lanes of pair_loop_cluster added starting at lane omp_get_thread_num()
+// (an order that depends on the thread) the bytes differ.
+TEST_P(Solver3DList, ThreadCountDeterminism) {
   std::vector<double> out[2];
   for (int threads : {1, 2}) {
     const cc::test::Threads use(threads);
-    auto s_ptr = block_solver(config3d(), 7, 6, 5);
+    auto s_ptr = block_solver(config3d(GetParam()), 7, 6, 5);
   Solver& s = *s_ptr;
     auto& p = s.particles();
     std::mt19937_64 rng(9);
@@ -188,14 +194,14 @@ TEST(Solver3D, ThreadCountDeterminism) {
 // What 3D does not support yet is refused by initialize() with its name, and a 2D solver refuses 3D particles.
 TEST(Solver3D, RefusesWhatItDoesNotSupport) {
   SolverConfig cfg = config3d();
-  cfg.pair_list = PairList::Cluster;
+  cfg.pair_list = PairList::Half;
   auto a_ptr = block_solver(cfg, 3, 3, 3);
   Solver& a = *a_ptr;
   try {
     a.initialize();
-    FAIL() << "the cluster list in 3D must be refused";
+    FAIL() << "the half list in 3D must be refused";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("pair list"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("half pair list"), std::string::npos) << e.what();
   }
   cfg = config3d();
   cfg.gradient_correction = true;
@@ -206,4 +212,103 @@ TEST(Solver3D, RefusesWhatItDoesNotSupport) {
   Solver c(config3d(), mat, kDx, 0, 1e-3, 0, 1e-3);
   c.particles().add(1e-4, 1e-4, 1e-4, 1e-8, mat.rho0, Body::Workpiece);
   EXPECT_THROW(c.initialize(), std::invalid_argument);
+}
+
+INSTANTIATE_TEST_SUITE_P(Solver3D, Solver3DList, ::testing::Values(PairList::Cluster, PairList::Full),
+                         [](const ::testing::TestParamInfo<PairList>& i) {
+                           return std::string(i.param == PairList::Cluster ? "Cluster" : "Full");
+                         });
+
+// The cluster list (with its bounding-box skip) gives the full list's rates to round-off: one step from a
+// jittered 7 x 6 x 5 block (+-0.2 dx, one face of fixed particles) with random velocities (+-3 m/s), densities
+// (+-0.2 %) and all six deviatoric components (+-30 MPa, below the yield stress), XSPH and the artificial
+// stress on. Both lists evaluate the same pair terms (add_pair_terms) on the same pairs (beyond 2h and
+// outside a skipped box the terms are exact zeros); only the order of the ~110 terms of each sum differs
+// (the full list's simd partial sums, the cluster lanes' sums added in lane order). Two orders of N terms
+// differ by at most 2 (N - 1) 2^-53 sum_j |t_j| = 2.4e-14 sum_j |t_j|; the tolerance is 1e-12 of the largest
+// |rate| over the block (the observed difference is printed), i.e. it allows sum_j |t_j| up to 40 times the
+// largest rate. The stresses S^n + dt dS/dt after the step: 1e-12 of the largest increment dt |dS/dt| plus
+// the rounding of the sum, 4 ulp of the largest |S|; the positions (which carry the XSPH correction) 4 ulp.
+// Checked: with the 3D cluster boxes written at the 2D stride (kBoxSize<3> = 4 in sph/solver_pairs.cpp, so
+// a box is the neighbour's x and y bounds) the cluster list skips clusters inside the support and a_x, a_z
+// differ by 0.3-1 of the largest rate; with Solver::cluster_boxes leaving z_min, z_max at 0 the same.
+TEST(Solver3D, ClusterRatesEqualFullRates) {
+  struct Out {
+    Field ax, ay, az, drho, de, xsx, s[6], s0[6];
+  };
+  Out out[2];
+  const PairList lists[2] = {PairList::Full, PairList::Cluster};
+  for (int c = 0; c < 2; ++c) {
+    SolverConfig cfg = config3d(lists[c]);
+    cfg.xsph_eps = 0.5;
+    const ElasticPlastic mat;
+    const int nx = 7, ny = 6, nz = 5;
+    Solver s(cfg, mat, kDx, -10 * kDx, (nx + 10) * kDx, -10 * kDx, (ny + 10) * kDx, -10 * kDx, (nz + 10) * kDx);
+    Particles& p = s.particles();
+    std::mt19937_64 rng(33);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int k = 0; k < nz; ++k)
+      for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+          const double rho = mat.rho0 * (1.0 + 2e-3 * u(rng));
+          const std::size_t q = p.add((i + 0.5 + 0.2 * u(rng)) * kDx, (j + 0.5 + 0.2 * u(rng)) * kDx,
+                                      (k + 0.5 + 0.2 * u(rng)) * kDx, rho * kDx * kDx * kDx, rho,
+                                      i == 0 ? Body::Fixed : Body::Workpiece);
+          p.vx[q] = 3.0 * u(rng);
+          p.vy[q] = 3.0 * u(rng);
+          p.vz[q] = 3.0 * u(rng);
+          p.sxx[q] = 3e7 * u(rng);
+          p.syy[q] = 3e7 * u(rng);
+          p.szz[q] = -(p.sxx[q] + p.syy[q]);
+          p.sxy[q] = 3e7 * u(rng);
+          p.sxz[q] = 3e7 * u(rng);
+          p.syz[q] = 3e7 * u(rng);
+        }
+    Out& o = out[c];
+    const Field* st[6] = {&p.sxx, &p.syy, &p.szz, &p.sxy, &p.sxz, &p.syz};
+    for (int k = 0; k < 6; ++k) o.s0[k] = *st[k];
+    s.initialize();
+    s.step();
+    o.ax = p.ax;
+    o.ay = p.ay;
+    o.az = p.az;
+    o.drho = p.drho;
+    o.de = p.de;
+    o.xsx = p.x;  // the positions carry the XSPH correction of the step
+    for (int k = 0; k < 6; ++k) o.s[k] = *st[k];
+    if (c == 1) {
+      EXPECT_GT(s.cluster_skip_fraction(), 0.0) << "the test must exercise the box skip";
+    }
+  }
+  const auto worst = [](const Field& a, const Field& b, double& scale) {
+    double d = 0;
+    scale = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      d = std::max(d, std::abs(a[i] - b[i]));
+      scale = std::max(scale, std::abs(a[i]));
+    }
+    return d;
+  };
+  const char* names[5] = {"ax", "ay", "az", "drho", "de"};
+  const Field* fa[5] = {&out[0].ax, &out[0].ay, &out[0].az, &out[0].drho, &out[0].de};
+  const Field* fb[5] = {&out[1].ax, &out[1].ay, &out[1].az, &out[1].drho, &out[1].de};
+  for (int k = 0; k < 5; ++k) {
+    double scale = 0;
+    const double d = worst(*fa[k], *fb[k], scale);
+    std::printf("3D cluster vs full: %-4s max |diff| %.3g of the largest |rate| %.3g\n", names[k], d / scale, scale);
+    ASSERT_GT(scale, 0.0) << names[k];
+    EXPECT_LE(d, 1e-12 * scale) << names[k];
+  }
+  double scale = 0;
+  const double dxs = worst(out[0].xsx, out[1].xsx, scale);
+  EXPECT_LE(dxs, 4 * std::ldexp(1.0, -52) * scale) << "positions after the step (XSPH)";
+  for (int k = 0; k < 6; ++k) {
+    double smax = 0, inc = 0;
+    const double d = worst(out[0].s[k], out[1].s[k], smax);
+    for (std::size_t i = 0; i < out[0].s[k].size(); ++i) inc = std::max(inc, std::abs(out[0].s[k][i] - out[0].s0[k][i]));
+    std::printf("3D cluster vs full: S component %d max |diff| %.3g Pa (largest increment %.3g Pa, |S| <= %.3g Pa)\n",
+                k, d, inc, smax);
+    ASSERT_GT(inc, 0.0) << "stress component " << k;
+    EXPECT_LE(d, 1e-12 * inc + 4 * std::ldexp(1.0, -52) * smax) << "stress component " << k;
+  }
 }
