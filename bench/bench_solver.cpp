@@ -111,15 +111,15 @@ void BM_SolverStep(benchmark::State& state) {
 }
 
 // 3D (issue 33): a cube of side n (Arg 0: 22 -> 10 648 particles, 46 -> 97 336) of elastic-plastic aluminium
-// with a random velocity field of +-5 m/s and one face held by three layers of fixed particles, on the full
-// pair list in double (what the 3D solver supports so far; no tool: 3D tools are not built); Arg 1: threads.
+// with a random velocity field of +-5 m/s and one face held by three layers of fixed particles, in double
+// (no tool: 3D tools are not built); Arg 1: threads; Arg 2: the pair list (1: cluster, the default; 0: full).
 // The same counters as above.
 void BM_SolverStep3D(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   omp_set_num_threads(static_cast<int>(state.range(1)));
   const ElasticPlastic mat;
   SolverConfig cfg;
-  cfg.pair_list = PairList::Full;
+  cfg.pair_list = state.range(2) != 0 ? PairList::Cluster : PairList::Full;
   cfg.xsph_eps = 0.5;
   const double dx = 1e-5, L = n * dx;
   Solver s(cfg, mat, dx, -10 * dx, L + 10 * dx, -10 * dx, L + 10 * dx, -10 * dx, L + 10 * dx);
@@ -169,8 +169,8 @@ BENCHMARK(BM_SolverStep)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_SolverStep3D)
-    ->ArgsProduct({{22, 46}, {1, 2}})
-    ->ArgNames({"side", "threads"})
+    ->ArgsProduct({{22, 46}, {1, 2}, {1, 0}})
+    ->ArgNames({"side", "threads", "cluster"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
