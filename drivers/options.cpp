@@ -588,7 +588,6 @@ void resolve_defaults(const std::map<std::string, Given>& given, Options& o, std
 void resolve_dimension(const std::map<std::string, Given>& given, Options& o) {
   if (o.dimension != 3) return;
   if (!o.resolution_given) o.resolution = kThreeDResolution;
-  if (given.find("pair-list") == given.end()) o.pair_list = cc::sph::PairList::Full;  // the 3D solver's list
   const auto refuse = [&](const std::string& what, const std::string& why) {
     const auto it = given.find(what);
     fail((it != given.end() ? it->second.where : "--" + what) + " cannot be combined with --dimension 3 (" + why + ")");
@@ -597,7 +596,7 @@ void resolve_dimension(const std::map<std::string, Given>& given, Options& o) {
   if (o.material != cc::sph::MaterialModel::ElasticPerfectlyPlastic) refuse("material", not_yet);
   if (o.thermal != cc::sph::ThermalMode::Off) refuse("thermal", not_yet);
   if (o.gradient_correction) refuse("gradient-correction", not_yet);
-  if (o.pair_list != cc::sph::PairList::Full) refuse("pair-list", "3D runs the full list so far");
+  if (o.pair_list == cc::sph::PairList::Half) refuse("pair-list", "the half list is not built in 3D; cluster or full");
   if (o.precision != cc::sph::Precision::Double) refuse("precision", not_yet);
   if (!o.restart_path.empty()) refuse("restart", "no restart in 3D yet");
   if (o.checkpoint_every_ms > 0) refuse("checkpoint-every-ms", "no restart in 3D yet");

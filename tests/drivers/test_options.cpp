@@ -709,7 +709,7 @@ TEST_F(OptionsTest, ThreeDDefaultsAndRefusals) {
   ASSERT_EQ(d3.action, Action::Run) << d3.message;
   EXPECT_EQ(d3.options.resolution, cc::drivers::kThreeDResolution);
   EXPECT_DOUBLE_EQ(d3.options.width_mm, cc::drivers::kThreeDWidthOverFeed * d3.options.feed_mm);
-  EXPECT_EQ(d3.options.pair_list, cc::sph::PairList::Full);
+  EXPECT_EQ(d3.options.pair_list, cc::sph::PairList::Cluster);
   const ParseResult given = parse({"--dimension", "3", "--resolution", "8", "--width-mm", "4"});
   ASSERT_EQ(given.action, Action::Run) << given.message;
   EXPECT_EQ(given.options.resolution, 8);

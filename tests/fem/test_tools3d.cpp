@@ -142,9 +142,11 @@ SolverConfig config3d() {
 
 // A free nx x ny x nz block of workpiece particles (no fixed ones) with its lower face at y0, spacing kDx,
 // z centred on 0, moving at (0, vy, 0); the solver's box holds it and a tool above or below.
-std::unique_ptr<Solver> block3d(int nx, int ny, int nz, double y0, double vy) {
+std::unique_ptr<Solver> block3d(int nx, int ny, int nz, double y0, double vy, PairList list = PairList::Full) {
   const ElasticPlastic mat;
-  auto s = std::make_unique<Solver>(config3d(), mat, kDx, -4e-4, 1e-4, y0 - 2e-4, y0 + (ny + 20) * kDx,
+  SolverConfig cfg = config3d();
+  cfg.pair_list = list;
+  auto s = std::make_unique<Solver>(cfg, mat, kDx, -4e-4, 1e-4, y0 - 2e-4, y0 + (ny + 20) * kDx,
                                     -kHalfWidth - 1e-4, kHalfWidth + 1e-4);
   const double m = mat.rho0 * kDx * kDx * kDx;
   for (int k = 0; k < nz; ++k)
@@ -223,13 +225,20 @@ std::unique_ptr<SphTool> press_sph_tool(Particles& p, double y_bottom) {
 // antisymmetric pair terms; round-off of the sums only). F_z is not zero (the tool covers half the width):
 // its impulse is at least 1 % of the y impulse (measured: 24 %; residual 5e-16). F_z left out of
 // SphTool::force_z would leave a z residual of |impulse_z| / scale = 0.24.
+// Both 3D pair lists (full, and cluster with its tool-lane mask) give the same physics to round-off.
 TEST(Tools3D, SphToolReactionBalancesWorkpieceMomentum) {
-  auto s = block3d(10, 6, 10, 0.0, 0.0);
-  auto tool = press_sph_tool(s->particles(), 6 * kDx + 0.5 * kDx);
-  const ToolRun r = run_tool(*s, *tool, 300);
-  EXPECT_LT(r.residual, 1e-12);
-  EXPECT_GT(std::abs(r.impulse_z), 0.01 * std::abs(r.impulse_y));
-  EXPECT_LT(r.energy_error, 1e-3);  // the integrator's error at CFL 0.3 (bar test: 4e-3 over a longer run; measured 4.0e-5)
+  double fz_end[2];
+  for (const PairList list : {PairList::Full, PairList::Cluster}) {
+    auto s = block3d(10, 6, 10, 0.0, 0.0, list);
+    auto tool = press_sph_tool(s->particles(), 6 * kDx + 0.5 * kDx);
+    const ToolRun r = run_tool(*s, *tool, 300);
+    EXPECT_LT(r.residual, 1e-12);
+    EXPECT_GT(std::abs(r.impulse_z), 0.01 * std::abs(r.impulse_y));
+    EXPECT_LT(r.energy_error, 1e-3);  // the integrator's error at CFL 0.3 (bar test: 4e-3 over a longer run; measured 4.0e-5)
+    fz_end[list == PairList::Full ? 0 : 1] = r.impulse_z;
+  }
+  // the same sums in another order: 300 steps of round-off growth, 1e-9 relative
+  EXPECT_NEAR(fz_end[1], fz_end[0], 1e-9 * std::abs(fz_end[0]));
 }
 
 // The FE tool in 3D: a block falling at 5 m/s with a sideways v_z = 2 m/s onto the flat top face, with
