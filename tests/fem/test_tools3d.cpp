@@ -237,6 +237,7 @@ TEST(Tools3D, SphToolReactionBalancesWorkpieceMomentum) {
     EXPECT_LT(r.energy_error, 1e-3);  // the integrator's error at CFL 0.3 (bar test: 4e-3 over a longer run; measured 4.0e-5)
     fz_end[list == PairList::Full ? 0 : 1] = r.impulse_z;
   }
+  std::printf("z impulse full %.17g cluster %.17g\n", fz_end[0], fz_end[1]);
   // the same sums in another order: 300 steps of round-off growth, 1e-9 relative
   EXPECT_NEAR(fz_end[1], fz_end[0], 1e-9 * std::abs(fz_end[0]));
 }
