@@ -175,3 +175,64 @@ TEST(EndToEndSafety, ExistingOutputIsRefusedAndKept) {
 }
 
 }  // namespace
+
+// --dimension 3 (issue 33, docs/numerics.md §11): the orthogonal slab (width = feed, free sides) with each tool
+// model and the rotational 0.1 mm cut complete; the file is 3D (dimension 3, x_m N x 3, nz = round(b/dx) layers,
+// every workpiece particle starting inside |z| < b/2, the SPH tool's particles within the tool's half width);
+// the mean cutting force after engagement is positive, and the out-of-plane force vanishes by the slab's mirror
+// symmetry about z = 0 (lattice and tool are symmetric; only the sums' order differs between z and -z, so
+// |mean Fz| <= 1e-6 mean Fc in these short runs: measured ~1e-15); the per-unit-width attribute is Fc / b.
+struct Case3d {
+  std::string scene, tool, extra;
+  double t_engaged_s;
+};
+class EndToEnd3d : public ::testing::TestWithParam<Case3d> {};
+
+TEST_P(EndToEnd3d, CompletesWithPositiveForceAndNoOutOfPlaneForce) {
+  const Case3d c = GetParam();
+  const fs::path dir = fresh_dir("3d_" + c.scene + "_" + c.tool + "_" + std::to_string(std::hash<std::string>{}(c.extra)));
+  const std::string out = (dir / "run.h5").string();
+  ASSERT_EQ(run("--dimension 3 --scene " + c.scene + " --tool " + c.tool + " " + c.extra +
+                " --resolution 4 --frames 1 --out " + out), 0);
+  cc::drivers::RunReader r(out);
+  EXPECT_EQ(r.attribute_string("status"), "completed");
+  EXPECT_EQ(r.attribute_long("dimension"), 3);
+  const double dx = r.attribute_double("dx_m"), b = r.attribute_double("width_mm") * 1e-3;
+  EXPECT_EQ(r.attribute_long("n_z_layers"), std::lround(b / dx));
+  const auto t = r.read_doubles("/force/t_s"), fc = r.read_doubles("/force/Fc_N"), fz = r.read_doubles("/force/Fz_N");
+  ASSERT_EQ(fz.size(), t.size());
+  double sc = 0, sz = 0;
+  int n = 0;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    ASSERT_TRUE(std::isfinite(fc[k]) && std::isfinite(fz[k])) << "sample " << k;
+    if (t[k] > c.t_engaged_s) sc += fc[k], sz += fz[k], ++n;
+  }
+  ASSERT_GT(n, 0);
+  EXPECT_GT(sc / n, 0.0);
+  EXPECT_LE(std::abs(sz / n), 1e-6 * sc / n);
+  if (c.scene == "orthogonal")  // (the short rotational runs end before their window: no mean)
+    EXPECT_NEAR(r.attribute_double("Fc_mean_N_per_mm"), r.attribute_double("Fc_mean_N") / (b * 1e3),
+                1e-12 * std::abs(r.attribute_double("Fc_mean_N_per_mm")));
+  if (c.scene == "rotational") EXPECT_TRUE(r.exists("/force/Fx_N") && r.exists("/force/torque_Nm"));
+  const auto frames = r.frame_groups();
+  ASSERT_EQ(frames.size(), 2u);
+  const std::string g0 = "/frames/" + frames[0] + "/";
+  const auto x = r.read_doubles(g0 + "x_m");
+  const auto body = r.read_u8(g0 + "body");
+  ASSERT_EQ(x.size(), 3 * body.size());
+  const double w = r.attribute_double("tool_half_width_m");
+  EXPECT_GT(w, 0.5 * b);
+  for (std::size_t i = 0; i < body.size(); ++i) {
+    const double z = x[3 * i + 2];
+    if (body[i] == 2) ASSERT_LT(std::abs(z), w) << "tool particle " << i;
+    else ASSERT_LT(std::abs(z), 0.5 * b) << "workpiece particle " << i;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Scenes, EndToEnd3d,
+    ::testing::Values(Case3d{"orthogonal", "sph", "--t-end-ms 0.03", 0.01e-3},
+                      Case3d{"orthogonal", "fem", "--cf 0.17 --t-end-ms 0.03", 0.01e-3},
+                      Case3d{"rotational", "sph", "--t-end-ms 0.03", 0.015e-3},
+                      Case3d{"rotational", "fem", "--cf 0 --t-end-ms 0.03", 0.015e-3}),
+    [](const auto& info) { return info.param.scene + "_" + info.param.tool + "_" + std::to_string(info.index); });
