@@ -153,12 +153,12 @@ void write_checkpoint(const std::string& path, const RunCheckpoint& c) {
   o.named(c.solver_arrays);
   o.vec(c.body);
   o.named(c.tool_arrays);
-  for (double v : {c.loop.acc.fc, c.loop.acc.ff, c.loop.acc.fx, c.loop.acc.fy, c.loop.acc.mz}) o.pod(v);
+  for (double v : {c.loop.acc.fc, c.loop.acc.ff, c.loop.acc.fx, c.loop.acc.fy, c.loop.acc.mz, c.loop.acc.fz}) o.pod(v);
   o.pod<std::int64_t>(c.loop.acc.n);
   for (double v : {c.loop.next_sample_s, c.loop.next_checkpoint_s, c.loop.max_penetration_m, c.loop.wall_s, c.loop.loop_s}) o.pod(v);
   const ForceSeries& f = c.loop.series;
   for (const auto* v : {&f.t_s, &f.Fc_N, &f.Ff_N, &f.Fx_N, &f.Fy_N, &f.torque_Nm, &f.depth_of_cut_m, &f.q_tool_W,
-                        &f.T_interface_K, &f.T_tool_K})
+                        &f.T_interface_K, &f.T_tool_K, &f.Fz_N})
     o.vec(*v);
   o.pod(fnv1a(o.buf.data(), o.buf.size()));
 
@@ -234,14 +234,15 @@ RunCheckpoint read_checkpoint(const std::string& path) {
   c.solver_arrays = body.named();
   c.body = body.vec<std::uint8_t>();
   c.tool_arrays = body.named();
-  for (double* v : {&c.loop.acc.fc, &c.loop.acc.ff, &c.loop.acc.fx, &c.loop.acc.fy, &c.loop.acc.mz}) *v = body.pod<double>();
+  for (double* v : {&c.loop.acc.fc, &c.loop.acc.ff, &c.loop.acc.fx, &c.loop.acc.fy, &c.loop.acc.mz, &c.loop.acc.fz})
+    *v = body.pod<double>();
   c.loop.acc.n = static_cast<long>(body.pod<std::int64_t>());
   for (double* v : {&c.loop.next_sample_s, &c.loop.next_checkpoint_s, &c.loop.max_penetration_m, &c.loop.wall_s,
                     &c.loop.loop_s})
     *v = body.pod<double>();
   ForceSeries& s = c.loop.series;
   for (auto* v : {&s.t_s, &s.Fc_N, &s.Ff_N, &s.Fx_N, &s.Fy_N, &s.torque_Nm, &s.depth_of_cut_m, &s.q_tool_W,
-                  &s.T_interface_K, &s.T_tool_K})
+                  &s.T_interface_K, &s.T_tool_K, &s.Fz_N})
     *v = body.vec<double>();
   if (!body.at_end()) body.corrupt();
   return c;

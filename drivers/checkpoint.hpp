@@ -37,12 +37,12 @@
 
 namespace cc::drivers {
 
-inline constexpr std::uint32_t kCheckpointFormat = 3;  // 3: + heat budget (issue 17)
+inline constexpr std::uint32_t kCheckpointFormat = 4;  // 3: + heat budget (issue 17); 4: + F_z (3D, issue 33)
 
 // Sums of the per-step forces of the sample interval being accumulated [N, N m] and their step count.
 struct ForceAccumulator {
   double fc = 0, ff = 0, fx = 0, fy = 0, mz = 0;
-  double fz = 0;  // 3D runs only (no restart in 3D: not in the checkpoint)
+  double fz = 0;  // 3D runs only (0 in 2D)
   long n = 0;
   void add(double c, double f, double x, double y, double z) {
     fc += c; ff += f; fx += x; fy += y; mz += z; ++n;
@@ -53,7 +53,7 @@ struct ForceAccumulator {
 struct ForceSeries {
   std::vector<double> t_s, Fc_N, Ff_N, Fx_N, Fy_N, torque_Nm, depth_of_cut_m;
   std::vector<double> q_tool_W, T_interface_K, T_tool_K;  // thermal runs only (format 3), else empty
-  std::vector<double> Fz_N;                                // 3D runs only (not in a checkpoint), else empty
+  std::vector<double> Fz_N;                                // 3D runs only (format 4), else empty
 };
 
 // The run loop's own state: what a checkpoint keeps besides the solver's and the tool's.

@@ -598,8 +598,6 @@ void resolve_dimension(const std::map<std::string, Given>& given, Options& o) {
   if (o.gradient_correction) refuse("gradient-correction", not_yet);
   if (o.pair_list == cc::sph::PairList::Half) refuse("pair-list", "the half list is not built in 3D; cluster or full");
   if (o.precision != cc::sph::Precision::Double) refuse("precision", not_yet);
-  if (!o.restart_path.empty()) refuse("restart", "no restart in 3D yet");
-  if (o.checkpoint_every_ms > 0) refuse("checkpoint-every-ms", "no restart in 3D yet");
   if (o.sides == Sides::Periodic && o.scene != "orthogonal")
     refuse("sides", "periodic sides are the orthogonal scene's plane-strain check; the rotational cut has free sides");
   if (o.sides == Sides::Periodic) refuse("sides", "periodic z needs the periodic cell grid, " + not_yet);

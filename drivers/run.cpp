@@ -433,7 +433,8 @@ void Simulation::open_output() {
     for (std::size_t k = 0; k < f.t_s.size(); ++k)
       out_->append_force(f.t_s[k], f.Fc_N[k], f.Ff_N[k], f.Fx_N[k], f.Fy_N[k], f.torque_Nm[k],
                          thermal() ? RunWriter::ThermalSample{f.q_tool_W[k], f.T_interface_K[k], f.T_tool_K[k]}
-                                   : RunWriter::ThermalSample{});
+                                   : RunWriter::ThermalSample{},
+                         k < f.Fz_N.size() ? f.Fz_N[k] : 0.0);
   }
   out_->flush();
 }
@@ -541,7 +542,7 @@ void Simulation::loop() {
       if (const int sig = interrupt_signal().load()) {
         status_ = "interrupted";
         code_ = 128 + sig;
-        if (scene_.dimension != 3) save_checkpoint();  // every 2D interrupted run can be resumed with --restart
+        save_checkpoint();  // every interrupted run can be resumed with --restart
         break;
       }
       // results do not depend on the thread count, so the adaptive policy may change it at any step

@@ -143,10 +143,19 @@ void FeTool::ensure_size(std::size_t n) {
 sph::Tool::StateArrays FeTool::save_state() const {
   StateArrays s{{"friction_history_x", htx_}, {"friction_history_y", hty_}};
   if (params_.heat) s.push_back({"tool_T_K", {T_tool_}});
+  if (params_.half_width_m > 0.0) s.push_back({"friction_history_z", htz_});  // a 3D tool (empty before its first step)
   return s;
 }
 
-void FeTool::load_state(const StateArrays& s, std::size_t n_particles) {
+void FeTool::load_state(const StateArrays& s_in, std::size_t n_particles) {
+  StateArrays s = s_in;
+  std::vector<double> hz;  // a 3D tool's z history: the last array
+  if (params_.half_width_m > 0.0) {
+    if (s.empty() || s.back().first != "friction_history_z")
+      throw std::invalid_argument("FE tool restart state: a 3D tool expects its friction_history_z array");
+    hz = std::move(s.back().second);
+    s.pop_back();
+  }
   const std::size_t want = params_.heat ? 3 : 2;
   if (s.size() != want || s[0].first != "friction_history_x" || s[1].first != "friction_history_y" ||
       (params_.heat && (s[2].first != "tool_T_K" || s[2].second.size() != 1)))
@@ -158,16 +167,24 @@ void FeTool::load_state(const StateArrays& s, std::size_t n_particles) {
   if (s[1].second.size() != n || (n != 0 && n != n_particles))
     throw std::invalid_argument("FE tool restart state: friction history of " + std::to_string(n) +
                                 " particles, the scene has " + std::to_string(n_particles));
+  if (params_.half_width_m > 0.0 && hz.size() != n)
+    throw std::invalid_argument("FE tool restart state: friction_history_z of " + std::to_string(hz.size()) +
+                                " particles, expected " + std::to_string(n));
   if (n == 0) return;
+  three_d_ = params_.half_width_m > 0.0;  // (a 3D tool restarts on the 3D particles it was saved with)
   ensure_size(n);
   htx_ = s[0].second;
   hty_ = s[1].second;
+  if (three_d_) {
+    htz_ = hz;
+    std::fill(pfz_.begin(), pfz_.end(), 0.0);
+  }
   std::fill(pfx_.begin(), pfx_.end(), 0.0);
   std::fill(pfy_.begin(), pfy_.end(), 0.0);
   // a particle with a stored tangential force was in contact at the saved step
   contacts_.clear();
   for (std::size_t i = 0; i < n; ++i)
-    if (htx_[i] != 0.0 || hty_[i] != 0.0) contacts_.push_back(static_cast<std::uint32_t>(i));
+    if (htx_[i] != 0.0 || hty_[i] != 0.0 || (three_d_ && htz_[i] != 0.0)) contacts_.push_back(static_cast<std::uint32_t>(i));
 }
 
 void FeTool::add_contribution(sph::Particles& p, double t, double dt) {

@@ -23,7 +23,7 @@ struct ParticleField {
 
 // Frame datasets of derived or vector quantities (x_m, v_m_s, von_mises_Pa) are written by the output
 // code from these fields; the rows below with a frame_name are written as they are.
-inline constexpr std::array<ParticleField, 21> kParticleFields{{
+inline constexpr std::array<ParticleField, 26> kParticleFields{{
     // name   member            unit        restart frame name   optional
     // kinematics
     {"x",     &Particles::x,     "m",        true,  nullptr,     false},
@@ -52,6 +52,12 @@ inline constexpr std::array<ParticleField, 21> kParticleFields{{
     {"damage",   &Particles::damage,   "1",   true, "damage", true},
     // optional heat flow (--thermal conduction; sph/thermal.hpp), the lagged rate of the temperature
     {"qdot",     &Particles::qdot,     "W/m", true, nullptr,  true},
+    // 3D only (issue 33; empty in 2D, sized by the 3D Particles::add): the out-of-plane kinematics and shear
+    {"z",        &Particles::z,        "m",     true, nullptr, true},
+    {"vz",       &Particles::vz,       "m/s",   true, nullptr, true},
+    {"sxz",      &Particles::sxz,      "Pa",    true, nullptr, true},
+    {"syz",      &Particles::syz,      "Pa",    true, nullptr, true},
+    {"az",       &Particles::az,       "m/s^2", true, nullptr, true},
 }};
 
 }  // namespace cc::sph

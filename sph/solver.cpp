@@ -369,6 +369,9 @@ std::vector<std::pair<const char*, Field*>> Solver::state_arrays() {
   fields(true);
   a.emplace_back("nlist_x", &xb_);
   a.emplace_back("nlist_y", &yb_);
+  if (three_d_)  // 3D: the z parts of the lagged rates and of the last list build's positions
+    for (const Entry& e : {Entry{"xsph_z", &dzdt_}, Entry{"dsxz", &dsxz_}, Entry{"dsyz", &dsyz_}, Entry{"nlist_z", &zb_}})
+      a.push_back(e);
   return a;
 }
 
@@ -389,8 +392,7 @@ std::size_t Solver::memory_bytes() const {
   for (const auto* v : {&x0_, &y0_, &vx0_, &vy0_, &rho0_, &sxx0_, &syy0_, &sxy0_, &szz0_, &e0_, &dxdt_, &dydt_,
                         &dsxx_, &dsyy_, &dsxy_, &dszz_, &c_, &rxx_, &ryy_, &rxy_, &vol_, &sexx_, &seyy_, &wp_, &tl_,
                         &xb_, &yb_, &inv_mc_, &dq_plastic_, &T0_, &thg_, &cluster_box_, &tool_share_,
-                        &z0_, &vz0_, &sxz0_, &syz0_, &dzdt_, &dsxz_, &dsyz_, &rzz_, &rxz_, &ryz_, &sezz_, &zb_,
-                        &p_.z, &p_.vz, &p_.sxz, &p_.syz, &p_.az})
+                        &z0_, &vz0_, &sxz0_, &syz0_, &dzdt_, &dsxz_, &dsyz_, &rzz_, &rxz_, &ryz_, &sezz_, &zb_})
     b += v->capacity() * sizeof(double);
   b += p_.body.capacity() + nnb_.capacity() * sizeof(int) + grid_.bytes() + nlist_.bytes() + tool_rows_.bytes();
   b += pair_acc_.capacity() * sizeof(double) + pair_blocks_.bytes();

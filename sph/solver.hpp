@@ -173,7 +173,7 @@ class Solver {
   // 3D (issue 33, docs/numerics.md §11): domain [xmin, xmax] x [ymin, ymax] x [zmin, zmax] [m], every
   // particle added with z. So far: the cluster (default) and full pair lists, double precision, the elastic -
   // perfectly plastic material, XSPH, fixed particles, tools (Tool::force_z, p.az); no half list, no heat, no
-  // gradient correction, no restart (initialize() refuses the rest, naming it). Budgets, forces and reactions
+  // gradient correction (initialize() refuses the rest, naming it); the restart state has the z arrays. Budgets, forces and reactions
   // are totals [J], [N].
   Solver(SolverConfig cfg, ElasticPlastic mat, double dx, double xmin, double xmax, double ymin,
          double ymax, double zmin, double zmax);

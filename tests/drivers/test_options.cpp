@@ -724,7 +724,6 @@ TEST_F(OptionsTest, ThreeDDefaultsAndRefusals) {
                            Refused{{"--dimension", "3", "--gradient-correction"}, "--gradient-correction"},
                            Refused{{"--dimension", "3", "--pair-list", "half"}, "--pair-list"},
                            Refused{{"--dimension", "3", "--precision", "mixed"}, "--precision"},
-                           Refused{{"--dimension", "3", "--checkpoint-every-ms", "0.01"}, "--checkpoint-every-ms"},
                            Refused{{"--dimension", "3", "--scene", "rotational", "--sides", "periodic"}, "--sides"},
                            Refused{{"--sides", "free"}, "--sides"},
                            Refused{{"--dimension", "4"}, "--dimension"}}) {

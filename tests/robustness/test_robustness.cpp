@@ -92,10 +92,11 @@ int interrupt_after(const std::string& args, const fs::path& log, double after_s
   return wait_for(pid);
 }
 
-std::vector<std::string> force_names(bool rotational) {
+std::vector<std::string> force_names(bool rotational, bool three_d = false) {
   std::vector<std::string> n = {"/force/t_s", "/force/Fc_N", "/force/Ff_N"};
   if (rotational)
     for (const char* s : {"/force/Fx_N", "/force/Fy_N", "/force/torque_Nm"}) n.push_back(s);
+  if (three_d) n.push_back("/force/Fz_N");
   return n;
 }
 
@@ -144,7 +145,7 @@ TEST_P(Restart, SignalsThenRestartOfRestartIsBitIdentical) {
     RunReader ref((d / "ref.h5").string());
     ASSERT_LT(t.size(), ref.read_doubles("/force/t_s").size());
     // every sample up to the signal is in the file, and equal to the uninterrupted run's
-    for (const auto& n : force_names(c.rotational))
+    for (const auto& n : force_names(c.rotational, c.args.find("--dimension 3") != std::string::npos))
       expect_bitwise_equal(r.read_doubles(n), ref.read_doubles(n), n, t.size());
   }
   ASSERT_TRUE(fs::exists(d / "a.restart"));
@@ -163,7 +164,7 @@ TEST_P(Restart, SignalsThenRestartOfRestartIsBitIdentical) {
   EXPECT_EQ(out.attribute_string("restarted_from"), (d / "b.restart").string());
   EXPECT_GT(out.attribute_long("restart_step"), 0);
   EXPECT_EQ(out.attribute_long("n_steps"), ref.attribute_long("n_steps"));
-  for (const auto& n : force_names(c.rotational)) expect_bitwise_equal(out.read_doubles(n), ref.read_doubles(n), n);
+  for (const auto& n : force_names(c.rotational, c.args.find("--dimension 3") != std::string::npos)) expect_bitwise_equal(out.read_doubles(n), ref.read_doubles(n), n);
   EXPECT_DOUBLE_EQ(out.attribute_double("Fc_mean_N"), ref.attribute_double("Fc_mean_N"));
   EXPECT_DOUBLE_EQ(out.attribute_double("energy_error"), ref.attribute_double("energy_error"));
   // the last frame (final state) is the same particle state
@@ -188,7 +189,10 @@ INSTANTIATE_TEST_SUITE_P(
     // resumes after >= 1 s of work and still has >= 3 s left. (At 0.15 ms the SPH.NO.F run had become
     // 1.9 s long, and its restarted leg ended before the signal.)
     ::testing::Values(Case{"orthogonal_fem_cf017", "--tool fem --cf 0.17 --t-end-ms 0.3", false, 1.0},
-                      Case{"orthogonal_sph", "--tool sph --t-end-ms 0.3", false, 1.0}),
+                      Case{"orthogonal_sph", "--tool sph --t-end-ms 0.3", false, 1.0},
+                      // 3D (issue 33): the slab's z state and the FE tool's z friction history restart bit for bit
+                      Case{"orthogonal3d_fem_cf017", "--dimension 3 --tool fem --cf 0.17 --t-end-ms 0.02", false, 1.0},
+                      Case{"orthogonal3d_sph", "--dimension 3 --tool sph --t-end-ms 0.02", false, 1.0}),
     [](const auto& info) { return info.param.name; });
 
 // kill -9: the HDF5 file opens, status "running", the force series up to the last flush (every 2 s
