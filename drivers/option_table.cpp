@@ -167,7 +167,7 @@ void scene_and_tool_rows(TableBuilder& t, const ToolRegistry& tools) {
   };
   t.integer("resolution", &Options::resolution,
             "particles across the uncut chip thickness (orthogonal) or the radial depth (rotational)",
-            "10 (2D), 6 (3D)", closed(4, 200), &Options::resolution_given);
+            "10 (2D), 4 (3D)", closed(4, 200), &Options::resolution_given);
   // t-end-ms also records that it was given (the rotational default depends on it).
   t.real("t-end-ms", &Options::t_end_ms, "ms", "simulated time", "0.3 (orthogonal), whole engagement (rotational)",
          open_lo(0, 100), &Options::t_end_given);

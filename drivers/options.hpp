@@ -57,7 +57,7 @@ inline constexpr double kOrthogonalTEndMs = 0.3;
 // 3D defaults (--dimension 3; docs/scenes.md): the resolution when --resolution is not given, and the orthogonal
 // slab's width / feed when --width-mm is not given, chosen so that the default 3D comparison runs in minutes
 // (docs/performance.md, 3D); the paper's 4 mm is --width-mm 4.
-inline constexpr int kThreeDResolution = 6;
+inline constexpr int kThreeDResolution = 4;
 inline constexpr double kThreeDWidthOverFeed = 1.0;
 
 struct Options {
