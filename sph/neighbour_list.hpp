@@ -6,6 +6,7 @@
 // have closed the gap by at most skin); the solver checks that every step and rebuilds.
 // Storage is 64-byte aligned so that the vectorised pair loop sees the same alignment in every run.
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -100,12 +101,14 @@ class NeighbourList {
   template <bool Z, class Skip>
   void build_clusters_impl(const NeighbourGrid& grid, const double* x, const double* y, const double* z,
                            std::size_t n, double radius, Skip skip);
+  // lz: the grid's period in z (0: not periodic), for the minimum image dz - lz rint(dz / lz).
   template <bool Z>
   static double distance2(const double* x, const double* y, const double* z, double xi, double yi, double zi,
-                          std::size_t j) {
+                          std::size_t j, double lz) {
     const double dx = xi - x[j], dy = yi - y[j];
     if constexpr (Z) {
-      const double dz = zi - z[j];
+      double dz = zi - z[j];
+      if (lz > 0.0) dz -= lz * std::rint(dz / lz);
       return dx * dx + dy * dy + dz * dz;
     } else {
       return dx * dx + dy * dy;
@@ -161,7 +164,7 @@ template <bool Z, class Wanted, class Skip>
 void NeighbourList::build_rows_impl(const NeighbourGrid& grid, const double* x, const double* y, const double* z,
                                     std::size_t n, double radius, Wanted row_wanted, Skip skip) {
   check_grid(grid, Z);
-  const double r2max = start_build(grid, n, radius);
+  const double r2max = start_build(grid, n, radius), lz = grid.period_z();
   const long nl = static_cast<long>(n);
 #pragma omp parallel for schedule(static)
   for (long ii = 0; ii < nl; ++ii) {
@@ -169,7 +172,7 @@ void NeighbourList::build_rows_impl(const NeighbourGrid& grid, const double* x, 
     std::uint32_t c = 0;
     const double xi = x[i], yi = y[i], zi = Z ? z[i] : 0.0;
     if (row_wanted(i)) grid.for_each_candidate(i, [&](std::size_t j) {
-      c += (j != i && distance2<Z>(x, y, z, xi, yi, zi, j) < r2max && !skip(i, j)) ? 1u : 0u;
+      c += (j != i && distance2<Z>(x, y, z, xi, yi, zi, j, lz) < r2max && !skip(i, j)) ? 1u : 0u;
     });
     offset_[i + 1] = c;
   }
@@ -180,7 +183,7 @@ void NeighbourList::build_rows_impl(const NeighbourGrid& grid, const double* x, 
     std::uint32_t* out = nbr_.data() + offset_[i];
     const double xi = x[i], yi = y[i], zi = Z ? z[i] : 0.0;
     if (row_wanted(i)) grid.for_each_candidate(i, [&](std::size_t j) {
-      if (j != i && distance2<Z>(x, y, z, xi, yi, zi, j) < r2max && !skip(i, j)) *out++ = static_cast<std::uint32_t>(j);
+      if (j != i && distance2<Z>(x, y, z, xi, yi, zi, j, lz) < r2max && !skip(i, j)) *out++ = static_cast<std::uint32_t>(j);
     });
   }
   ++builds_;
@@ -190,7 +193,7 @@ template <bool Z, class Skip>
 void NeighbourList::build_clusters_impl(const NeighbourGrid& grid, const double* x, const double* y,
                                         const double* z, std::size_t n, double radius, Skip skip) {
   check_grid(grid, Z);
-  const double r2max = start_build(grid, n, radius);
+  const double r2max = start_build(grid, n, radius), lz = grid.period_z();
   const std::size_t nclusters = (n + kClusterLanes - 1) / kClusterLanes;
   // One pass: each thread builds the rows of its contiguous particle range into its own buffer (a row's
   // clusters kept ascending by insertion, each once: seen[c] == i marks cluster c as taken in row i),
@@ -212,7 +215,7 @@ void NeighbourList::build_clusters_impl(const NeighbourGrid& grid, const double*
       const double xi = x[i], yi = y[i], zi = Z ? z[i] : 0.0;
       const std::uint32_t mark = static_cast<std::uint32_t>(i);
       grid.for_each_candidate(i, [&](std::size_t j) {
-        if (j == i || !(distance2<Z>(x, y, z, xi, yi, zi, j) < r2max) || skip(i, j)) return;
+        if (j == i || !(distance2<Z>(x, y, z, xi, yi, zi, j, lz) < r2max) || skip(i, j)) return;
         const std::uint32_t c = static_cast<std::uint32_t>(j / kClusterLanes);
         if (sc.seen[c] == mark) return;
         sc.seen[c] = mark;

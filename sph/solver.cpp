@@ -24,13 +24,14 @@ Solver::Solver(SolverConfig cfg, ElasticPlastic mat, double dx, double xmin, dou
       // cell = the Verlet list's radius, so that every pair of the list lies in adjacent cells (h_ is
       // initialised before grid_)
       grid_(xmin, xmax, ymin, ymax, list_radius()) {
+  if (cfg_.periodic_z) throw std::invalid_argument("solver: periodic z needs the 3D constructor");
   check_config();
 }
 
 Solver::Solver(SolverConfig cfg, ElasticPlastic mat, double dx, double xmin, double xmax, double ymin,
                double ymax, double zmin, double zmax)
     : cfg_(cfg), mat_(mat), dx_(dx), h_(cfg.h_over_dx * dx),
-      grid_(xmin, xmax, ymin, ymax, zmin, zmax, list_radius()), three_d_(true) {
+      grid_(xmin, xmax, ymin, ymax, zmin, zmax, list_radius(), cfg.periodic_z), three_d_(true) {
   check_config();
 }
 

@@ -78,6 +78,10 @@ struct SolverConfig {
   // Cluster list: skip a row's clusters whose bounding box lies outside the support 2h (their lanes add
   // exact zeros, so the result bits are the same either way; off only to test that).
   bool skip_clusters_outside_support = true;
+  // 3D only: the domain is periodic in z with period Lz = zmax - zmin of the 3D constructor's domain (the
+  // particles fill [zmin, zmax); docs/numerics.md §11): the grid wraps its layers of cells, the lists and
+  // the pair terms take the minimum image in z; Lz must be at least 3 (2h + skin h).
+  bool periodic_z = false;
   int health_every = 10;           // steps between health checks
   double rho_ratio_min = 0.9;      // density ratio bounds of the health check [-]
   double rho_ratio_max = 1.1;

@@ -50,6 +50,8 @@ struct Solver::PairView {
   const double *Z = nullptr, *VZ = nullptr, *SEZZ = nullptr, *SXZ = nullptr, *SYZ = nullptr, *RZZ = nullptr,
                *RXZ = nullptr, *RYZ = nullptr, *SZZ = nullptr;
   double *AZ = nullptr, *XSZ = nullptr, *DSXZ = nullptr, *DSYZ = nullptr;
+  double lz = 0.0, inv_lz = 0.0;  // 3D periodic in z (SolverConfig::periodic_z): the period Lz [m] and 1 / Lz; else 0
+  double box_z = 1.0;             // 1: the cluster boxes' z bounds enter the skip test; 0 (periodic z): only x, y
 };
 
 Solver::PairView Solver::pair_view() {
@@ -90,6 +92,11 @@ Solver::PairView Solver::pair_view() {
     v.XSZ = dzdt_.data();
     v.DSXZ = dsxz_.data();
     v.DSYZ = dsyz_.data();
+    if (grid_.period_z() > 0.0) {
+      v.lz = grid_.period_z();
+      v.inv_lz = 1.0 / v.lz;
+      v.box_z = 0.0;
+    }
   }
   return v;
 }
@@ -140,14 +147,19 @@ inline PairI<R, Dim> load_pair_i(const View& v, std::size_t i) {
   }
 }
 
-// r_ij = x_i - x_j and v_j - v_i: each component's difference in double, then rounded to R.
+// r_ij = x_i - x_j and v_j - v_i: each component's difference in double, then rounded to R. 3D periodic in
+// z: dz is the minimum image dz - Lz rint(dz / Lz), in double (with Lz = 0 and 1 / Lz = 0 when not
+// periodic, that is dz - 0 = dz); every pair of the list lies within Lz / 3 (NeighbourGrid), so this is the
+// image the list found.
 template <class R, class View>
 [[gnu::always_inline]] inline Vec2T<R> position_difference(const View& v, const Vec2T<double>& xi, std::size_t j) {
   return {static_cast<R>(xi.x - v.X[j]), static_cast<R>(xi.y - v.Y[j])};
 }
 template <class R, class View>
 [[gnu::always_inline]] inline Vec3T<R> position_difference(const View& v, const Vec3T<double>& xi, std::size_t j) {
-  return {static_cast<R>(xi.x - v.X[j]), static_cast<R>(xi.y - v.Y[j]), static_cast<R>(xi.z - v.Z[j])};
+  const double dz = xi.z - v.Z[j];
+  return {static_cast<R>(xi.x - v.X[j]), static_cast<R>(xi.y - v.Y[j]),
+          static_cast<R>(dz - v.lz * std::rint(dz * v.inv_lz))};
 }
 template <class R, class View>
 [[gnu::always_inline]] inline Vec2T<R> velocity_difference(const View& v, const Vec2T<double>& vi, std::size_t j) {
@@ -474,11 +486,18 @@ constexpr std::size_t kBoxSize = 2 * Dim;
   const double ey = std::max(0.0, std::max(box[2] - x.y, x.y - box[3]));
   return !(pair::fmadd(ex, ex, ey * ey) < supp2);
 }
-[[gnu::always_inline]] inline bool cluster_outside_support(const double* box, const Vec3T<double>& x, double supp2) {
+// 3D: box_z = 0 leaves z out (periodic z: a box in raw z says nothing of the images; x and y alone give a
+// smaller distance, so the test stays on the safe side).
+[[gnu::always_inline]] inline bool cluster_outside_support(const double* box, const Vec3T<double>& x, double supp2,
+                                                           double box_z) {
   const Vec3T<double> e{std::max(0.0, std::max(box[0] - x.x, x.x - box[1])),
                         std::max(0.0, std::max(box[2] - x.y, x.y - box[3])),
-                        std::max(0.0, std::max(box[4] - x.z, x.z - box[5]))};
+                        box_z * std::max(0.0, std::max(box[4] - x.z, x.z - box[5]))};
   return !(dot(e, e) < supp2);
+}
+[[gnu::always_inline]] inline bool cluster_outside_support(const double* box, const Vec2T<double>& x, double supp2,
+                                                           double) {
+  return cluster_outside_support(box, x, supp2);
 }
 
 // Particle i's row of clusters (MaskTool: i is a tool particle, so tool lanes are masked). The row is
@@ -498,7 +517,7 @@ inline std::uint32_t cluster_row(const K& kern, const View& v, const PairI<R, Di
     for (std::uint32_t k = k0; k < k1; ++k) {
       live[m] = row[k];
       m += (v.CBOX != nullptr &&
-            cluster_outside_support(v.CBOX + kBoxSize<Dim> * std::size_t{row[k]}, pi.x, v.supp2)) ? 0u : 1u;
+            cluster_outside_support(v.CBOX + kBoxSize<Dim> * std::size_t{row[k]}, pi.x, v.supp2, v.box_z)) ? 0u : 1u;
     }
     evaluated += m;
     for (std::uint32_t k = 0; k < m; ++k) {

@@ -284,3 +284,62 @@ TEST(NeighbourGrid3D, ListsMatchBruteForce) {
   NeighbourList nl;
   EXPECT_THROW(nl.build(g2, x.data(), y.data(), z.data(), n, s, skip), std::invalid_argument);
 }
+
+// Periodic z (SolverConfig::periodic_z, docs/numerics.md §11): on a grid periodic in z with period
+// Lz = 0.35 (3 layers of cells of 0.35 / 3 >= 0.1), for random particles, some of them beyond [0, Lz) in z
+// (the grid takes the layer of their image), the full list's rows are exactly the brute-force sets under the
+// minimum image dz - Lz rint(dz / Lz), and the cluster rows exactly their clusters. A period below 3 cells is
+// refused, naming the width and the minimum.
+// Checked: with the layers not wrapped (the candidates of the first and last layers taken from two layers)
+// or the minimum image left out of the list's distance, the first row compared differs.
+TEST(NeighbourGrid3D, PeriodicZListsMatchMinimumImage) {
+  const double s = 0.1, lz = 0.35;
+  const int n = 1003;
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> ux(0.0, 0.6), uy(-0.2, 0.3), uz(0.0, lz);
+  std::vector<double> x(n), y(n), z(n);
+  for (int i = 0; i < n; ++i) x[i] = ux(rng), y[i] = uy(rng), z[i] = uz(rng);
+  z[0] = 0.0;
+  z[1] = std::nextafter(lz, 0.0);
+  z[2] = -0.02;      // images at 0.33 ...
+  z[3] = lz + 0.01;  // ... and at 0.01
+  z[4] = 3 * lz + 0.2;
+  NeighbourGrid g(0.0, 0.6, -0.2, 0.3, 0.0, lz, s, true);
+  ASSERT_EQ(g.nz(), 3);
+  ASSERT_DOUBLE_EQ(g.period_z(), lz);
+  g.build(x, y, z);
+  const auto skip = [](std::size_t, std::size_t) { return false; };
+  NeighbourList nl, nc;
+  nl.build(g, x.data(), y.data(), z.data(), n, s, skip);
+  nc.build_clusters(g, x.data(), y.data(), z.data(), n, s, skip);
+  long pairs = 0, wrapped = 0;
+  for (int i = 0; i < n; ++i) {
+    std::vector<std::uint32_t> want;
+    for (int j = 0; j < n; ++j) {
+      const double dx = x[i] - x[j], dy = y[i] - y[j], dz0 = z[i] - z[j];
+      const double dz = dz0 - lz * std::rint(dz0 / lz);
+      if (j != i && dx * dx + dy * dy + dz * dz < s * s) {
+        want.push_back(static_cast<std::uint32_t>(j));
+        wrapped += std::abs(dz0) >= s ? 1 : 0;
+      }
+    }
+    std::vector<std::uint32_t> got(nl.list(i), nl.list(i) + nl.count(i));
+    std::sort(got.begin(), got.end());
+    ASSERT_EQ(got, want) << "particle " << i;
+    std::vector<std::uint32_t> wc;
+    for (const std::uint32_t j : want) wc.push_back(j / NeighbourList::kClusterLanes);
+    wc.erase(std::unique(wc.begin(), wc.end()), wc.end());
+    ASSERT_EQ(std::vector<std::uint32_t>(nc.list(i), nc.list(i) + nc.count(i)), wc) << "particle " << i;
+    pairs += static_cast<long>(want.size());
+  }
+  EXPECT_GT(pairs, 20 * n) << "the test should see a dense 3D cloud";
+  EXPECT_GT(wrapped, n) << "the test must see many pairs across z = 0 = Lz";
+  try {
+    NeighbourGrid narrow(0.0, 0.6, -0.2, 0.3, 0.0, 0.29, s, true);
+    FAIL() << "a period of less than 3 cells must be refused";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("periodic z"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("0.29"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("0.3"), std::string::npos) << e.what();
+  }
+}

@@ -312,3 +312,116 @@ TEST(Solver3D, ClusterRatesEqualFullRates) {
     EXPECT_LE(d, 1e-12 * inc + 4 * std::ldexp(1.0, -52) * smax) << "stress component " << k;
   }
 }
+
+namespace {
+// An nx x ny x nz lattice of workpiece particles at ((i + 0.5) dx, (j + 0.5) dx, (k + 0.995) dx) (the top layer
+// 0.005 dx below z = nz dx) under the uniform plane-strain motion v_x = e (x - xc) + g (y - yc),
+// v_y = -e (y - yc), e = 2e4 /s, g = 1e4 /s, with a uniform drift v_z = 10 m/s and a uniform plane-strain
+// deviatoric stress (S_xx, S_yy, S_zz, S_xy) = (20, -8, -12, 5) MPa; periodic in z with period nz dx if
+// `periodic` (the domain's z range [0, nz dx)), else a free slab.
+std::unique_ptr<Solver> plane_strain_slab(int nx, int ny, int nz, bool periodic) {
+  SolverConfig cfg = config3d(PairList::Cluster);
+  cfg.xsph_eps = 0.5;
+  cfg.periodic_z = periodic;
+  const ElasticPlastic mat;
+  auto s = std::make_unique<Solver>(cfg, mat, kDx, -10 * kDx, (nx + 10) * kDx, -10 * kDx, (ny + 10) * kDx,
+                                    periodic ? 0.0 : -10 * kDx, periodic ? nz * kDx : (nz + 10) * kDx);
+  Particles& p = s->particles();
+  const double m = mat.rho0 * kDx * kDx * kDx, xc = 0.5 * nx * kDx, yc = 0.5 * ny * kDx;
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const double x = (i + 0.5) * kDx, y = (j + 0.5) * kDx;
+        const std::size_t q = p.add(x, y, (k + 0.995) * kDx, m, mat.rho0, Body::Workpiece);
+        p.vx[q] = 2e4 * (x - xc) + 1e4 * (y - yc);
+        p.vy[q] = -2e4 * (y - yc);
+        p.vz[q] = 10.0;
+        p.sxx[q] = 2e7;
+        p.syy[q] = -8e6;
+        p.szz[q] = -1.2e7;
+        p.sxy[q] = 5e6;
+      }
+  return s;
+}
+}  // namespace
+
+// Periodic z (SolverConfig::periodic_z): a slab periodic in z under a uniform plane-strain motion and stress
+// (plane_strain_slab, 8 x 8 x 10, Lz = 10 dx: 3 layers of cells of the list radius 3.3 dx) is translation
+// invariant in z: after 12 steps (the top layer has crossed z = Lz, so the grid has mapped it to its image
+// at the bottom) the rates a_x, a_y, drho/dt, de/dt of the particles (i, j, k) are those of (i, j, 0) for
+// every layer k, and a_z and the stresses S_xz, S_yz vanish, to round-off: the sums of a layer and of layer 0
+// are the same terms in another order (their neighbours' images come in another candidate order) with dz
+// rounded at another |z|, which the test ClusterRatesEqualFullRates bounds by 1e-12 of the largest |rate|
+// (observed: up to 2e-13 after 12 steps, as the state's own round-off adds up; a_z 3e-14 of |a|). And after
+// one step the periodic slab's rates equal those of the middle layer (k = 9, 9 dx from either face, beyond
+// the support) of a free slab 19 layers thick, to the same tolerance (observed 1e-15 - 3e-15): the images
+// are the free slab's neighbours.
+// Checked: with the minimum image left out of the pair terms (dz = z_i - z_j in position_difference,
+// sph/solver_pairs.cpp) the rates differ by 0.17 - 1 of the largest rate, and a_z reaches 0.16 of |a|; with
+// the grid's layers not wrapped (NeighbourGrid::for_each_candidate) or the minimum image left out of the
+// list's distance (NeighbourList::distance2) the list misses the pairs across z = 0 = Lz and the test fails.
+TEST(Solver3D, PeriodicZIsTranslationInvariant) {
+  const int nx = 8, ny = 8, nz = 10;
+  auto per = plane_strain_slab(nx, ny, nz, true);
+  Particles& p = per->particles();
+  per->initialize();
+  // one step: against the free slab's middle layer
+  per->step();
+  {
+    const int nzw = 19, km = 9;
+    auto wide = plane_strain_slab(nx, ny, nzw, false);
+    wide->initialize();
+    wide->step();
+    const Particles& w = wide->particles();
+    const Field* a[4] = {&p.ax, &p.ay, &p.drho, &p.de};
+    const Field* b[4] = {&w.ax, &w.ay, &w.drho, &w.de};
+    for (int f = 0; f < 4; ++f) {
+      double scale = 0, d = 0;
+      for (std::size_t i = 0; i < a[f]->size(); ++i) scale = std::max(scale, std::abs((*a[f])[i]));
+      ASSERT_GT(scale, 0.0) << "field " << f;
+      for (int k = 0; k < nz; ++k)
+        for (int q = 0; q < nx * ny; ++q)
+          d = std::max(d, std::abs((*a[f])[static_cast<std::size_t>(k * nx * ny + q)] -
+                                   (*b[f])[static_cast<std::size_t>(km * nx * ny + q)]));
+      std::printf("periodic z vs the free slab's middle: field %d max |diff| %.3g of the largest |rate| %.3g\n", f,
+                  d / scale, scale);
+      EXPECT_LE(d, 1e-12 * scale) << "field " << f;
+    }
+  }
+  for (int s = 1; s < 12; ++s) per->step();
+  double zmax = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) zmax = std::max(zmax, p.z[i]);
+  ASSERT_GT(zmax, nz * kDx) << "the top layer must have crossed z = Lz";
+  const Field* a[4] = {&p.ax, &p.ay, &p.drho, &p.de};
+  for (int f = 0; f < 4; ++f) {
+    double scale = 0, d = 0;
+    for (std::size_t i = 0; i < a[f]->size(); ++i) scale = std::max(scale, std::abs((*a[f])[i]));
+    ASSERT_GT(scale, 0.0) << "field " << f;
+    for (int k = 1; k < nz; ++k)
+      for (int q = 0; q < nx * ny; ++q)
+        d = std::max(d, std::abs((*a[f])[static_cast<std::size_t>(k * nx * ny + q)] - (*a[f])[static_cast<std::size_t>(q)]));
+    std::printf("periodic z, layers vs layer 0: field %d max |diff| %.3g of the largest |rate| %.3g\n", f, d / scale,
+                scale);
+    EXPECT_LE(d, 1e-12 * scale) << "field " << f;
+  }
+  double amax = 0, az = 0, smax = 0, sz = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    amax = std::max({amax, std::abs(p.ax[i]), std::abs(p.ay[i])});
+    az = std::max(az, std::abs(p.az[i]));
+    smax = std::max({smax, std::abs(p.sxx[i]), std::abs(p.syy[i]), std::abs(p.sxy[i])});
+    sz = std::max({sz, std::abs(p.sxz[i]), std::abs(p.syz[i])});
+  }
+  std::printf("periodic z: |a_z| <= %.3g of |a|, |S_xz|, |S_yz| <= %.3g of |S|\n", az / amax, sz / smax);
+  EXPECT_LE(az, 1e-12 * amax);
+  EXPECT_LE(sz, 1e-12 * smax);
+  const ElasticPlastic mat;
+  SolverConfig cfg = config3d();
+  cfg.periodic_z = true;
+  try {
+    Solver narrow(cfg, mat, kDx, 0, 1e-3, 0, 1e-3, 0, 9 * kDx);  // 9 dx < 3 x 3.3 dx
+    FAIL() << "a period below 3 (2h + skin h) must be refused";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("periodic z"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(Solver(cfg, mat, kDx, 0, 1e-3, 0, 1e-3), std::invalid_argument) << "periodic z is 3D only";
+}
