@@ -80,7 +80,6 @@ void Solver::initialize() {
   if (three_d_) {
     if (p_.z.size() != n) throw std::invalid_argument("solver: a 3D solver needs every particle added with z");
     const char* refused = cfg_.pair_list == PairList::Half       ? "the half pair list"
-                          : cfg_.precision != Precision::Double  ? "--precision mixed"
                           : cfg_.gradient_correction             ? "the gradient correction"
                           : heat_                                ? "a thermal mode or the Johnson-Cook material"
                           : cfg_.material != MaterialModel::ElasticPerfectlyPlastic ? "a material other than EPP"

@@ -175,9 +175,9 @@ class Solver {
   Solver(SolverConfig cfg, ElasticPlastic mat, double dx, double xmin, double xmax, double ymin,
          double ymax);
   // 3D (issue 33, docs/numerics.md §11): domain [xmin, xmax] x [ymin, ymax] x [zmin, zmax] [m], every
-  // particle added with z. So far: the cluster (default) and full pair lists, double precision, the elastic -
-  // perfectly plastic material, XSPH, fixed particles; no half list, no tools, no heat, no gradient
-  // correction, no restart (initialize() refuses the rest, naming it).
+  // particle added with z. So far: the cluster (default) and full pair lists, double and mixed precision, the
+  // elastic - perfectly plastic material, XSPH, fixed particles, periodic z (SolverConfig::periodic_z); no
+  // half list, no tools, no heat, no gradient correction, no restart (initialize() refuses the rest, naming it).
   Solver(SolverConfig cfg, ElasticPlastic mat, double dx, double xmin, double xmax, double ymin,
          double ymax, double zmin, double zmax);
   int dimension() const { return three_d_ ? 3 : 2; }

@@ -1,8 +1,9 @@
 // The solver in 3D (issue 33, docs/numerics.md §11; the cluster and full pair lists, EPP, no tools so far):
 // an isolated block conserves momentum to round-off and energy to the integrator's error, a rigid
 // translation creates no stress, the result does not depend on the thread count (each on both lists), the
-// cluster list gives the full list's rates to round-off, and what 3D does not support yet is refused with
-// its name. Each test says its tolerance and the mutation checked against it.
+// cluster list gives the full list's rates to round-off, --precision mixed the double rates within float
+// round-off, a slab periodic in z is translation invariant in z, and what 3D does not support yet is refused
+// with its name. Each test says its tolerance and the mutation checked against it.
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -16,6 +17,9 @@
 #include <string>
 #include <vector>
 
+#include "sph/kernel.hpp"
+#include "sph/material.hpp"
+#include "sph/pair_terms.hpp"
 #include "sph/solver.hpp"
 #include "one_thread.hpp"
 
@@ -424,4 +428,170 @@ TEST(Solver3D, PeriodicZIsTranslationInvariant) {
     EXPECT_NE(std::string(e.what()).find("periodic z"), std::string::npos) << e.what();
   }
   EXPECT_THROW(Solver(cfg, mat, kDx, 0, 1e-3, 0, 1e-3), std::invalid_argument) << "periodic z is 3D only";
+}
+
+namespace {
+// --precision mixed in 3D: a jittered 7 x 6 x 5 workpiece block (+-0.2 dx) with random velocities (+-3 m/s),
+// densities (+-0.2 %) and all six deviatoric components (+-30 MPa).
+void set_up_mixed3d(Solver& s) {
+  const ElasticPlastic mat;
+  Particles& p = s.particles();
+  std::mt19937_64 rng(35);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int k = 0; k < 5; ++k)
+    for (int j = 0; j < 6; ++j)
+      for (int i = 0; i < 7; ++i) {
+        const double rho = mat.rho0 * (1.0 + 2e-3 * u(rng));
+        const std::size_t q = p.add((i + 0.5 + 0.2 * u(rng)) * kDx, (j + 0.5 + 0.2 * u(rng)) * kDx,
+                                    (k + 0.5 + 0.2 * u(rng)) * kDx, rho * kDx * kDx * kDx, rho, Body::Workpiece);
+        p.vx[q] = 3.0 * u(rng);
+        p.vy[q] = 3.0 * u(rng);
+        p.vz[q] = 3.0 * u(rng);
+        p.sxx[q] = 3e7 * u(rng);
+        p.syy[q] = 3e7 * u(rng);
+        p.szz[q] = -(p.sxx[q] + p.syy[q]);
+        p.sxy[q] = 3e7 * u(rng);
+        p.sxz[q] = 3e7 * u(rng);
+        p.syz[q] = 3e7 * u(rng);
+      }
+}
+
+// The rates a_x, a_y, a_z, drho/dt, de/dt, the XSPH x and y corrections and the stress rates xx, yy, xy, zz
+// (those the solver's state_arrays() names) after one step of dt = 1e-13 s (the pair loop sees the initial
+// state to 1e-7 relative).
+constexpr int kRates3 = 11;
+void one_step3d(SolverConfig cfg, std::vector<double> (&out)[kRates3]) {
+  const ElasticPlastic mat;
+  cfg.xsph_eps = 0.5;
+  cfg.dt_override = 1e-13;
+  cfg.health_every = 1000000;
+  Solver s(cfg, mat, kDx, -10 * kDx, 17 * kDx, -10 * kDx, 16 * kDx, -10 * kDx, 15 * kDx);
+  set_up_mixed3d(s);
+  s.initialize();
+  s.step();
+  const Particles& p = s.particles();
+  out[0].assign(p.ax.begin(), p.ax.end());
+  out[1].assign(p.ay.begin(), p.ay.end());
+  out[2].assign(p.az.begin(), p.az.end());
+  out[3].assign(p.drho.begin(), p.drho.end());
+  out[4].assign(p.de.begin(), p.de.end());
+  const char* names[6] = {"xsph_x", "xsph_y", "dsxx", "dsyy", "dsxy", "dszz"};
+  for (auto& [name, f] : s.state_arrays())
+    for (int k = 0; k < 6; ++k)
+      if (std::string(name) == names[k]) out[5 + k].assign(f->begin(), f->end());
+}
+
+// The scale S of each rate per particle (the bound of tests/sph/test_precision.cpp in 3D): the sum over
+// neighbours of the magnitudes of every product that enters the term, without cancellation, from the
+// initial state in double; the stress rates from the magnitudes |L|_ab = sum_j V_j |dv_a| |g_b| through the
+// 3D Jaumann rate with every term taken in magnitude (the rate is double; only L carries float round-off).
+void magnitudes3d(SolverConfig cfg, std::vector<double> (&S)[kRates3]) {
+  cfg.xsph_eps = 0.5;  // as one_step3d
+  const ElasticPlastic mat;
+  Solver s(cfg, mat, kDx, -10 * kDx, 17 * kDx, -10 * kDx, 16 * kDx, -10 * kDx, 15 * kDx);
+  set_up_mixed3d(s);
+  const Particles& p = s.particles();
+  const std::size_t n = p.size();
+  const double h = cfg.h_over_dx * kDx, K = mat.K(), G = mat.G();
+  const double wdx = kernel_W(cfg.kernel, h, kDx, 3), eta2h2 = cfg.av_eta * cfg.av_eta * h * h;
+  std::vector<pair::Sym3> sig(n), art(n);
+  std::vector<double> c(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double pr = pressure_linear(K, mat.rho0, p.rho[i]);
+    sig[i] = {p.sxx[i] - pr, p.syy[i] - pr, p.szz[i] - pr, p.sxy[i], p.sxz[i], p.syz[i]};
+    art[i] = pair::artificial_stress_tensor(cfg.as_eps, p.rho[i], sig[i]);
+    c[i] = std::sqrt(K / p.rho[i]);
+  }
+  for (auto& v : S) v.assign(n, 0.0);
+  const auto abs_sym = [](const pair::Sym3& a) {
+    return pair::Sym3{std::abs(a.xx), std::abs(a.yy), std::abs(a.zz), std::abs(a.xy), std::abs(a.xz), std::abs(a.yz)};
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    double L[3][3] = {};  // sums of |V_j dv_a g_b|
+    const pair::Sym3 si = abs_sym(sig[i]), ri = abs_sym(art[i]);
+    for (std::size_t j = 0; j < n; ++j) {
+      const double d[3] = {p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]};
+      const double r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      if (j == i || r >= 2.0 * h) continue;
+      const double F = std::abs(kernel_dWdr(cfg.kernel, h, r, 3)) / r;
+      const double g[3] = {std::abs(F * d[0]), std::abs(F * d[1]), std::abs(F * d[2])};
+      const double dv[3] = {std::abs(p.vx[j] - p.vx[i]), std::abs(p.vy[j] - p.vy[i]), std::abs(p.vz[j] - p.vz[i])};
+      const double inv_rr = 1.0 / (p.rho[i] * p.rho[j]), w = kernel_W(cfg.kernel, h, r, 3);
+      const double fas = std::pow(w / wdx, cfg.as_n);
+      const double mu = h * (dv[0] * std::abs(d[0]) + dv[1] * std::abs(d[1]) + dv[2] * std::abs(d[2])) / (r * r + eta2h2);
+      const double pi = (cfg.av_alpha * 0.5 * (c[i] + c[j]) * mu + cfg.av_beta * mu * mu) / (0.5 * (p.rho[i] + p.rho[j]));
+      const pair::Sym3 sj = abs_sym(sig[j]), rj = abs_sym(art[j]);
+      const auto comp = [&](double a, double b, double ra, double rb, double visc) {
+        return (a + b) * inv_rr + fas * (ra + rb) + visc;
+      };
+      const double A[3][3] = {
+          {comp(si.xx, sj.xx, ri.xx, rj.xx, pi), comp(si.xy, sj.xy, ri.xy, rj.xy, 0), comp(si.xz, sj.xz, ri.xz, rj.xz, 0)},
+          {0, comp(si.yy, sj.yy, ri.yy, rj.yy, pi), comp(si.yz, sj.yz, ri.yz, rj.yz, 0)},
+          {0, 0, comp(si.zz, sj.zz, ri.zz, rj.zz, pi)}};
+      const auto a = [&](int r_, int c_) { return r_ <= c_ ? A[r_][c_] : A[c_][r_]; };
+      double f[3], work = 0;
+      for (int r_ = 0; r_ < 3; ++r_) f[r_] = a(r_, 0) * g[0] + a(r_, 1) * g[1] + a(r_, 2) * g[2];
+      const double mj = p.m[j], vj = mj / p.rho[j];
+      for (int q = 0; q < 3; ++q) {
+        S[q][i] += mj * f[q];
+        work += dv[q] * f[q];
+        for (int b = 0; b < 3; ++b) L[q][b] += vj * dv[q] * g[b];
+      }
+      S[4][i] += 0.5 * mj * work;  // conjugate share 1/2 between workpiece particles
+      S[5][i] += cfg.xsph_eps * mj * w / (0.5 * (p.rho[i] + p.rho[j])) * dv[0];
+      S[6][i] += cfg.xsph_eps * mj * w / (0.5 * (p.rho[i] + p.rho[j])) * dv[1];
+      if (cfg.continuity == ContinuityForm::Mass) S[3][i] += mj * (dv[0] * g[0] + dv[1] * g[1] + dv[2] * g[2]);
+    }
+    const double tr = L[0][0] + L[1][1] + L[2][2];
+    if (cfg.continuity == ContinuityForm::Volume) S[3][i] = p.rho[i] * tr;
+    const auto W = [&](int a_, int b_) { return 0.5 * (L[a_][b_] + L[b_][a_]); };  // bounds |D_ab| and |W_ab|
+    const double Sxx = std::abs(p.sxx[i]), Syy = std::abs(p.syy[i]);
+    const double Sxy = std::abs(p.sxy[i]), Sxz = std::abs(p.sxz[i]), Syz = std::abs(p.syz[i]);
+    S[7][i] = 2.0 * G * (L[0][0] + tr / 3.0) + 2.0 * (W(0, 1) * Sxy + W(0, 2) * Sxz);
+    S[8][i] = 2.0 * G * (L[1][1] + tr / 3.0) + 2.0 * (W(1, 2) * Syz + W(0, 1) * Sxy);
+    S[9][i] = 2.0 * G * W(0, 1) + W(0, 1) * (Syy + Sxx) + W(0, 2) * Syz + W(1, 2) * Sxz;
+    S[10][i] = 2.0 * G * (L[2][2] + tr / 3.0) + 2.0 * (W(0, 2) * Sxz + W(1, 2) * Syz);
+  }
+}
+}  // namespace
+
+// --precision mixed in 3D (docs/numerics.md §10, §11): the float pair terms of the 3D gathers differ from
+// double by their round-off only, |mixed - double| <= k u S with u = 2^-24, k = 64 and S the sum of the
+// magnitudes of each term's products (magnitudes3d; the bound of tests/sph/test_precision.cpp, whose
+// header derives k: about 30 roundings from an input to a term, the 3D dot products add one), on the
+// cluster and full lists and both continuity forms. The worst ratio is printed. (S_xz, S_yz and the XSPH
+// z correction are not in state_arrays(); they come from the same L and the same add_pair_terms.)
+// Checked: with the float kernel gradient factor W'/r rounded to bfloat16 (its low 16 bits masked) in the 3D
+// pair_core, the worst ratios of a_x, a_y, a_z, drho/dt, de/dt and the stress rates are 1.8e4 - 4.4e4 (the
+// XSPH corrections, which do not use W'/r, stay at 3 - 4). The unmutated worst ratios are 0.95 - 1.6
+// (XSPH up to 4).
+TEST(Solver3D, MixedRatesEqualDoubleWithinFloatRoundOff) {
+  const cc::test::OneThread one;
+  const double kU = 0x1p-24, kK = 64.0;
+  const char* names[kRates3] = {"ax", "ay", "az", "drho", "de", "xsph_x", "xsph_y", "dsxx", "dsyy", "dsxy", "dszz"};
+  for (const PairList list : {PairList::Cluster, PairList::Full})
+    for (const ContinuityForm form : {ContinuityForm::Volume, ContinuityForm::Mass}) {
+      SCOPED_TRACE(std::string(list == PairList::Cluster ? "cluster" : "full") + " list, " +
+                   (form == ContinuityForm::Volume ? "volume" : "mass") + " form");
+      SolverConfig cfg = config3d(list);
+      cfg.continuity = form;
+      std::vector<double> d[kRates3], f[kRates3], S[kRates3];
+      one_step3d(cfg, d);
+      cfg.precision = Precision::Mixed;
+      one_step3d(cfg, f);
+      magnitudes3d(cfg, S);
+      bool differs = false;
+      for (int q = 0; q < kRates3; ++q) {
+        ASSERT_EQ(d[q].size(), f[q].size()) << names[q];
+        ASSERT_EQ(d[q].size(), S[q].size()) << names[q];
+        double w = 0;
+        for (std::size_t i = 0; i < d[q].size(); ++i) w = std::max(w, std::abs(d[q][i] - f[q][i]) / (kU * S[q][i]));
+        std::printf("  3D %s %s %-6s worst |mixed - double| / (u S) = %.3g (bound k = %g)\n",
+                    list == PairList::Cluster ? "cluster" : "full", form == ContinuityForm::Volume ? "volume" : "mass",
+                    names[q], w, kK);
+        EXPECT_LE(w, kK) << names[q];
+        differs |= w > 0.0;
+      }
+      EXPECT_TRUE(differs) << "mixed gave the double bits: the float instantiation did not run";
+    }
 }
