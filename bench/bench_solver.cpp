@@ -172,6 +172,7 @@ BENCHMARK(BM_SolverStep3D)
     ->ArgsProduct({{22, 46}, {1, 2}, {1, 0}})
     ->ArgNames({"side", "threads", "cluster"})
     ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()  // CPU: all threads of the process (with 2 threads, not the main thread's alone)
     ->UseRealTime();
 
 BENCHMARK_MAIN();
