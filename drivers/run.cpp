@@ -56,6 +56,7 @@ cc::sph::SolverConfig solver_config(const Options& o, const SceneSetup& s) {
   c.rho_ratio_max = o.rho_ratio_max;
   c.v_ref = s.v_ref_m_s;
   c.tool_viscosity = o.sph_tool_viscosity;
+  c.periodic_z = s.periodic_z;  // 3D --sides periodic: the slab's period is its width (SceneSetup::set_slab)
   // Workpiece material (sph/material_jc.hpp); constants in SI / kelvin.
   c.material = o.material;
   if (o.material == cc::sph::MaterialModel::JohnsonCook) {

@@ -146,7 +146,7 @@ void SceneSetup::set_slab(const Options& o) {
   width_m = nz * dx_m;
   tool_side_layers = periodic_z ? 0 : static_cast<int>(std::ceil(std::max(4.0 * h_m, feed_m) / dx_m - 1e-9));
   tool_half_width_m = 0.5 * width_m + tool_side_layers * dx_m;
-  const double m = periodic_z ? 0.0 : 6.0 * h_m;
+  const double m = periodic_z ? 0.0 : 6.0 * h_m;  // periodic: the grid's period is the slab's width
   zmin_m = -tool_half_width_m - m;
   zmax_m = tool_half_width_m + m;
 }

@@ -8,6 +8,7 @@
 #include "contact/tool_profile.hpp"
 #include "drivers/scene.hpp"
 #include "drivers/text.hpp"
+#include "sph/solver.hpp"
 
 namespace cc::drivers {
 
@@ -17,7 +18,13 @@ namespace {
 
 void orthogonal_defaults(Options& o) {
   if (!o.length_given) o.length_mm = default_length_mm(o);
-  if (o.dimension == 3 && !o.width_given) o.width_mm = kThreeDWidthOverFeed * o.feed_mm;
+  if (o.dimension == 3 && !o.width_given) {
+    o.width_mm = kThreeDWidthOverFeed * o.feed_mm;
+    // periodic sides: the narrowest period the cell grid takes, 3 (2 + skin) h, in whole layers
+    const double dx = o.dx_mm();
+    if (o.sides == Sides::Periodic)
+      o.width_mm = std::max(o.width_mm, std::ceil(3.0 * (2.0 + cc::sph::SolverConfig{}.neighbour_skin) * o.h_mm() / dx - 1e-9) * dx);
+  }
 }
 
 void check_orthogonal(const Options& o, std::vector<std::string>&) {

@@ -24,13 +24,14 @@ Solver::Solver(SolverConfig cfg, ElasticPlastic mat, double dx, double xmin, dou
       // cell = the Verlet list's radius, so that every pair of the list lies in adjacent cells (h_ is
       // initialised before grid_)
       grid_(xmin, xmax, ymin, ymax, list_radius()) {
+  if (cfg_.periodic_z) throw std::invalid_argument("solver: periodic z needs the 3D constructor");
   check_config();
 }
 
 Solver::Solver(SolverConfig cfg, ElasticPlastic mat, double dx, double xmin, double xmax, double ymin,
                double ymax, double zmin, double zmax)
     : cfg_(cfg), mat_(mat), dx_(dx), h_(cfg.h_over_dx * dx),
-      grid_(xmin, xmax, ymin, ymax, zmin, zmax, list_radius()), three_d_(true) {
+      grid_(xmin, xmax, ymin, ymax, zmin, zmax, list_radius(), cfg.periodic_z), three_d_(true) {
   check_config();
 }
 
@@ -79,7 +80,6 @@ void Solver::initialize() {
   if (three_d_) {
     if (p_.z.size() != n) throw std::invalid_argument("solver: a 3D solver needs every particle added with z");
     const char* refused = cfg_.pair_list == PairList::Half       ? "the half pair list"
-                          : cfg_.precision != Precision::Double  ? "--precision mixed"
                           : cfg_.gradient_correction             ? "the gradient correction"
                           : heat_                                ? "a thermal mode or the Johnson-Cook material"
                           : cfg_.material != MaterialModel::ElasticPerfectlyPlastic ? "a material other than EPP"

@@ -78,6 +78,10 @@ struct SolverConfig {
   // Cluster list: skip a row's clusters whose bounding box lies outside the support 2h (their lanes add
   // exact zeros, so the result bits are the same either way; off only to test that).
   bool skip_clusters_outside_support = true;
+  // 3D only: the domain is periodic in z with period Lz = zmax - zmin of the 3D constructor's domain (the
+  // particles fill [zmin, zmax); docs/numerics.md §11): the grid wraps its layers of cells, the lists and
+  // the pair terms take the minimum image in z; Lz must be at least 3 (2h + skin h).
+  bool periodic_z = false;
   int health_every = 10;           // steps between health checks
   double rho_ratio_min = 0.9;      // density ratio bounds of the health check [-]
   double rho_ratio_max = 1.1;
@@ -171,10 +175,10 @@ class Solver {
   Solver(SolverConfig cfg, ElasticPlastic mat, double dx, double xmin, double xmax, double ymin,
          double ymax);
   // 3D (issue 33, docs/numerics.md §11): domain [xmin, xmax] x [ymin, ymax] x [zmin, zmax] [m], every
-  // particle added with z. So far: the cluster (default) and full pair lists, double precision, the elastic -
-  // perfectly plastic material, XSPH, fixed particles, tools (Tool::force_z, p.az); no half list, no heat, no
-  // gradient correction (initialize() refuses the rest, naming it); the restart state has the z arrays. Budgets, forces and reactions
-  // are totals [J], [N].
+  // particle added with z. So far: the cluster (default) and full pair lists, double and mixed precision, the
+  // elastic - perfectly plastic material, XSPH, fixed particles, periodic z (SolverConfig::periodic_z), tools
+  // (Tool::force_z, p.az); no half list, no heat, no gradient correction (initialize() refuses the rest, naming
+  // it); the restart state has the z arrays. Budgets, forces and reactions are totals [J], [N].
   Solver(SolverConfig cfg, ElasticPlastic mat, double dx, double xmin, double xmax, double ymin,
          double ymax, double zmin, double zmax);
   int dimension() const { return three_d_ ? 3 : 2; }

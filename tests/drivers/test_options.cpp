@@ -715,6 +715,10 @@ TEST_F(OptionsTest, ThreeDDefaultsAndRefusals) {
   EXPECT_EQ(given.options.resolution, 8);
   EXPECT_DOUBLE_EQ(given.options.width_mm, 4.0);
   EXPECT_DOUBLE_EQ(parse({"--dimension", "3", "--scene", "rotational"}).options.width_mm, 0.1);
+  // periodic sides: the default width is the narrowest period the grid takes, 3 x 2.2 h = 9.9 dx -> 10 layers
+  const ParseResult per = parse({"--dimension", "3", "--sides", "periodic"});
+  ASSERT_EQ(per.action, Action::Run) << per.message;
+  EXPECT_NEAR(per.options.width_mm, 10 * per.options.dx_mm(), 1e-12);
   struct Refused {
     std::vector<std::string> args;
     std::string names;
@@ -726,6 +730,7 @@ TEST_F(OptionsTest, ThreeDDefaultsAndRefusals) {
                            Refused{{"--dimension", "3", "--precision", "mixed"}, "--precision"},
                            Refused{{"--dimension", "3", "--scene", "rotational", "--sides", "periodic"}, "--sides"},
                            Refused{{"--sides", "free"}, "--sides"},
+                           Refused{{"--dimension", "3", "--sides", "periodic", "--width-mm", "0.4"}, "--width-mm"},
                            Refused{{"--dimension", "4"}, "--dimension"}}) {
     const ParseResult r = parse(c.args);
     EXPECT_EQ(r.action, Action::Exit) << c.names;

@@ -1,0 +1,183 @@
+#!/usr/bin/python3
+"""Width study (issue 33): 3D slabs against 2D plane strain, per unit width.
+
+Reads every run file under the given directories (a study of bench/study/examples/width.toml), pairs each 3D run
+with the 2D run of the same scene, tool model, CF and resolution, and compares the forces per unit width,
+Fc_mean_N_per_mm and Ff_mean_N_per_mm (the driver's window means divided by the width b; for 2D the plane-strain
+force per unit width):
+  ratio R = F_3D / F_2D, with the 95 % interval of the ratio from both runs' intervals,
+  R (h_3 / F_3 (+) h_2 / F_2) (first order); no interval where either run has none (too few blocks in its
+  window: the driver's block averaging needs 4 blocks of 5 correlation times).
+Plane strain "holds within 5 %" at a width when the whole interval of the Fc ratio lies in [0.95, 1.05], "does
+not hold" when none of it does, else "not resolved"; a run whose window the driver does not find steady
+(attribute steady = no) is marked and never counts as holding (its mean depends on the window). A ratio
+without an interval is given as a point value and "no interval".
+Writes a markdown table (--table) and a figure (--figure): the Fc and Ff ratios against width / feed per model,
+with the +-5 % band. Only /usr/bin/python3 has numpy, h5py and matplotlib (Debian python3-numpy python3-h5py
+python3-matplotlib).
+"""
+import argparse
+import math
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import cclib  # noqa: E402
+
+cclib.require("numpy", "h5py")
+import h5py  # noqa: E402
+
+TOL = 0.05  # plane strain holds within 5 % (the issue's question)
+
+
+def model_label(a):
+    tool = a.get("tool")
+    return "SPH.NO.F" if tool == "sph" else "FE CF=%g" % float(a.get("cf", 0.0))
+
+
+def read_runs(dirs):
+    runs = []
+    for d in dirs:
+        for root, _, files in os.walk(d):
+            for f in files:
+                if not f.endswith(".h5"):
+                    continue
+                path = os.path.join(root, f)
+                try:
+                    with h5py.File(path, "r") as h:
+                        a = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in h.attrs.items()}
+                except OSError as e:
+                    print("width_compare: skipped %s (%s)" % (path, e), file=sys.stderr)
+                    continue
+                if a.get("status") != "completed":
+                    print("width_compare: skipped %s (status %s)" % (path, a.get("status")), file=sys.stderr)
+                    continue
+                a["path"] = path
+                a["dimension"] = int(a.get("dimension", 2))
+                runs.append(a)
+    return runs
+
+
+def num(a, k):
+    v = a.get(k)
+    return float(v) if v is not None else math.nan
+
+
+def ratio(a3, a2, what):
+    f3, f2 = num(a3, what + "_mean_N_per_mm"), num(a2, what + "_mean_N_per_mm")
+    h3, h2 = num(a3, what + "_ci95_N_per_mm"), num(a2, what + "_ci95_N_per_mm")
+    r = f3 / f2 if f2 != 0 else math.nan
+    h = abs(r) * math.hypot(h3 / f3, h2 / f2) if all(map(math.isfinite, (h3, h2))) and f3 != 0 else math.nan
+    return r, h
+
+
+def verdict(r, h, steady):
+    if not math.isfinite(r):
+        return "no value"
+    if not math.isfinite(h):
+        return "no interval"
+    if steady is False:
+        return "window not steady"
+    lo, hi = r - h, r + h
+    if lo >= 1 - TOL and hi <= 1 + TOL:
+        return "holds"
+    if hi < 1 - TOL or lo > 1 + TOL:
+        return "does not hold"
+    return "not resolved"
+
+
+def pairs(runs):
+    twod = {}
+    for a in runs:
+        if a["dimension"] == 2:
+            twod[(a["scene"], model_label(a), int(a["resolution"]))] = a
+    out = []
+    for a in runs:
+        if a["dimension"] != 3:
+            continue
+        ref = twod.get((a["scene"], model_label(a), int(a["resolution"])))
+        if ref is None:
+            print("width_compare: no 2D run for %s" % a["path"], file=sys.stderr)
+            continue
+        feed = num(a, "feed_mm") if a["scene"] == "orthogonal" else num(a, "radial_depth_mm")
+        steady = None if a.get("steady") is None else (a.get("steady") == "yes" and ref.get("steady") == "yes")
+        rc, hc = ratio(a, ref, "Fc")
+        rf, hf = ratio(a, ref, "Ff")
+        out.append({"scene": a["scene"], "model": model_label(a), "resolution": int(a["resolution"]),
+                    "width_mm": num(a, "width_mm"), "w_over_f": num(a, "width_mm") / feed,
+                    "Fc3": num(a, "Fc_mean_N_per_mm"), "hc3": num(a, "Fc_ci95_N_per_mm"),
+                    "Fc2": num(ref, "Fc_mean_N_per_mm"), "hc2": num(ref, "Fc_ci95_N_per_mm"),
+                    "Ff3": num(a, "Ff_mean_N_per_mm"), "Ff2": num(ref, "Ff_mean_N_per_mm"),
+                    "rc": rc, "hc": hc, "rf": rf, "hf": hf, "steady3": a.get("steady"), "steady2": ref.get("steady"),
+                    "verdict": verdict(rc, hc, steady), "side_flow_mm": num(a, "side_flow_m") * 1e3,
+                    "n": int(a["n_particles"]), "steps": int(a["n_steps"]), "wall_s": num(a, "wall_s"),
+                    "wall2_s": num(ref, "wall_s"), "n2": int(ref["n_particles"])})
+    out.sort(key=lambda p: (p["scene"], p["model"], p["w_over_f"]))
+    return out
+
+
+def fmt(v, h=math.nan, d=1):
+    if not math.isfinite(v):
+        return "n/a"
+    return ("%.*f" % (d, v)) + ((" ± %.*f" % (d, h)) if math.isfinite(h) else "")
+
+
+def table(ps):
+    L = ["| scene | model | b [mm] | b / feed | Fc 3D [N/mm] | Fc 2D [N/mm] | Fc 3D / 2D | Ff 3D [N/mm] | "
+         "Ff 2D [N/mm] | Ff 3D / 2D | steady 3D / 2D | within 5 %? | side flow [mm] | particles | steps | CPU [s] |",
+         "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---|---:|---:|---:|---:|"]
+    for p in ps:
+        L.append("| %s | %s | %.2f | %.2g | %s | %s | %s | %s | %s | %s | %s / %s | %s | %s | %d | %d | %.0f |" % (
+            p["scene"], p["model"], p["width_mm"], p["w_over_f"], fmt(p["Fc3"], p["hc3"]), fmt(p["Fc2"], p["hc2"]),
+            fmt(p["rc"], p["hc"], 3), fmt(p["Ff3"]), fmt(p["Ff2"]), fmt(p["rf"], p["hf"], 2), p["steady3"],
+            p["steady2"], p["verdict"], fmt(p["side_flow_mm"], d=3), p["n"], p["steps"], p["wall_s"]))
+    return "\n".join(L) + "\n"
+
+
+def figure(ps, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    ortho = [p for p in ps if p["scene"] == "orthogonal"]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    for ax, key, hkey, name in ((axes[0], "rc", "hc", "Fc"), (axes[1], "rf", "hf", "Ff")):
+        ax.axhspan(1 - TOL, 1 + TOL, color="0.9", label="2D ± 5 %")
+        ax.axhline(1.0, color="0.5", lw=0.8)
+        for m in sorted({p["model"] for p in ortho}):
+            q = [p for p in ortho if p["model"] == m]
+            x = [p["w_over_f"] for p in q]
+            y = [p[key] for p in q]
+            e = [p[hkey] if math.isfinite(p[hkey]) else 0.0 for p in q]
+            ax.errorbar(x, y, yerr=e, marker="o", capsize=3, label=m)
+        ax.set_xscale("log", base=2)
+        ax.set_xlabel("slab width / feed (free sides)")
+        ax.set_ylabel("%s per unit width, 3D / 2D" % name)
+        ax.set_title("orthogonal, resolution %s" % ",".join(sorted({str(p["resolution"]) for p in ortho})))
+        ax.legend(fontsize=8)
+    fig.suptitle("Width study: 3D slab with free sides against 2D plane strain (error bars: 95 % where the runs give one)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("dirs", nargs="+", help="directories holding the runs (searched recursively)")
+    ap.add_argument("--table", help="write the markdown table to this file")
+    ap.add_argument("--figure", help="write the figure (PNG) to this file")
+    a = ap.parse_args()
+    ps = pairs(read_runs(a.dirs))
+    if not ps:
+        print("width_compare: no 3D run with a 2D partner found", file=sys.stderr)
+        return 1
+    t = table(ps)
+    print(t)
+    if a.table:
+        with open(a.table, "w") as f:
+            f.write(t)
+    if a.figure:
+        figure(ps, a.figure)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
