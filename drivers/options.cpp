@@ -597,7 +597,6 @@ void resolve_dimension(const std::map<std::string, Given>& given, Options& o) {
   if (o.thermal != cc::sph::ThermalMode::Off) refuse("thermal", not_yet);
   if (o.gradient_correction) refuse("gradient-correction", not_yet);
   if (o.pair_list == cc::sph::PairList::Half) refuse("pair-list", "the half list is not built in 3D; cluster or full");
-  if (o.precision != cc::sph::Precision::Double) refuse("precision", not_yet);
   if (o.sides == Sides::Periodic && o.scene != "orthogonal")
     refuse("sides", "periodic sides are the orthogonal scene's plane-strain check; the rotational cut has free sides");
   // the periodic cell grid needs three layers of cells of the Verlet radius (2 + skin) h in the period

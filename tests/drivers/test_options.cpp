@@ -727,7 +727,6 @@ TEST_F(OptionsTest, ThreeDDefaultsAndRefusals) {
                            Refused{{"--dimension", "3", "--material", "jc"}, "--material"},
                            Refused{{"--dimension", "3", "--gradient-correction"}, "--gradient-correction"},
                            Refused{{"--dimension", "3", "--pair-list", "half"}, "--pair-list"},
-                           Refused{{"--dimension", "3", "--precision", "mixed"}, "--precision"},
                            Refused{{"--dimension", "3", "--scene", "rotational", "--sides", "periodic"}, "--sides"},
                            Refused{{"--sides", "free"}, "--sides"},
                            Refused{{"--dimension", "3", "--sides", "periodic", "--width-mm", "0.4"}, "--width-mm"},
