@@ -186,6 +186,7 @@ struct Case3d {
   std::string scene, tool, extra;
   double t_engaged_s;
 };
+void PrintTo(const Case3d& c, std::ostream* os) { *os << c.scene << " " << c.tool << " " << c.extra; }
 class EndToEnd3d : public ::testing::TestWithParam<Case3d> {};
 
 TEST_P(EndToEnd3d, CompletesWithPositiveForceAndNoOutOfPlaneForce) {
