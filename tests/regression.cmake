@@ -20,3 +20,8 @@ foreach(case orthogonal_sph orthogonal_fem_cf0.17 rotational_sph rotational_fem_
            COMMAND /usr/bin/python3 ${CC_DETERMINISM} --driver $<TARGET_FILE:cutcompare> --case ${case})
   set_tests_properties(determinism_${case} PROPERTIES LABELS "determinism" TIMEOUT 900 PROCESSORS 2)
 endforeach()
+# issue 33: a periodic 3D slab against 2D plane strain at resolution 4 (SPH.NO.F, FE CF 0.17; forces per unit
+# width within 2 % on the 95 % intervals). About 20 CPU minutes: labels 3d and full (not in the default suite).
+add_test(NAME periodic_slab
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/regression/periodic_slab.py --driver $<TARGET_FILE:cutcompare>)
+set_tests_properties(periodic_slab PROPERTIES LABELS "3d;full" TIMEOUT 5400 PROCESSORS 2)
