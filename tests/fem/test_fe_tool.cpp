@@ -18,6 +18,7 @@
 #include "contact/distance2d.hpp"
 #include "contact/tool_profile.hpp"
 #include "fem/fe_tool.hpp"
+#include "tests/fem/flat_top_tool.hpp"
 #include "sph/material.hpp"
 #include "sph/particles.hpp"
 #include "sph/rigid_motion.hpp"
@@ -31,17 +32,8 @@ namespace {
 
 constexpr double kDx = 1e-5;  // lattice spacing [m]
 
-// Zero-rake tool whose horizontal top edge y = 3e-4 m (outward normal exactly (0, 1) in binary)
-// is the flat contact surface; the tool frame is the world frame.
-ToolProfile flat_top_tool() {
-  ToolProfileParams p;
-  p.rake_deg = 0.0;
-  p.clearance_deg = 7.0;
-  p.rake_length = 3e-4;
-  p.flank_length = 3e-4;
-  return ToolProfile(p);
-}
-constexpr double kSurfaceY = 3e-4;
+using cc::test::flat_top_tool;
+using cc::test::kSurfaceY;
 
 // A "tool" that only adds a constant body acceleration (bx, by) to every workpiece particle: the
 // external push of the pressing tests. Its reaction is reported like a tool's.

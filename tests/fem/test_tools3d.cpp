@@ -14,6 +14,7 @@
 
 #include "contact/tool_profile.hpp"
 #include "fem/fe_tool.hpp"
+#include "tests/fem/flat_top_tool.hpp"
 #include "sph/rigid_motion.hpp"
 #include "sph/solver.hpp"
 #include "sph/sph_tool.hpp"
@@ -24,19 +25,10 @@ using namespace cc::sph;
 
 namespace {
 constexpr double kDx = 1e-5;         // lattice spacing [m]
-constexpr double kSurfaceY = 3e-4;   // the flat top face of flat_top_tool(), outward normal (0, 1)
 constexpr double kHalfWidth = 2e-4;  // the prism's half width [m]
 
-// Zero-rake tool whose top edge y = 3e-4 m is horizontal (outward normal exactly (0, 1)); tool frame =
-// world frame.
-ToolProfile flat_top_tool() {
-  ToolProfileParams p;
-  p.rake_deg = 0.0;
-  p.clearance_deg = 7.0;
-  p.rake_length = 3e-4;
-  p.flank_length = 3e-4;
-  return ToolProfile(p);
-}
+using cc::test::flat_top_tool;
+using cc::test::kSurfaceY;
 
 // One 3D particle of mass m at (x, y, z) with velocity v; returns its index.
 std::size_t add3(Particles& p, double x, double y, double z, double vx, double vy, double vz, double m) {
