@@ -1,0 +1,70 @@
+"""validation/width_compare.py on synthetic run files: the pairing of 3D runs with their 2D run, the ratio
+and its interval, and the 5 % verdicts (issue 33)."""
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, ".."))
+import h5py  # noqa: E402
+
+import width_compare as wc  # noqa: E402
+
+
+def write_run(path, dimension, fc, hc, width_mm, steady="yes", tool="fem", cf=0.17, ff=-20.0, hf=1.0):
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with h5py.File(path, "w") as f:
+        a = f.attrs
+        a["status"], a["scene"], a["tool"], a["cf"], a["resolution"] = "completed", "orthogonal", tool, cf, 4
+        a["dimension"], a["width_mm"], a["feed_mm"], a["steady"] = dimension, width_mm, 0.4, steady
+        a["Fc_mean_N_per_mm"], a["Ff_mean_N_per_mm"] = fc, ff
+        if math.isfinite(hc):
+            a["Fc_ci95_N_per_mm"] = hc
+        a["Ff_ci95_N_per_mm"] = hf
+        a["n_particles"], a["n_steps"], a["wall_s"] = 1000, 100, 1.0
+        if dimension == 3:
+            a["side_flow_m"] = 1e-5
+
+
+class WidthCompare(unittest.TestCase):
+    def setUp(self):
+        self.dir = tempfile.mkdtemp(prefix="cc_width_")
+        write_run(os.path.join(self.dir, "d2", "run.h5"), 2, 100.0, 2.0, 4.0)
+        # ratio 1.01 +- 1.01 sqrt(0.005^2/1.01^2... ) ~ 0.022: [0.988, 1.032] inside 5 %: holds
+        write_run(os.path.join(self.dir, "w1", "run.h5"), 3, 101.0, 0.5, 0.4)
+        # 1.03 +- 0.022: [1.008, 1.052] straddles 1.05: not resolved
+        write_run(os.path.join(self.dir, "w2", "run.h5"), 3, 103.0, 1.0, 0.8)
+        # 0.80 +- 0.018: outside: does not hold
+        write_run(os.path.join(self.dir, "w4", "run.h5"), 3, 80.0, 1.0, 1.6)
+        # no interval of the 3D run; and a window not steady
+        write_run(os.path.join(self.dir, "w8", "run.h5"), 3, 100.5, math.nan, 3.2)
+        write_run(os.path.join(self.dir, "w16", "run.h5"), 3, 100.5, 0.5, 6.4, steady="no")
+        # another model without a 2D run: left out
+        write_run(os.path.join(self.dir, "sph", "run.h5"), 3, 300.0, 1.0, 0.4, tool="sph")
+
+    def test_pairs_ratios_and_verdicts(self):
+        ps = wc.pairs(wc.read_runs([self.dir]))
+        got = {round(p["w_over_f"]): p for p in ps}
+        self.assertEqual(sorted(got), [1, 2, 4, 8, 16])  # the SPH.NO.F run has no 2D partner
+        self.assertAlmostEqual(got[1]["rc"], 1.01, places=12)
+        self.assertAlmostEqual(got[1]["hc"], 1.01 * math.hypot(0.5 / 101.0, 2.0 / 100.0), places=12)
+        self.assertEqual(got[1]["verdict"], "holds")
+        self.assertEqual(got[2]["verdict"], "not resolved")
+        self.assertEqual(got[4]["verdict"], "does not hold")
+        self.assertEqual(got[8]["verdict"], "no interval")
+        self.assertEqual(got[16]["verdict"], "window not steady")
+
+    def test_command_writes_table_and_figure(self):
+        table, fig = os.path.join(self.dir, "t.md"), os.path.join(self.dir, "f.png")
+        p = subprocess.run([sys.executable, os.path.join(HERE, "..", "width_compare.py"), self.dir, "--table", table,
+                            "--figure", fig], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        self.assertIn("does not hold", open(table).read())
+        self.assertGreater(os.path.getsize(fig), 1000)
+
+
+if __name__ == "__main__":
+    unittest.main()
