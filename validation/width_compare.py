@@ -12,8 +12,10 @@ Plane strain "holds within 5 %" at a width when the whole interval of the Fc rat
 not hold" when none of it does, else "not resolved"; a run whose window the driver does not find steady
 (attribute steady = no) is marked and never counts as holding (its mean depends on the window). A ratio
 without an interval is given as a point value and "no interval".
-Writes a markdown table (--table) and a figure (--figure): the Fc and Ff ratios against width / feed per model,
-with the +-5 % band. Only /usr/bin/python3 has numpy, h5py and matplotlib (Debian python3-numpy python3-h5py
+Where a periodic slab (--sides periodic, plane strain of the 3D discretisation) of the same model and resolution
+is among the runs, each free slab's Fc is also given against it: that ratio is the side flow alone, without the
+difference between the 3D and the 2D discretisations. Writes a markdown table (--table) and a figure (--figure):
+the Fc ratio against width / feed per model with the +-5 % band, and Ff per unit width. Only /usr/bin/python3 has numpy, h5py and matplotlib (Debian python3-numpy python3-h5py
 python3-matplotlib).
 """
 import argparse
@@ -104,6 +106,7 @@ def pairs(runs):
         rc, hc = ratio(a, ref, "Fc")
         rf, hf = ratio(a, ref, "Ff")
         out.append({"scene": a["scene"], "model": model_label(a), "resolution": int(a["resolution"]),
+                    "periodic": a.get("sides") == "periodic",
                     "width_mm": num(a, "width_mm"), "w_over_f": num(a, "width_mm") / feed,
                     "Fc3": num(a, "Fc_mean_N_per_mm"), "hc3": num(a, "Fc_ci95_N_per_mm"),
                     "Fc2": num(ref, "Fc_mean_N_per_mm"), "hc2": num(ref, "Fc_ci95_N_per_mm"),
@@ -112,7 +115,17 @@ def pairs(runs):
                     "verdict": verdict(rc, hc, steady), "side_flow_mm": num(a, "side_flow_m") * 1e3,
                     "n": int(a["n_particles"]), "steps": int(a["n_steps"]), "wall_s": num(a, "wall_s"),
                     "wall2_s": num(ref, "wall_s"), "n2": int(ref["n_particles"])})
-    out.sort(key=lambda p: (p["scene"], p["model"], p["w_over_f"]))
+    out.sort(key=lambda p: (p["scene"], p["model"], p["periodic"], p["w_over_f"]))
+    # against the periodic slab of the same model and resolution (plane strain of the 3D discretisation):
+    # separates the side flow from the difference between the 3D and the 2D discretisations
+    per = {(p["scene"], p["model"], p["resolution"]): p for p in out if p["periodic"]}
+    for p in out:
+        q = per.get((p["scene"], p["model"], p["resolution"]))
+        if q is None or p["periodic"]:
+            p["rp"], p["hp"] = math.nan, math.nan
+            continue
+        p["rp"] = p["Fc3"] / q["Fc3"]
+        p["hp"] = abs(p["rp"]) * math.hypot(p["hc3"] / p["Fc3"], q["hc3"] / q["Fc3"])
     return out
 
 
@@ -123,14 +136,16 @@ def fmt(v, h=math.nan, d=1):
 
 
 def table(ps):
-    L = ["| scene | model | b [mm] | b / feed | Fc 3D [N/mm] | Fc 2D [N/mm] | Fc 3D / 2D | Ff 3D [N/mm] | "
-         "Ff 2D [N/mm] | Ff 3D / 2D | steady 3D / 2D | within 5 %? | side flow [mm] | particles | steps | CPU [s] |",
-         "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---|---:|---:|---:|---:|"]
+    L = ["| scene | model | b [mm] | b / feed | Fc 3D [N/mm] | Fc 2D [N/mm] | Fc 3D / 2D | within 5 %? | "
+         "Fc 3D / periodic | Ff 3D [N/mm] | Ff 2D [N/mm] | steady 3D / 2D | side flow [mm] | particles | steps | "
+         "wall [s] (1 thread) |",
+         "|---|---|---:|---:|---:|---:|---:|---|---:|---:|---:|---|---:|---:|---:|---:|"]
     for p in ps:
-        L.append("| %s | %s | %.2f | %.2g | %s | %s | %s | %s | %s | %s | %s / %s | %s | %s | %d | %d | %.0f |" % (
-            p["scene"], p["model"], p["width_mm"], p["w_over_f"], fmt(p["Fc3"], p["hc3"]), fmt(p["Fc2"], p["hc2"]),
-            fmt(p["rc"], p["hc"], 3), fmt(p["Ff3"]), fmt(p["Ff2"]), fmt(p["rf"], p["hf"], 2), p["steady3"],
-            p["steady2"], p["verdict"], fmt(p["side_flow_mm"], d=3), p["n"], p["steps"], p["wall_s"]))
+        L.append("| %s | %s | %.2f | %s | %s | %s | %s | %s | %s | %s | %s | %s / %s | %s | %d | %d | %.0f |" % (
+            p["scene"], p["model"], p["width_mm"], "periodic" if p["periodic"] else "%.2g" % p["w_over_f"],
+            fmt(p["Fc3"], p["hc3"]), fmt(p["Fc2"], p["hc2"]), fmt(p["rc"], p["hc"], 3), p["verdict"],
+            fmt(p.get("rp", math.nan), p.get("hp", math.nan), 3), fmt(p["Ff3"]), fmt(p["Ff2"]), p["steady3"],
+            p["steady2"], fmt(p["side_flow_mm"], d=3), p["n"], p["steps"], p["wall_s"]))
     return "\n".join(L) + "\n"
 
 
@@ -139,22 +154,40 @@ def figure(ps, path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     ortho = [p for p in ps if p["scene"] == "orthogonal"]
+    free = [p for p in ortho if not p["periodic"]]
+    x_per = 2 * max([p["w_over_f"] for p in free] or [1.0])  # where the periodic slab (infinite width) is drawn
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
-    for ax, key, hkey, name in ((axes[0], "rc", "hc", "Fc"), (axes[1], "rf", "hf", "Ff")):
-        ax.axhspan(1 - TOL, 1 + TOL, color="0.9", label="2D ± 5 %")
-        ax.axhline(1.0, color="0.5", lw=0.8)
-        for m in sorted({p["model"] for p in ortho}):
-            q = [p for p in ortho if p["model"] == m]
-            x = [p["w_over_f"] for p in q]
-            y = [p[key] for p in q]
-            e = [p[hkey] if math.isfinite(p[hkey]) else 0.0 for p in q]
-            ax.errorbar(x, y, yerr=e, marker="o", capsize=3, label=m)
-        ax.set_xscale("log", base=2)
-        ax.set_xlabel("slab width / feed (free sides)")
-        ax.set_ylabel("%s per unit width, 3D / 2D" % name)
-        ax.set_title("orthogonal, resolution %s" % ",".join(sorted({str(p["resolution"]) for p in ortho})))
-        ax.legend(fontsize=8)
-    fig.suptitle("Width study: 3D slab with free sides against 2D plane strain (error bars: 95 % where the runs give one)")
+    ax = axes[0]
+    ax.axhspan(1 - TOL, 1 + TOL, color="0.9", label="2D ± 5 %")
+    ax.axhline(1.0, color="0.5", lw=0.8)
+    colours = {}
+    for m in sorted({p["model"] for p in ortho}):
+        q = [p for p in free if p["model"] == m]
+        line = ax.errorbar([p["w_over_f"] for p in q], [p["rc"] for p in q],
+                           yerr=[p["hc"] if math.isfinite(p["hc"]) else 0.0 for p in q], marker="o", capsize=3, label=m)
+        colours[m] = line[0].get_color()
+        for p in (p for p in ortho if p["model"] == m and p["periodic"]):
+            ax.errorbar([x_per], [p["rc"]], yerr=[p["hc"] if math.isfinite(p["hc"]) else 0.0], marker="s",
+                        capsize=3, color=colours[m], ls="none")
+    ax.set_xscale("log", base=2)
+    ax.set_xlabel("slab width / feed (free sides; squares: periodic slab)")
+    ax.set_ylabel("Fc per unit width, 3D / 2D")
+    ax.set_title("orthogonal, resolution %s" % ",".join(sorted({str(p["resolution"]) for p in ortho})))
+    ax.legend(fontsize=8)
+    ax = axes[1]  # Ff: the values (a ratio means nothing where the 2D Ff is near 0)
+    for m in sorted({p["model"] for p in ortho}):
+        q = [p for p in free if p["model"] == m]
+        ax.plot([p["w_over_f"] for p in q], [p["Ff3"] for p in q], marker="o", color=colours.get(m), label=m + " 3D")
+        if q:
+            ax.axhline(q[0]["Ff2"], color=colours.get(m), ls="--", lw=1, label=m + " 2D")
+        for p in (p for p in ortho if p["model"] == m and p["periodic"]):
+            ax.plot([x_per], [p["Ff3"]], marker="s", color=colours.get(m), ls="none")
+    ax.set_xscale("log", base=2)
+    ax.set_xlabel("slab width / feed (free sides; squares: periodic slab)")
+    ax.set_ylabel("Ff per unit width [N/mm]")
+    ax.set_title("feed force: 3D points, 2D dashed")
+    ax.legend(fontsize=7, ncol=2)
+    fig.suptitle("Width study: 3D slab against 2D plane strain (error bars: 95 % where the runs give one)")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
 
