@@ -56,6 +56,24 @@ std::unique_ptr<Solver> block_solver(const SolverConfig& cfg, int nx, int ny, in
 // and .../Full).
 class Solver3DList : public ::testing::TestWithParam<PairList> {};
 
+// Site (i, j, k) of a lattice jittered by +-0.2 dx, with a random density (+-0.2 %), velocity (+-3 m/s) and all six
+// deviatoric components (+-30 MPa); u is uniform on [-1, 1]. The draws are in one fixed order (reproducible).
+template <class U, class Rng>
+void add_random_particle(Particles& p, int i, int j, int k, Body b, U& u, Rng& rng) {
+  const double rho = ElasticPlastic{}.rho0 * (1.0 + 2e-3 * u(rng));
+  const double x = (i + 0.5 + 0.2 * u(rng)) * kDx, y = (j + 0.5 + 0.2 * u(rng)) * kDx;
+  const std::size_t q = p.add(x, y, (k + 0.5 + 0.2 * u(rng)) * kDx, rho * kDx * kDx * kDx, rho, b);
+  p.vx[q] = 3.0 * u(rng);
+  p.vy[q] = 3.0 * u(rng);
+  p.vz[q] = 3.0 * u(rng);
+  p.sxx[q] = 3e7 * u(rng);
+  p.syy[q] = 3e7 * u(rng);
+  p.szz[q] = -(p.sxx[q] + p.syy[q]);
+  p.sxy[q] = 3e7 * u(rng);
+  p.sxz[q] = 3e7 * u(rng);
+  p.syz[q] = 3e7 * u(rng);
+}
+
 void momentum(const Particles& p, double& px, double& py, double& pz) {
   px = py = pz = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -253,21 +271,8 @@ TEST(Solver3D, ClusterRatesEqualFullRates) {
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     for (int k = 0; k < nz; ++k)
       for (int j = 0; j < ny; ++j)
-        for (int i = 0; i < nx; ++i) {
-          const double rho = mat.rho0 * (1.0 + 2e-3 * u(rng));
-          const std::size_t q = p.add((i + 0.5 + 0.2 * u(rng)) * kDx, (j + 0.5 + 0.2 * u(rng)) * kDx,
-                                      (k + 0.5 + 0.2 * u(rng)) * kDx, rho * kDx * kDx * kDx, rho,
-                                      i == 0 ? Body::Fixed : Body::Workpiece);
-          p.vx[q] = 3.0 * u(rng);
-          p.vy[q] = 3.0 * u(rng);
-          p.vz[q] = 3.0 * u(rng);
-          p.sxx[q] = 3e7 * u(rng);
-          p.syy[q] = 3e7 * u(rng);
-          p.szz[q] = -(p.sxx[q] + p.syy[q]);
-          p.sxy[q] = 3e7 * u(rng);
-          p.sxz[q] = 3e7 * u(rng);
-          p.syz[q] = 3e7 * u(rng);
-        }
+        for (int i = 0; i < nx; ++i)
+          add_random_particle(p, i, j, k, i == 0 ? Body::Fixed : Body::Workpiece, u, rng);
     Out& o = out[c];
     const Field* st[6] = {&p.sxx, &p.syy, &p.szz, &p.sxy, &p.sxz, &p.syz};
     for (int k = 0; k < 6; ++k) o.s0[k] = *st[k];
@@ -440,20 +445,8 @@ void set_up_mixed3d(Solver& s) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int k = 0; k < 5; ++k)
     for (int j = 0; j < 6; ++j)
-      for (int i = 0; i < 7; ++i) {
-        const double rho = mat.rho0 * (1.0 + 2e-3 * u(rng));
-        const std::size_t q = p.add((i + 0.5 + 0.2 * u(rng)) * kDx, (j + 0.5 + 0.2 * u(rng)) * kDx,
-                                    (k + 0.5 + 0.2 * u(rng)) * kDx, rho * kDx * kDx * kDx, rho, Body::Workpiece);
-        p.vx[q] = 3.0 * u(rng);
-        p.vy[q] = 3.0 * u(rng);
-        p.vz[q] = 3.0 * u(rng);
-        p.sxx[q] = 3e7 * u(rng);
-        p.syy[q] = 3e7 * u(rng);
-        p.szz[q] = -(p.sxx[q] + p.syy[q]);
-        p.sxy[q] = 3e7 * u(rng);
-        p.sxz[q] = 3e7 * u(rng);
-        p.syz[q] = 3e7 * u(rng);
-      }
+      for (int i = 0; i < 7; ++i)
+        add_random_particle(p, i, j, k, Body::Workpiece, u, rng);
 }
 
 // The rates a_x, a_y, a_z, drho/dt, de/dt, the XSPH x and y corrections and the stress rates xx, yy, xy, zz
