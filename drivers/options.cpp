@@ -600,7 +600,7 @@ void resolve_dimension(const std::map<std::string, Given>& given, Options& o) {
   if (o.sides == Sides::Periodic && o.scene != "orthogonal")
     refuse("sides", "periodic sides are the orthogonal scene's plane-strain check; the rotational cut has free sides");
   // the periodic cell grid needs three layers of cells of the Verlet radius (2 + skin) h in the period
-  const double min_mm = 3.0 * (2.0 + cc::sph::SolverConfig{}.neighbour_skin) * o.h_mm();
+  const double min_mm = periodic_min_width_mm(o);
   if (o.sides == Sides::Periodic && o.width_given && o.width_mm < min_mm * (1.0 - 1e-9))
     fail("--width-mm " + num(o.width_mm) + " is too narrow for --sides periodic: the period must hold three "
          "cells of the neighbour list's radius, at least " + approx(min_mm) + " mm at this resolution (dx = " +

@@ -8,6 +8,7 @@
 
 #include "contact/tool_profile.hpp"
 #include "drivers/text.hpp"
+#include "sph/solver.hpp"
 
 namespace cc::drivers {
 
@@ -136,6 +137,10 @@ cc::contact::ToolProfileParams tool_profile_params(const Options& o) {
   pp.rake_length = std::max(3.0 * depth_m, 12.0 * dx) + 2.0 * pp.edge_radius;
   pp.flank_length = std::max(1.5 * depth_m, 8.0 * dx) + 2.0 * pp.edge_radius;
   return pp;
+}
+
+double periodic_min_width_mm(const Options& o) {
+  return 3.0 * (2.0 + cc::sph::SolverConfig{}.neighbour_skin) * o.h_mm();
 }
 
 void SceneSetup::set_slab(const Options& o) {

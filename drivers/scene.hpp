@@ -147,6 +147,10 @@ double simulated_time_ms(const Options& opt);
 // message naming the field when the geometry cannot be built.
 SceneSetup build_scene(const Options& opt);
 
+// --sides periodic: the narrowest slab width the periodic cell grid takes [mm], three cells of the Verlet list's
+// radius (2 + skin) h (sph/neighbour_grid.hpp).
+double periodic_min_width_mm(const Options&);
+
 // Orthogonal default workpiece length [mm]: the tool tip's end position (travel v (t_end - ramp/2) from
 // 1 dx left of the workpiece) + the depth-of-cut band 2.5 feed ahead of it + 3 h + 3 dx (fixed columns),
 // rounded up to 0.1 mm.

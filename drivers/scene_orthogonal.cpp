@@ -8,7 +8,6 @@
 #include "contact/tool_profile.hpp"
 #include "drivers/scene.hpp"
 #include "drivers/text.hpp"
-#include "sph/solver.hpp"
 
 namespace cc::drivers {
 
@@ -23,7 +22,7 @@ void orthogonal_defaults(Options& o) {
     // periodic sides: the narrowest period the cell grid takes, 3 (2 + skin) h, in whole layers
     const double dx = o.dx_mm();
     if (o.sides == Sides::Periodic)
-      o.width_mm = std::max(o.width_mm, std::ceil(3.0 * (2.0 + cc::sph::SolverConfig{}.neighbour_skin) * o.h_mm() / dx - 1e-9) * dx);
+      o.width_mm = std::max(o.width_mm, std::ceil(periodic_min_width_mm(o) / dx - 1e-9) * dx);
   }
 }
 
