@@ -2,7 +2,7 @@
 """A periodic slab reproduces plane strain (issue 33, docs/numerics.md §11; CTest `periodic_slab`, labels
 `3d;full`: about 20 CPU minutes).
 
-The orthogonal cut at resolution 4 (dx = 0.1 mm), the driver's default problem (0.3 ms, window 0.15-0.3 ms), once
+The orthogonal cut at resolution 4 (dx = 0.1 mm; --resolution N for another, e.g. 6: about 40 CPU minutes), the driver's default problem (0.3 ms, window 0.15-0.3 ms), once
 in 2D and once as a 3D slab with periodic sides (`--dimension 3 --sides periodic`: 10 layers, the narrowest
 period the cell grid takes), for SPH.NO.F and the FE tool at CF = 0.17. Periodic z is plane strain by
 construction, so the forces per unit width (Fc_mean_N_per_mm, Ff_mean_N_per_mm) must agree. The criterion is
@@ -41,6 +41,7 @@ def main():
     ap.add_argument("--driver", required=True)
     ap.add_argument("--keep", help="directory for the runs (default: a temporary one, removed)")
     ap.add_argument("--jobs", type=int, default=2, help="runs at a time (each on one thread)")
+    ap.add_argument("--resolution", type=int, default=4, help="particles across the feed (the CTest: 4)")
     ap.add_argument("--from", dest="from_dir", help="judge the runs already in this directory (<model>_2d.h5, "
                     "<model>_3d.h5 made by the commands this script runs) instead of running them")
     a = ap.parse_args()
@@ -48,7 +49,8 @@ def main():
     os.makedirs(work, exist_ok=True)
     runs = []
     for name, args in MODELS:
-        for dim, extra in (("2d", ["--resolution", "4"]), ("3d", ["--dimension", "3", "--sides", "periodic", "--resolution", "4"])):
+        r = ["--resolution", str(a.resolution)]
+        for dim, extra in (("2d", r), ("3d", ["--dimension", "3", "--sides", "periodic"] + r)):
             out = os.path.join(work, "%s_%s.h5" % (name, dim))
             runs.append((name, dim, out, [a.driver] + args + extra + ["--frames", "1", "--threads", "1", "--quiet",
                                                                         "--overwrite", "--out", out]))
