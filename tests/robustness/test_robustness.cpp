@@ -190,9 +190,11 @@ INSTANTIATE_TEST_SUITE_P(
     // 1.9 s long, and its restarted leg ended before the signal.)
     ::testing::Values(Case{"orthogonal_fem_cf017", "--tool fem --cf 0.17 --t-end-ms 0.3", false, 1.0},
                       Case{"orthogonal_sph", "--tool sph --t-end-ms 0.3", false, 1.0},
-                      // 3D (issue 33): the slab's z state and the FE tool's z friction history restart bit for bit
-                      Case{"orthogonal3d_fem_cf017", "--dimension 3 --tool fem --cf 0.17 --t-end-ms 0.02", false, 1.0},
-                      Case{"orthogonal3d_sph", "--dimension 3 --tool sph --t-end-ms 0.02", false, 1.0}),
+                      // 3D (issue 33): the slab's z state and the FE tool's z friction history restart bit for bit.
+                      // 0.05 ms: 6-8 s here (2026-12-25); at 0.02 ms the FE run was 1.9 s long on the CI
+                      // machine and its restarted leg ended before the signal.
+                      Case{"orthogonal3d_fem_cf017", "--dimension 3 --tool fem --cf 0.17 --t-end-ms 0.05", false, 1.0},
+                      Case{"orthogonal3d_sph", "--dimension 3 --tool sph --t-end-ms 0.05", false, 1.0}),
     [](const auto& info) { return info.param.name; });
 
 // kill -9: the HDF5 file opens, status "running", the force series up to the last flush (every 2 s
