@@ -287,20 +287,32 @@ void write_window_statistics(RunWriter& out, ComparisonRow& row, const ForceSeri
   write_window_trend(out, row, f, t0, t1);
 }
 
-// 3D: the chip metrics of the middle slice, the particles within dx/2 of z = 0 (one layer for an odd number of
-// layers, the two middle ones for an even number), each measured as in 2D.
-ChipMetrics middle_slice_chip_metrics(const cc::sph::Particles& p, const ChipFrame& frame, const ChipMetricOptions& cmo,
-                                      const SceneSetup& scene) {
+// 3D: the chip metrics of the particles whose |z| lies in [z_lo, z_hi], each measured as in 2D on their (x, y).
+ChipMetrics slice_chip_metrics(const cc::sph::Particles& p, const ChipFrame& frame, const ChipMetricOptions& cmo,
+                               double z_lo, double z_hi) {
   std::vector<double> x, y;
   std::vector<std::uint8_t> b;
-  const double half = 0.5 * scene.dx_m * (1.0 + 1e-9);
   for (std::size_t i = 0; i < p.size(); ++i)
-    if (std::abs(p.z[i]) <= half) {
+    if (const double az = std::abs(p.z[i]); az >= z_lo && az <= z_hi) {
       x.push_back(p.x[i]);
       y.push_back(p.y[i]);
       b.push_back(p.body[i]);
     }
   return compute_chip_metrics(x, y, b, frame, cmo);
+}
+
+// The middle slice: |z| <= dx/2 (one layer for an odd number of layers, the two middle ones for an even number).
+ChipMetrics middle_slice_chip_metrics(const cc::sph::Particles& p, const ChipFrame& frame, const ChipMetricOptions& cmo,
+                                      const SceneSetup& scene) {
+  return slice_chip_metrics(p, frame, cmo, 0.0, 0.5 * scene.dx_m * (1.0 + 1e-9));
+}
+
+// The edge slices: |z| >= b/2 - dx, the outer layer on each side (it starts at |z| = b/2 - dx/2) with what has
+// flowed out beyond it; both edges together (the scene is symmetric in z).
+ChipMetrics edge_slice_chip_metrics(const cc::sph::Particles& p, const ChipFrame& frame, const ChipMetricOptions& cmo,
+                                    const SceneSetup& scene) {
+  return slice_chip_metrics(p, frame, cmo, 0.5 * scene.width_m - scene.dx_m * (1.0 + 1e-9),
+                            std::numeric_limits<double>::infinity());
 }
 
 // 3D with free sides: how far the workpiece has flowed out beyond its faces z = +-b/2 [m] (side flow, burr):
@@ -312,7 +324,8 @@ double side_flow_m(const cc::sph::Particles& p, const SceneSetup& scene) {
   return zmax - 0.5 * scene.width_m;
 }
 
-// Chip thickness, chip length, contact length and rake stand-off of the final state.
+// Chip thickness, chip length, contact length and rake stand-off of the final state (3D: of the middle slice,
+// and of the edge slices as *_edge_m).
 void write_chip_metrics(RunWriter& out, ComparisonRow& row, const SceneSetup& scene, const cc::sph::Solver& solver) {
   double tx, ty;
   scene.tip(solver.time(), tx, ty);
@@ -332,6 +345,13 @@ void write_chip_metrics(RunWriter& out, ComparisonRow& row, const SceneSetup& sc
   set_if_finite(out, "contact_length_m", cm.contact_length_m);
   set_if_finite(out, "rake_standoff_m", cm.rake_standoff_m);
   row.rake_standoff_dx = cm.rake_standoff_m / scene.dx_m;
+  if (scene.dimension == 3) {
+    const ChipMetrics ce = edge_slice_chip_metrics(solver.particles(), frame, cmo, scene);
+    set_if_finite(out, "chip_thickness_edge_m", ce.thickness_m);
+    set_if_finite(out, "chip_length_edge_m", ce.length_m);
+    set_if_finite(out, "contact_length_edge_m", ce.contact_length_m);
+    set_if_finite(out, "rake_standoff_edge_m", ce.rake_standoff_m);
+  }
 }
 
 // One planned run from set-up to the closed output file.

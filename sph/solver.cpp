@@ -267,7 +267,7 @@ void Solver::apply_tools_and_supports(double t_half) {
 void Solver::apply_tool_particle_state() {
   const ParticleStateContext wall{p_, wall_neighbours(), cfg_.kernel, h_, mat_.K(), mat_.rho0,
                                   c_.data(), vol_.data(), sexx_.data(), seyy_.data(),
-                                  three_d_ ? sezz_.data() : nullptr};
+                                  three_d_ ? sezz_.data() : nullptr, grid_.period_z()};
   for (auto* tool : tools_) tool->update_particle_state(wall);
 }
 
@@ -277,7 +277,7 @@ void Solver::update_tool_share() {
   if (tool_share_.empty()) return;
   std::fill(tool_share_.begin(), tool_share_.end(), 0.0);
   const NeighbourList& rows = wall_neighbours();
-  const double supp2 = 4.0 * h_ * h_;
+  const double supp2 = 4.0 * h_ * h_, lz = grid_.period_z();
   for (std::size_t i = 0; i < p_.size(); ++i) {
     if (p_.body[i] != kTool) continue;
     const std::uint32_t* nb = rows.list(i);
@@ -285,7 +285,12 @@ void Solver::update_tool_share() {
       const std::uint32_t j = nb[k];
       if (p_.body[j] == kTool) continue;
       const double dx = p_.x[i] - p_.x[j], dy = p_.y[i] - p_.y[j];
-      const double r2 = dx * dx + dy * dy;
+      double r2 = dx * dx + dy * dy;
+      if (three_d_) {  // (the gradient correction is refused in 3D today; the distance is right for when it is not)
+        double dz = p_.z[i] - p_.z[j];
+        if (lz > 0.0) dz -= lz * std::rint(dz / lz);
+        r2 += dz * dz;
+      }
       if (r2 < supp2) tool_share_[j] += vol_[i] * kernel_W(cfg_.kernel, h_, std::sqrt(r2));
     }
   }

@@ -31,6 +31,7 @@ struct ParticleStateContext {
   double* sexx;                      // S_xx - p [Pa]
   double* seyy;                      // S_yy - p [Pa]
   double* sezz = nullptr;            // S_zz - p [Pa] (3D only; nullptr in 2D)
+  double lz = 0.0;                   // 3D periodic in z: the period [m], for the minimum image of dz; else 0
 };
 
 struct ToolDiagnostics {

@@ -27,7 +27,8 @@ void extrapolate_wall_state(const ParticleStateContext& ctx, const WallAccelerat
       const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j];
       double r2 = dx * dx + dy * dy;
       if (three_d) {
-        const double dz = p.z[i] - p.z[j];
+        double dz = p.z[i] - p.z[j];
+        if (ctx.lz > 0.0) dz -= ctx.lz * std::rint(dz / ctx.lz);  // periodic z: the image the list found
         r2 += dz * dz;
       }
       if (!(r2 < supp2)) continue;

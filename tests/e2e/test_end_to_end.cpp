@@ -237,3 +237,31 @@ INSTANTIATE_TEST_SUITE_P(
                       Case3d{"rotational", "sph", "--t-end-ms 0.03", 0.015e-3},
                       Case3d{"rotational", "fem", "--cf 0 --t-end-ms 0.03", 0.015e-3}),
     [](const auto& info) { return info.param.scene + "_" + info.param.tool + "_" + std::to_string(info.index); });
+
+// Chip metrics of the edge slices (issue 33: "chip metrics per z-slice, middle and edges"; docs/output.md): the
+// outer layer on each side, |z| >= b/2 - dx, as *_edge_m. With periodic sides the cut is the same in every layer
+// (the FE tool keeps the slab z-invariant to round-off: positions of all layers agree to 1e-16 m after 0.05 ms),
+// so each edge metric equals the middle one to 1e-9 relative (a bin edge moved by round-off would break it:
+// none does here). With free sides plane strain does not hold at the edge (the workpiece flows out sideways),
+// and the edge chip differs from the middle's: chip length 0.40 against 0.23 mm in this run, asserted as more
+// than 10 % apart. Checked: with the edge slice selecting the middle layers the free case fails; with it
+// selecting no particle the edge attributes are absent and both cases fail.
+TEST(EndToEnd3dSlices, EdgeEqualsMiddleWhenPeriodicDiffersWhenFree) {
+  const fs::path dir = fresh_dir("3d_edge_slices");
+  for (const std::string sides : {"periodic", "free"}) {
+    const std::string out = (dir / (sides + ".h5")).string();
+    ASSERT_EQ(run("--dimension 3 --sides " + sides + " --tool fem --cf 0.17 --t-end-ms 0.05 --resolution 4 --frames 1 --out " +
+                  out), 0);
+    cc::drivers::RunReader r(out);
+    for (const char* m : {"chip_length", "contact_length", "rake_standoff"}) {
+      const std::string mid = std::string(m) + "_m", edge = std::string(m) + "_edge_m";
+      ASSERT_TRUE(r.has_attribute(mid) && r.has_attribute(edge)) << sides << " " << m;
+      const double a = r.attribute_double(mid), e = r.attribute_double(edge);
+      if (sides == "periodic") EXPECT_NEAR(e, a, 1e-9 * a) << m;
+      if (sides == "free" && std::string(m) == "chip_length") EXPECT_GT(std::abs(e - a), 0.1 * a) << m;
+    }
+    if (sides == "periodic")
+      EXPECT_NEAR(r.attribute_double("chip_thickness_edge_m"), r.attribute_double("chip_thickness_m"),
+                  1e-9 * r.attribute_double("chip_thickness_m"));
+  }
+}

@@ -164,3 +164,50 @@ TEST(WallState, SolverGivesTheRuleEveryNeighbourWithEveryPairList) {
     EXPECT_NEAR(near_cluster[k], near_full[k], 1e-12 * p0) << k;
   }
 }
+
+// 3D with periodic z (issue 33): the extrapolated wall state takes the minimum image of dz, as the list that
+// found the neighbours does. A workpiece block 20 x 10 particles in-plane and 10 layers in z (the period,
+// the narrowest a grid of 3 dx cells takes) under a pressure linear in y, with the 3 tool layers above it in
+// every z layer: each tool particle's pressure is the same in every z layer, equal to that of the middle
+// layers (whose supports do not cross the seam), to round-off: 1e-12 relative (sums of ~100 terms in
+// another order). Checked: with dz taken as it is (no minimum image) the layers within 2h of the seam see
+// fewer neighbours and differ from the middle by up to 2.2e-4 relative (4e5 Pa: 4e8 x the tolerance).
+TEST(WallState, PeriodicZTakesTheMinimumImage) {
+  const double dx = 1e-5, h = 1.5e-5, rho0 = 2700, K = 7e10, p0 = 1e9;
+  const int nz = 10;
+  const double lz = nz * dx;
+  Particles p;
+  for (int k = 0; k < nz; ++k) {
+    const double z = -0.5 * lz + (k + 0.5) * dx;
+    for (int j = 0; j < 10; ++j)
+      for (int i = 0; i < 20; ++i) {
+        p.add((i + 0.5) * dx, (j + 0.5) * dx, z, rho0 * dx * dx * dx, rho0, Body::Workpiece);
+        p.p.back() = p0 * (1.0 + (j + 0.5) / 10.0);
+      }
+  }
+  const std::size_t first = p.size();
+  for (int k = 0; k < nz; ++k)
+    for (double yl : {10.5, 11.5, 12.5})
+      for (int i = 0; i < 20; ++i)
+        p.add((i + 0.5) * dx, yl * dx, -0.5 * lz + (k + 0.5) * dx, rho0 * dx * dx * dx, rho0, Body::Tool);
+  NeighbourGrid grid(-5 * dx, 25 * dx, -5 * dx, 20 * dx, -0.5 * lz, 0.5 * lz, 2.0 * h, /*periodic_z=*/true);
+  ASSERT_EQ(grid.period_z(), lz);
+  grid.build(p.x, p.y, p.z);
+  const auto& B = p.body;
+  NeighbourList nl;
+  nl.build(grid, p.x.data(), p.y.data(), p.z.data(), p.size(), 2.0 * h,
+           [&B](std::size_t i, std::size_t j) { return B[i] == 2 && B[j] == 2; });
+  std::vector<double> c(p.size()), vol(p.size()), sexx(p.size()), seyy(p.size()), sezz(p.size());
+  const ParticleStateContext ctx{p, nl, KernelType::CubicSpline, h, K, rho0, c.data(), vol.data(),
+                                 sexx.data(), seyy.data(), sezz.data(), lz};
+  extrapolate_wall_state(ctx, [](std::size_t, double& x, double& y) { x = y = 0.0; }, first, p.size() - first);
+  const std::size_t per_layer = 60, middle = first + 4 * per_layer;  // layer 4: |dz| < 2h stays inside
+  int loaded = 0;
+  for (std::size_t q = 0; q < per_layer; ++q) {
+    const double ref = p.p[middle + q];
+    if (ref > 0.0) ++loaded;
+    for (int k = 0; k < nz; ++k)
+      EXPECT_NEAR(p.p[first + k * per_layer + q], ref, 1e-12 * p0) << "layer " << k << ", particle " << q;
+  }
+  EXPECT_EQ(loaded, 40);  // the two tool layers within 2h of the block's top
+}
