@@ -14,3 +14,10 @@ add_test(NAME paraview_readers_3d
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/paraview/test_paraview_readers_3d.py
                  --writer $<TARGET_FILE:drivers_test_output> --driver $<TARGET_FILE:cutcompare>)
 set_tests_properties(paraview_readers_3d PROPERTIES LABELS "paraview" TIMEOUT 300 SKIP_RETURN_CODE 77)
+# issue 33: ParaView draws a 3-D run: pvpython under xvfb-run renders two short 3D driver runs (FE, SPH.NO.F),
+# everything and the particles alone, and the pixels show the particles and the tool's triangle surface (a copy
+# of the .xmf without the tool grid is the control); skipped (77) without pvpython or xvfb-run.
+add_test(NAME paraview_render_3d
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/paraview/test_paraview_render_3d.py
+                 --driver $<TARGET_FILE:cutcompare>)
+set_tests_properties(paraview_render_3d PROPERTIES LABELS "paraview" TIMEOUT 300 PROCESSORS 2 SKIP_RETURN_CODE 77)
