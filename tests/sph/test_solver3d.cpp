@@ -185,6 +185,53 @@ TEST_P(Solver3DList, RigidTranslationCreatesNoStress) {
   EXPECT_GT(3.0 * s.time(), 1e3 * 1e-15) << "the block must have moved well beyond the tolerance";
 }
 
+// Patch test (issue 33, item 5: "a uniform stress stays uniform"): a 12 x 12 x 12 block at rest under a
+// uniform stress (pressure 75 MPa from the density, all six deviatoric components 10-40 MPa, below yield) is
+// stepped once. The divergence of a uniform field vanishes wherever a particle's support is complete and
+// symmetric: every particle at least 2h = 3 dx inside each face keeps v = 0 and its density, its velocity
+// after the step below 1e-12 of the fastest particle's (sums of ~100 terms of size |sigma| |grad W| m / rho^2:
+// round-off), while the faces are pushed out by the unbalanced stress (so the test sees a non-zero field). The
+// stress stays the uniform one in the interior to 1e-12 relative. Checked: with j = i + 1 left out of every 3D
+// full-list row (a list that misses one side of a pair) the interior velocity is 0.137 m/s, 4.6e-2 of the
+// fastest (measured without it: 2e-15 against 2.87 m/s).
+TEST_P(Solver3DList, UniformStressStaysUniformInTheInterior) {
+  constexpr int n = 12;
+  auto s_ptr = block_solver(config3d(GetParam()), n, n, n);
+  Solver& s = *s_ptr;
+  auto& p = s.particles();
+  const ElasticPlastic mat;
+  const double rho = mat.rho0 * (1.0 + 75e6 / mat.K());
+  const double S[6] = {40e6, -25e6, -15e6, 10e6, -20e6, 30e6};  // xx, yy, zz, xy, xz, yz [Pa]; trace 0
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.rho[i] = rho;
+    p.sxx[i] = S[0], p.syy[i] = S[1], p.szz[i] = S[2], p.sxy[i] = S[3], p.sxz[i] = S[4], p.syz[i] = S[5];
+  }
+  s.initialize();
+  s.step();
+  const double inner_lo = 3.0 * kDx, inner_hi = (n - 3.0) * kDx;  // >= 2h (h = 1.5 dx) inside every face
+  double vmax = 0, vin = 0, rho_in = 0, s_in = 0;
+  int interior = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double v = std::sqrt(p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i]);
+    vmax = std::max(vmax, v);
+    bool inside = true;
+    for (const double c : {p.x[i], p.y[i], p.z[i]}) inside = inside && c > inner_lo && c < inner_hi;
+    if (!inside) continue;
+    ++interior;
+    vin = std::max(vin, v);
+    rho_in = std::max(rho_in, std::abs(p.rho[i] / rho - 1.0));
+    const double now[6] = {p.sxx[i], p.syy[i], p.szz[i], p.sxy[i], p.sxz[i], p.syz[i]};
+    for (int c = 0; c < 6; ++c) s_in = std::max(s_in, std::abs(now[c] - S[c]) / 40e6);
+  }
+  std::printf("3D patch: %d interior particles, max |v| %.3g m/s interior, %.3g m/s at the faces; density %.3g, "
+              "stress %.3g (relative)\n", interior, vin, vmax, rho_in, s_in);
+  EXPECT_EQ(interior, 6 * 6 * 6);
+  EXPECT_GT(vmax, 0.0);
+  EXPECT_LT(vin, 1e-12 * vmax);
+  EXPECT_LT(rho_in, 1e-12);
+  EXPECT_LT(s_in, 1e-12);
+}
+
 // 1 and 2 threads give the same bits (each particle gathers its own sums in list order, the cluster list's
 // lanes added in lane order; the budget blocks are added in block order).
 // Checked (cluster list): with the lanes of pair_loop_cluster added starting at lane omp_get_thread_num()
