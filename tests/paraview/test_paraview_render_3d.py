@@ -12,7 +12,7 @@ everything, once the particles alone. A pixel is lit when its grey level exceeds
     particles' picture (measured 11.9 % FE, 5.4 % SPH.NO.F: the prism's lit faces);
   * the control: the same file with the tool grid cut out of the .xmf gives less than 0.5 % such pixels (so the
     2 % come from the tool surface and not from a change of camera or of the particles' drawing).
-xvfb-run can fail on its first start: each render is tried up to three times.
+xvfb-run can fail on its first start: each render is tried up to five times.
 Exit code 77 (CTest SKIP_RETURN_CODE) with the reason when pvpython or xvfb-run is not installed.
 """
 import argparse
@@ -22,6 +22,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "validation"))
 import cclib  # noqa: E402
@@ -39,15 +40,16 @@ MAX_TOOL_CONTROL = 0.005  # what the picture without the tool grid may add
 
 
 def render(xmf, out):
-    """pv_render.py under xvfb-run, up to three tries; returns the lit masks of all.png and particles.png."""
+    """pv_render.py under xvfb-run, up to five tries 2 s apart; returns the lit masks of all.png and particles.png."""
     os.makedirs(out, exist_ok=True)
     cmd = ["xvfb-run", "-a", "pvpython", os.path.join(HERE, "pv_render.py"), xmf, out]
-    for attempt in range(3):
+    for attempt in range(5):
         p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         if p.returncode == 0 and all(os.path.exists(os.path.join(out, n + ".png")) for n in ("all", "particles")):
             break
+        time.sleep(2.0)
     else:
-        raise SystemExit("FAIL: pvpython could not render %s in three tries:\n%s" % (xmf, p.stdout[-3000:]))
+        raise SystemExit("FAIL: pvpython could not render %s in five tries:\n%s" % (xmf, p.stdout[-3000:]))
     return [np.asarray(Image.open(os.path.join(out, n + ".png")).convert("L")) > LIT for n in ("all", "particles")]
 
 
