@@ -1,5 +1,6 @@
 #include "drivers/output_h5.hpp"
 
+#include "sph/material.hpp"
 #include "sph/particle_fields.hpp"
 
 #include <unistd.h>
@@ -9,6 +10,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <initializer_list>
 #include <limits>
 #include <stdexcept>
 #include <utility>
@@ -624,35 +626,31 @@ std::size_t RunWriter::write_frame(double t_s, const cc::sph::Particles& P,
   return index;
 }
 
+// scratch_ = the columns cols side by side, n rows (row i: cols[0][i], cols[1][i], ...); a nullptr column is 0.
+void RunWriter::interleave(std::size_t n, std::initializer_list<const double*> cols) {
+  const std::size_t k = cols.size();
+  scratch_.resize(k * n);
+  std::size_t c = 0;
+  for (const double* col : cols) {
+    for (std::size_t i = 0; i < n; ++i) scratch_[k * i + c] = col ? col[i] : 0.0;
+    ++c;
+  }
+}
+
 void RunWriter::write_frame_2d(H5::Group& g, const std::string& group, double t_s,
                                const cc::sph::Particles& P) {
   const std::size_t n = P.size();
-  scratch_.resize(2 * n);
-  for (std::size_t i = 0; i < n; ++i) {
-    scratch_[2 * i] = P.x[i];
-    scratch_[2 * i + 1] = P.y[i];
-  }
+  interleave(n, {P.x.data(), P.y.data()});
   note_non_finite(scratch_, group + "/x_m", t_s);
   write_2d(g, "x_m", scratch_.data(), n, 2, "m");
-  for (std::size_t i = 0; i < n; ++i) {
-    scratch_[2 * i] = P.vx[i];
-    scratch_[2 * i + 1] = P.vy[i];
-  }
+  interleave(n, {P.vx.data(), P.vy.data()});
   note_non_finite(scratch_, group + "/v_m_s", t_s);
   write_2d(g, "v_m_s", scratch_.data(), n, 2, "m/s");
-  scratch_.resize(3 * n);  // the same velocity with vz = 0, for the XDMF vector (xdmf.hpp)
-  for (std::size_t i = 0; i < n; ++i) {
-    scratch_[3 * i] = P.vx[i];
-    scratch_[3 * i + 1] = P.vy[i];
-    scratch_[3 * i + 2] = 0.0;
-  }
+  interleave(n, {P.vx.data(), P.vy.data(), nullptr});  // the same velocity with vz = 0, for the XDMF vector (xdmf.hpp)
   write_2d(g, "v_xyz_m_s", scratch_.data(), n, 3, "m/s");
 
   scratch_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    scratch_[i] = std::sqrt(1.5 * (P.sxx[i] * P.sxx[i] + P.syy[i] * P.syy[i] +
-                                   P.szz[i] * P.szz[i] + 2.0 * P.sxy[i] * P.sxy[i]));
-  }
+  for (std::size_t i = 0; i < n; ++i) scratch_[i] = cc::sph::von_mises(P.sxx[i], P.syy[i], P.sxy[i], P.szz[i]);
   note_non_finite(scratch_, group + "/von_mises_Pa", t_s);
   write_1d(g, "von_mises_Pa", scratch_.data(), n, "Pa");
 }
@@ -660,33 +658,15 @@ void RunWriter::write_frame_2d(H5::Group& g, const std::string& group, double t_
 void RunWriter::write_frame_3d(H5::Group& g, const std::string& group, double t_s,
                                const cc::sph::Particles& P) {
   const std::size_t n = P.size();
-  scratch_.resize(3 * n);
-  for (std::size_t i = 0; i < n; ++i) {
-    scratch_[3 * i] = P.x[i];
-    scratch_[3 * i + 1] = P.y[i];
-    scratch_[3 * i + 2] = P.z[i];
-  }
+  interleave(n, {P.x.data(), P.y.data(), P.z.data()});
   note_non_finite(scratch_, group + "/x_m", t_s);
   write_2d(g, "x_m", scratch_.data(), n, 3, "m");
-  for (std::size_t i = 0; i < n; ++i) {
-    scratch_[3 * i] = P.vx[i];
-    scratch_[3 * i + 1] = P.vy[i];
-    scratch_[3 * i + 2] = P.vz[i];
-  }
+  interleave(n, {P.vx.data(), P.vy.data(), P.vz.data()});
   note_non_finite(scratch_, group + "/v_m_s", t_s);
   write_2d(g, "v_m_s", scratch_.data(), n, 3, "m/s");
 
   // the deviatoric stress, columns in kStressDevComponents order: xx, yy, zz, xy, yz, xz
-  scratch_.resize(6 * n);
-  for (std::size_t i = 0; i < n; ++i) {
-    double* row = &scratch_[6 * i];
-    row[0] = P.sxx[i];
-    row[1] = P.syy[i];
-    row[2] = P.szz[i];
-    row[3] = P.sxy[i];
-    row[4] = P.syz[i];
-    row[5] = P.sxz[i];
-  }
+  interleave(n, {P.sxx.data(), P.syy.data(), P.szz.data(), P.sxy.data(), P.syz.data(), P.sxz.data()});
   note_non_finite(scratch_, group + "/stress_dev_Pa", t_s);
   write_2d(g, "stress_dev_Pa", scratch_.data(), n, 6, "Pa");
   {
@@ -698,11 +678,9 @@ void RunWriter::write_frame_3d(H5::Group& g, const std::string& group, double t_
   }
 
   scratch_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double shear = P.sxy[i] * P.sxy[i] + P.syz[i] * P.syz[i] + P.sxz[i] * P.sxz[i];
-    scratch_[i] = std::sqrt(1.5 * (P.sxx[i] * P.sxx[i] + P.syy[i] * P.syy[i] + P.szz[i] * P.szz[i] +
-                                   2.0 * shear));
-  }
+  for (std::size_t i = 0; i < n; ++i)
+    scratch_[i] = cc::sph::von_mises<3>(
+        cc::sph::Deviator<3>{P.sxx[i], P.syy[i], P.szz[i], P.sxy[i], P.sxz[i], P.syz[i]});
   note_non_finite(scratch_, group + "/von_mises_Pa", t_s);
   write_1d(g, "von_mises_Pa", scratch_.data(), n, "Pa");
 }

@@ -77,6 +77,7 @@
 #include <cstdio>
 #include <memory>
 #include <span>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -219,6 +220,7 @@ class RunWriter {
   void note_non_finite(std::span<const double> v, const std::string& what, double t_s);
   // The kinematics and stress of one frame into its group. 2D: x_m, v_m_s (N x 2), v_xyz_m_s, von_mises_Pa;
   // 3D: x_m, v_m_s (N x 3), stress_dev_Pa, von_mises_Pa from six components.
+  void interleave(std::size_t n, std::initializer_list<const double*> cols);
   void write_frame_2d(H5::Group& g, const std::string& group, double t_s, const cc::sph::Particles& P);
   void write_frame_3d(H5::Group& g, const std::string& group, double t_s, const cc::sph::Particles& P);
   void rewrite_xdmf();

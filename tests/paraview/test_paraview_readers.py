@@ -30,24 +30,16 @@ cclib.require("numpy", "h5py")
 import h5py  # noqa: E402
 import numpy as np  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from pvcommon import (READERS, SCALARS, VTK_POLY_LINE, VTK_POLY_VERTEX, VTK_VERTEX,  # noqa: E402
+                      Failure, check)
+
 HERE = os.path.dirname(os.path.abspath(__file__))
-READERS = ("XDMFReader", "Xdmf3ReaderS", "Xdmf3ReaderT", "OpenDataFile")
-SCALARS = ("rho_kg_m3", "p_Pa", "von_mises_Pa", "eps_p", "body")
-VTK_VERTEX, VTK_POLY_VERTEX, VTK_POLY_LINE = 1, 2, 4
 CASES = [
     ("ortho_fem", ["--scene", "orthogonal", "--tool", "fem", "--cf", "0.17", "--t-end-ms", "0.004"]),
     ("ortho_sph", ["--scene", "orthogonal", "--tool", "sph", "--t-end-ms", "0.004"]),
     ("rot_fem", ["--scene", "rotational", "--tool", "fem", "--cf", "0", "--t-end-ms", "0.004"]),
 ]
-
-
-class Failure(AssertionError):
-    pass
-
-
-def check(cond, msg):
-    if not cond:
-        raise Failure(msg)
 
 
 def h5_frames(path):

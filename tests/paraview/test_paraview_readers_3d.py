@@ -36,23 +36,15 @@ cclib.require("numpy", "h5py")
 import h5py  # noqa: E402
 import numpy as np  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from pvcommon import (READERS, SCALARS, VTK_POLY_VERTEX, VTK_TRIANGLE, VTK_VERTEX,  # noqa: E402
+                      Failure, check)
+
 HERE = os.path.dirname(os.path.abspath(__file__))
-READERS = ("XDMFReader", "Xdmf3ReaderS", "Xdmf3ReaderT", "OpenDataFile")
-SCALARS = ("rho_kg_m3", "p_Pa", "von_mises_Pa", "eps_p", "body")
-VTK_VERTEX, VTK_POLY_VERTEX, VTK_TRIANGLE = 1, 2, 5
 GTEST = "Output3d.FrameLayoutValuesUnitsAndToolSurface"
 N_LATTICE = 3 * 4 * 5              # particles of the lattice
 Z_HALF_M = 2e-5                    # the lattice's z in [-Z_HALF_M, Z_HALF_M] [m]
 PARAVIEW_6 = ["XX", "YY", "ZZ", "XY", "YZ", "XZ"]  # ParaView's names of 6 components
-
-
-class Failure(AssertionError):
-    pass
-
-
-def check(cond, msg):
-    if not cond:
-        raise Failure(msg)
 
 
 def h5_frames(path):
