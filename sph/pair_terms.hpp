@@ -217,20 +217,23 @@ inline void artificial_stress_tensor(double eps, double rho, double sxx, double 
   rxy = k * sxy;
 }
 // The same in 3D from the six components of sigma: R = sum_k r_k e_k e_k^T over the eigenpairs of
-// sph/small_tensor.hpp's Jacobi rotations.
-inline Sym3 artificial_stress_tensor(double eps, double rho, const Sym3& sigma) {
-  const SymmetricEigen3 d = symmetric_eigen(sigma);
+// sph/small_tensor.hpp's Jacobi rotations (unsorted: the sum does not depend on their order). Branch-free
+// and always inlined, so that the per-particle loop over it vectorises (docs/performance.md, 3D).
+[[gnu::always_inline]] inline Sym3 artificial_stress_tensor(double eps, double rho, const Sym3& sigma) {
+  const JacobiEigen3 m = jacobi_eigen(sigma);
   const double inv_rho2 = 1.0 / (rho * rho);
+  const double s[3] = {m.a00, m.a11, m.a22};
+  const double e0[3] = {m.v00, m.v01, m.v02}, e1[3] = {m.v10, m.v11, m.v12}, e2[3] = {m.v20, m.v21, m.v22};
   Sym3 r{0, 0, 0, 0, 0, 0};
-  for (int k = 0; k < 3; ++k) {
-    const double rk = d.s[k] > 0.0 ? -eps * d.s[k] * inv_rho2 : 0.0;
-    const double* e = d.e[k];
-    r.xx += rk * e[0] * e[0];
-    r.yy += rk * e[1] * e[1];
-    r.zz += rk * e[2] * e[2];
-    r.xy += rk * e[0] * e[1];
-    r.xz += rk * e[0] * e[2];
-    r.yz += rk * e[1] * e[2];
+#pragma GCC unroll 3
+  for (int k = 0; k < 3; ++k) {  // e0[k], e1[k], e2[k]: the x, y, z components of eigenvector k
+    const double rk = s[k] > 0.0 ? -eps * s[k] * inv_rho2 : 0.0;
+    r.xx += rk * e0[k] * e0[k];
+    r.yy += rk * e1[k] * e1[k];
+    r.zz += rk * e2[k] * e2[k];
+    r.xy += rk * e0[k] * e1[k];
+    r.xz += rk * e0[k] * e2[k];
+    r.yz += rk * e1[k] * e2[k];
   }
   return r;
 }

@@ -261,6 +261,7 @@ class Solver {
   // 3D: the z parts of the passes
   void predictor_pass_z(long i0, long i1);
   bool prepare_pass_3d(long i0, long i1);
+  void artificial_stress_pass_3d(long i0, long i1);
   void corrector_3d();
   void check_config();  // the constructors' checks of cfg_ and the thermal set-up
   // Rebuilds the grid and the Verlet list at the current positions if `moved` (predict_and_prepare()'s

@@ -404,13 +404,14 @@ void Solver::predictor_pass_z(long i0, long i1) {
 }
 
 // 3D: EOS, the stress sigma = S - p I with its zz and the 3D artificial stress tensor (sph/pair_terms.hpp)
-// per particle, and the list's moved-particle check in 3D; the rules of prepare_pass_impl.
+// per particle, and the list's moved-particle check in 3D; the rules of prepare_pass_impl. The artificial
+// stress is a second loop over the range, without branches, which vectorises (its Jacobi rotations were
+// a quarter of a 3D step as a scalar loop: docs/performance.md, 3D).
 bool Solver::prepare_pass_3d(long i0, long i1) {
   const bool check = list_positions_saved();
   const double lim = 0.5 * cfg_.neighbour_skin * h_;
   const double lim2 = check ? lim * lim : std::numeric_limits<double>::infinity();
-  const double K = mat_.K(), rho0 = mat_.rho0, eps = cfg_.as_eps;
-  const double as = cfg_.artificial_stress ? 1.0 : 0.0;
+  const double K = mat_.K(), rho0 = mat_.rho0;
   int moved = 0;
   for (long i = i0; i < i1; ++i) {
     if (check) {
@@ -428,17 +429,41 @@ bool Solver::prepare_pass_3d(long i0, long i1) {
     sexx_[i] = p_.sxx[i] - pr;
     seyy_[i] = p_.syy[i] - pr;
     sezz_[i] = p_.szz[i] - pr;
-    const pair::Sym3 r = pair::artificial_stress_tensor(
-        eps, rho, pair::Sym3{sexx_[i], seyy_[i], sezz_[i], p_.sxy[i], p_.sxz[i], p_.syz[i]});
-    const double on = tool ? 0.0 : as;
-    rxx_[i] = on * r.xx;
-    ryy_[i] = on * r.yy;
-    rzz_[i] = on * r.zz;
-    rxy_[i] = on * r.xy;
-    rxz_[i] = on * r.xz;
-    ryz_[i] = on * r.yz;
   }
+  artificial_stress_pass_3d(i0, i1);
   return moved != 0;
+}
+
+// 3D: the artificial stress tensor R of sigma (pair::artificial_stress_tensor), times 0 for tool particles
+// and with --no-artificial-stress.
+void Solver::artificial_stress_pass_3d(long i0, long i1) {
+  const double eps = cfg_.as_eps, as = cfg_.artificial_stress ? 1.0 : 0.0;
+  const double* __restrict RHO = p_.rho.data();
+  const std::uint8_t* __restrict B = p_.body.data();
+  const double* __restrict SXX = sexx_.data();
+  const double* __restrict SYY = seyy_.data();
+  const double* __restrict SZZ = sezz_.data();
+  const double* __restrict SXY = p_.sxy.data();
+  const double* __restrict SXZ = p_.sxz.data();
+  const double* __restrict SYZ = p_.syz.data();
+  double* __restrict RXX = rxx_.data();
+  double* __restrict RYY = ryy_.data();
+  double* __restrict RZZ = rzz_.data();
+  double* __restrict RXY = rxy_.data();
+  double* __restrict RXZ = rxz_.data();
+  double* __restrict RYZ = ryz_.data();
+#pragma omp simd
+  for (long i = i0; i < i1; ++i) {
+    const pair::Sym3 r =
+        pair::artificial_stress_tensor(eps, RHO[i], pair::Sym3{SXX[i], SYY[i], SZZ[i], SXY[i], SXZ[i], SYZ[i]});
+    const double on = B[i] == kTool ? 0.0 : as;
+    RXX[i] = on * r.xx;
+    RYY[i] = on * r.yy;
+    RZZ[i] = on * r.zz;
+    RXY[i] = on * r.xy;
+    RXZ[i] = on * r.xz;
+    RYZ[i] = on * r.yz;
+  }
 }
 
 // 3D: y^{n+1} = y^n + dt f^{n+1/2} for every component, the von Mises return on all six components of S

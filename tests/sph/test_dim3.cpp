@@ -4,10 +4,12 @@
 // and energy. Each states its tolerance and why, and the mutation that was checked to fail it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "sph/kernel.hpp"
@@ -227,6 +229,49 @@ TEST(RadialReturn3D, ReturnsToTheYieldSurface) {
   EXPECT_EQ(e.xx, e0.xx);
   // pure shear S_yz = tau: von Mises = sqrt(3) tau
   EXPECT_NEAR(von_mises<3>(Deviator<3>{0, 0, 0, 0, 0, 100e6}), std::sqrt(3.0) * 100e6, 1e-6);
+}
+
+// The fixed-sweep Jacobi rotations (sph/small_tensor.hpp, kJacobiSweeps) on the hard cases: 6 000 randomly
+// rotated tensors whose eigenvalues are two or three nearly equal (gaps 0.1 down to 1e-12 of their size),
+// one near zero, or random. Each eigenvalue matches the one it was built with to 1e-13 of the largest
+// (a few rotations of round-off), the eigenvectors are orthonormal to 1e-13, and sum_k s_k e_k e_k^T gives
+// the tensor back to 1e-13 of its largest entry. Checked: with 3 sweeps instead of 5 the eigenvalues are off
+// by up to 5.3e-10 of the largest and the tensor rebuilt from them by 1.7e-5, so the test fails.
+TEST(SymmetricEigen3D, FixedSweepsResolveClusteredEigenvalues) {
+  std::mt19937_64 gen(33);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const double gaps[6] = {1e-1, 1e-2, 1e-4, 1e-6, 1e-8, 1e-12};
+  double worst_s = 0, worst_orth = 0, worst_back = 0;
+  for (int n = 0; n < 6000; ++n) {
+    double s[3] = {3e8 * normal(gen), 3e8 * normal(gen), 3e8 * normal(gen)};
+    const double gap = gaps[(n / 4) % 6];
+    if (n % 4 == 1) s[1] = s[0] * (1 + gap);
+    if (n % 4 == 2) s[1] = s[0] * (1 + gap), s[2] = s[0] * (1 - gap);
+    if (n % 4 == 3) s[2] *= gap;
+    const M3 q = rotation({normal(gen), normal(gen), normal(gen)}, 3.0 * normal(gen));
+    M3 d{};
+    for (int k = 0; k < 3; ++k) d[k][k] = s[k];
+    const M3 a = rotate(q, d);
+    const SymmetricEigen3 e = symmetric_eigen({a[0][0], a[1][1], a[2][2], a[0][1], a[0][2], a[1][2]});
+    std::sort(s, s + 3, [](double x, double y) { return x > y; });
+    const double scale = std::max({std::abs(s[0]), std::abs(s[1]), std::abs(s[2])});
+    M3 back{};
+    for (int k = 0; k < 3; ++k) {
+      worst_s = std::max(worst_s, std::abs(e.s[k] - s[k]) / scale);
+      for (int l = 0; l < 3; ++l) {
+        double dot = 0;
+        for (int c = 0; c < 3; ++c) dot += e.e[k][c] * e.e[l][c];
+        worst_orth = std::max(worst_orth, std::abs(dot - (k == l ? 1.0 : 0.0)));
+      }
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) back[r][c] += e.s[k] * e.e[k][r] * e.e[k][c];
+    }
+    worst_back = std::max(worst_back, max_abs_diff(back, a) / max_abs(a));
+  }
+  EXPECT_LT(worst_s, 1e-13);
+  EXPECT_LT(worst_orth, 1e-13);
+  EXPECT_LT(worst_back, 1e-13);
+  RecordProperty("worst_eigenvalue_error", std::to_string(worst_s));
 }
 
 // The Jacobi eigenpairs reproduce a rotated diagonal tensor (1e-13 relative: a few rotations of round-off),
