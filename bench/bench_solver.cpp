@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <numeric>
 #include <random>
 #include <string>
@@ -112,7 +113,8 @@ void BM_SolverStep(benchmark::State& state) {
 
 // 3D (issue 33): a cube of side n (Arg 0: 22 -> 10 648 particles, 46 -> 97 336) of elastic-plastic aluminium
 // with a random velocity field of +-5 m/s and one face held by three layers of fixed particles, in double
-// (no tool: 3D tools are not built); Arg 1: threads; Arg 2: the pair list (1: cluster, the default; 0: full).
+// (no tool); Arg 1: threads; Arg 2: the pair list (1: cluster, the default; 0: full); Arg 3: the storage
+// order (0: row by row along x, so a cluster of 8 is a strip; 1: the scenes' tiles of 2 x 2 x 2, a cube).
 // The same counters as above.
 void BM_SolverStep3D(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
@@ -127,17 +129,28 @@ void BM_SolverStep3D(benchmark::State& state) {
   const double m = mat.rho0 * dx * dx * dx;
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(-5.0, 5.0);
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n + 3; ++i) {
-        const std::size_t q = p.add((i + 0.5) * dx, (j + 0.5) * dx, (k + 0.5) * dx, m, mat.rho0,
-                                    i >= n ? Body::Fixed : Body::Workpiece);
-        if (i < n) {
-          p.vx[q] = u(rng);
-          p.vy[q] = u(rng);
-          p.vz[q] = u(rng);
-        }
-      }
+  const auto add_site = [&](int i, int j, int k) {
+    const std::size_t q = p.add((i + 0.5) * dx, (j + 0.5) * dx, (k + 0.5) * dx, m, mat.rho0,
+                                i >= n ? Body::Fixed : Body::Workpiece);
+    if (i < n) {
+      p.vx[q] = u(rng);
+      p.vy[q] = u(rng);
+      p.vz[q] = u(rng);
+    }
+  };
+  const int nx = n + 3, t = 2;  // x: the cube and its three fixed layers; t: the scenes' tile edge
+  if (state.range(3) == 0) {
+    for (int k = 0; k < n; ++k)
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < nx; ++i) add_site(i, j, k);
+  } else {  // the scenes' order (drivers/scene.hpp, SceneSetup::add_block): tiles of 2 x 2 x 2
+    for (int jt = 0; jt < n; jt += t)
+      for (int it = 0; it < nx; it += t)
+        for (int kt = 0; kt < n; kt += t)
+          for (int k = kt; k < std::min(n, kt + t); ++k)
+            for (int j = jt; j < std::min(n, jt + t); ++j)
+              for (int i = it; i < std::min(nx, it + t); ++i) add_site(i, j, k);
+  }
   s.initialize();
   for (int w = 0; w < 5; ++w) s.step();  // warm-up: the first list build and the first rates
   s.reset_phase_times();
@@ -147,7 +160,13 @@ void BM_SolverStep3D(benchmark::State& state) {
   state.counters["ns_pair_loop"] = ph.pair_loop * per;
   state.counters["ns_total"] = ph.total() * per;
   state.counters["particles"] = static_cast<double>(p.size());
-  const std::size_t mid = (static_cast<std::size_t>(n / 2) * n + n / 2) * (n + 3) + n / 2;  // the cube's centre
+  std::size_t mid = 0;  // the particle nearest the cube's centre
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t q = 0; q < p.size(); ++q) {
+    const double ex = p.x[q] - 0.5 * L, ey = p.y[q] - 0.5 * L, ez = p.z[q] - 0.5 * L;
+    const double d2 = ex * ex + ey * ey + ez * ez;
+    if (d2 < best) best = d2, mid = q;
+  }
   state.counters["neighbours_centre"] = static_cast<double>(s.neighbours(mid));
   state.counters["particle_steps/s"] =
       benchmark::Counter(static_cast<double>(p.size()) * state.iterations(), benchmark::Counter::kIsRate);
@@ -169,8 +188,9 @@ BENCHMARK(BM_SolverStep)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_SolverStep3D)
-    ->ArgsProduct({{22, 46}, {1, 2}, {1, 0}})
-    ->ArgNames({"side", "threads", "cluster"})
+    ->ArgsProduct({{22, 46}, {1, 2}, {1, 0}, {0}})
+    ->ArgsProduct({{22, 46}, {1, 2}, {1}, {1}})
+    ->ArgNames({"side", "threads", "cluster", "order"})
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()  // CPU: all threads of the process (with 2 threads, not the main thread's alone)
     ->UseRealTime();
