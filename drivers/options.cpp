@@ -595,7 +595,6 @@ void resolve_dimension(const std::map<std::string, Given>& given, Options& o) {
   const std::string not_yet = "not built in 3D yet, docs/numerics.md §11";
   if (o.material != cc::sph::MaterialModel::ElasticPerfectlyPlastic) refuse("material", not_yet);
   if (o.thermal != cc::sph::ThermalMode::Off) refuse("thermal", not_yet);
-  if (o.gradient_correction) refuse("gradient-correction", not_yet);
   if (o.pair_list == cc::sph::PairList::Half) refuse("pair-list", "the half list is not built in 3D; cluster or full");
   if (o.sides == Sides::Periodic && o.scene != "orthogonal")
     refuse("sides", "periodic sides are the orthogonal scene's plane-strain check; the rotational cut has free sides");

@@ -80,7 +80,6 @@ void Solver::initialize() {
   if (three_d_) {
     if (p_.z.size() != n) throw std::invalid_argument("solver: a 3D solver needs every particle added with z");
     const char* refused = cfg_.pair_list == PairList::Half       ? "the half pair list"
-                          : cfg_.gradient_correction             ? "the gradient correction"
                           : heat_                                ? "a thermal mode or the Johnson-Cook material"
                           : cfg_.material != MaterialModel::ElasticPerfectlyPlastic ? "a material other than EPP"
                                                                  : nullptr;
@@ -278,6 +277,7 @@ void Solver::update_tool_share() {
   std::fill(tool_share_.begin(), tool_share_.end(), 0.0);
   const NeighbourList& rows = wall_neighbours();
   const double supp2 = 4.0 * h_ * h_, lz = grid_.period_z();
+  const int dim = three_d_ ? 3 : 2;  // the kernel's normalisation
   for (std::size_t i = 0; i < p_.size(); ++i) {
     if (p_.body[i] != kTool) continue;
     const std::uint32_t* nb = rows.list(i);
@@ -286,12 +286,12 @@ void Solver::update_tool_share() {
       if (p_.body[j] == kTool) continue;
       const double dx = p_.x[i] - p_.x[j], dy = p_.y[i] - p_.y[j];
       double r2 = dx * dx + dy * dy;
-      if (three_d_) {  // (the gradient correction is refused in 3D today; the distance is right for when it is not)
+      if (three_d_) {  // the minimum image in a periodic z
         double dz = p_.z[i] - p_.z[j];
         if (lz > 0.0) dz -= lz * std::rint(dz / lz);
         r2 += dz * dz;
       }
-      if (r2 < supp2) tool_share_[j] += vol_[i] * kernel_W(cfg_.kernel, h_, std::sqrt(r2));
+      if (r2 < supp2) tool_share_[j] += vol_[i] * kernel_W(cfg_.kernel, h_, std::sqrt(r2), dim);
     }
   }
 }

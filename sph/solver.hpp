@@ -222,6 +222,9 @@ class Solver {
 
   // Neighbour count of particle i (after a step) and the nominal interior count.
   int neighbours(std::size_t i) const { return nnb_[i]; }
+  // The gradient correction's tool share of particle i's support, sum over tool neighbours of V_j W_ij [-]
+  // (docs/numerics.md §3.4), at the last pair loop; 0 without the correction or without tool particles.
+  double tool_share(std::size_t i) const { return tool_share_.empty() ? 0.0 : tool_share_[i]; }
   const PhaseTimes& phase_times() const { return phase_; }
   const DensityExtremes& density_extremes() const { return rho_ext_; }
   void reset_phase_times() { phase_ = PhaseTimes{}; }

@@ -763,11 +763,13 @@ void Solver::dispatch_pair_loop() {
   };
   // the kernel in the pair terms' scalar type: double, or float for --precision mixed (docs/numerics.md §10)
   const bool mixed = cfg_.precision == Precision::Mixed;
-  if (three_d_) {  // no gradient correction, no heat (initialize() refused them)
+  if (three_d_) {  // no heat (initialize() refuses it)
     auto run3 = [&](const auto& kern) {
       using Kern = std::decay_t<decltype(kern)>;
-      if (n4) loop.template operator()<Kern, true, false, false>(kern);
-      else loop.template operator()<Kern, false, false, false>(kern);
+      if (n4 && !corr) loop.template operator()<Kern, true, false, false>(kern);
+      else if (n4 && corr) loop.template operator()<Kern, true, true, false>(kern);
+      else if (!n4 && !corr) loop.template operator()<Kern, false, false, false>(kern);
+      else loop.template operator()<Kern, false, true, false>(kern);
     };
     if (cfg_.kernel == KernelType::CubicSpline) {
       if (mixed) run3(CubicSplineT<float, 3>(h_));

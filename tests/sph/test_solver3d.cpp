@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <numbers>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -272,15 +273,115 @@ TEST(Solver3D, RefusesWhatItDoesNotSupport) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("half pair list"), std::string::npos) << e.what();
   }
-  cfg = config3d();
-  cfg.gradient_correction = true;
-  auto b_ptr = block_solver(cfg, 3, 3, 3);
-  Solver& b = *b_ptr;
-  EXPECT_THROW(b.initialize(), std::invalid_argument);
   const ElasticPlastic mat;
   Solver c(config3d(), mat, kDx, 0, 1e-3, 0, 1e-3);
   c.particles().add(1e-4, 1e-4, 1e-4, 1e-8, mat.rho0, Body::Workpiece);
   EXPECT_THROW(c.initialize(), std::invalid_argument);
+}
+
+// The gradient correction in 3D (docs/numerics.md §3.4, §11): on a 14^3 block jittered by +-0.2 dx (one
+// fixed draw) with the linear velocity field v = A x and no stress, no artificial viscosity, stress or
+// XSPH, one step gives S = dt 2G dev(sym A') in the interior (>= 2h + 0.2 dx from every face), where
+// A' = A (I + dt/2 A)^-1 is the same field seen at the predictor's positions x + dt/2 A x (the step's
+// rates are evaluated there). With the correction the 3D gradient is exact for a linear field: 1e-9 of the
+// largest component (round-off of ~110-term sums and a 3 x 3 inverse; measured 6e-16). Without it the
+// jittered lattice's gradient is off by far more (the control, > 1e-3; measured 0.109). Checked: with the
+// correction's 3D pair sums (N) left out of the cluster lanes the corrected run gives 0.109 and fails.
+TEST(Solver3D, GradientCorrectionMakesALinearFieldExact) {
+  const double A[3][3] = {{30.0, 50.0, -20.0}, {10.0, -40.0, 60.0}, {-30.0, 20.0, 10.0}};  // [1/s]
+  const int n = 14;
+  double worst[2] = {0, 0};
+  for (const bool corr : {true, false}) {
+    SolverConfig cfg = config3d();
+    cfg.gradient_correction = corr;
+    cfg.artificial_viscosity = false;
+    cfg.artificial_stress = false;
+    const ElasticPlastic mat;
+    Solver s(cfg, mat, kDx, -10 * kDx, (n + 10) * kDx, -10 * kDx, (n + 10) * kDx, -10 * kDx, (n + 10) * kDx);
+    Particles& p = s.particles();
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const double m = mat.rho0 * kDx * kDx * kDx;
+    for (int k = 0; k < n; ++k)
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+          const double x[3] = {(i + 0.5 + 0.2 * u(rng)) * kDx, (j + 0.5 + 0.2 * u(rng)) * kDx,
+                               (k + 0.5 + 0.2 * u(rng)) * kDx};
+          const std::size_t q = p.add(x[0], x[1], x[2], m, mat.rho0, Body::Workpiece);
+          p.vx[q] = A[0][0] * x[0] + A[0][1] * x[1] + A[0][2] * x[2];
+          p.vy[q] = A[1][0] * x[0] + A[1][1] * x[1] + A[1][2] * x[2];
+          p.vz[q] = A[2][0] * x[0] + A[2][1] * x[1] + A[2][2] * x[2];
+        }
+    const Field x0 = p.x, y0 = p.y, z0 = p.z;
+    s.initialize();
+    s.step();
+    const double dt = s.dt(), G = mat.G();
+    // A' = A (I + dt/2 A)^-1, by the cofactor inverse of B = I + dt/2 A
+    double B[3][3], Bi[3][3], Ap[3][3];
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) B[a][b] = (a == b ? 1.0 : 0.0) + 0.5 * dt * A[a][b];
+    const double det = B[0][0] * (B[1][1] * B[2][2] - B[1][2] * B[2][1]) -
+                       B[0][1] * (B[1][0] * B[2][2] - B[1][2] * B[2][0]) +
+                       B[0][2] * (B[1][0] * B[2][1] - B[1][1] * B[2][0]);
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) {
+        const int a1 = (b + 1) % 3, a2 = (b + 2) % 3, b1 = (a + 1) % 3, b2 = (a + 2) % 3;
+        Bi[a][b] = (B[a1][b1] * B[a2][b2] - B[a1][b2] * B[a2][b1]) / det;
+      }
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) {
+        Ap[a][b] = 0;
+        for (int c = 0; c < 3; ++c) Ap[a][b] += A[a][c] * Bi[c][b];
+      }
+    const double tr = Ap[0][0] + Ap[1][1] + Ap[2][2];
+    const double want[6] = {dt * 2 * G * (Ap[0][0] - tr / 3), dt * 2 * G * (Ap[1][1] - tr / 3),
+                            dt * 2 * G * (Ap[2][2] - tr / 3), dt * G * (Ap[0][1] + Ap[1][0]),
+                            dt * G * (Ap[0][2] + Ap[2][0]),   dt * G * (Ap[1][2] + Ap[2][1])};
+    double scale = 0;
+    for (const double w : want) scale = std::max(scale, std::abs(w));
+    const Field* got[6] = {&p.sxx, &p.syy, &p.szz, &p.sxy, &p.sxz, &p.syz};
+    const double lo = (3 * 1.5 + 0.2) * kDx, hi = n * kDx - lo;  // 2h + jitter from every face (h = 1.5 dx)
+    int interior = 0;
+    for (std::size_t q = 0; q < p.size(); ++q) {
+      if (!(x0[q] >= lo && x0[q] <= hi && y0[q] >= lo && y0[q] <= hi && z0[q] >= lo && z0[q] <= hi)) continue;
+      ++interior;
+      for (int c = 0; c < 6; ++c)
+        worst[corr ? 0 : 1] = std::max(worst[corr ? 0 : 1], std::abs((*got[c])[q] - want[c]) / scale);
+    }
+    ASSERT_GT(interior, 20) << "the test needs interior particles";
+  }
+  std::printf("3D linear field, interior: |S - S_exact| / |S_exact| %.3g with the correction, %.3g without\n",
+              worst[0], worst[1]);
+  EXPECT_LT(worst[0], 1e-9);
+  EXPECT_GT(worst[1], 1e-3);
+}
+
+// The gradient correction's tool share in 3D (Solver::update_tool_share, docs/numerics.md §3.4): a workpiece
+// particle at the centre of a 9^3 lattice of tool particles has s = sum_j V_j W_ij over its tool neighbours
+// = (the lattice's kernel sum, 1 to a few 1e-3) - V_i W(0) = 1 - dx^3 / (pi h^3) = 0.906 at h = 1.5 dx; to 1 %
+// (the lattice sum's deviation from 1). Checked: with the 2D kernel normalisation (kernel_W's default dim)
+// s is 1.9e-4 and the test fails.
+TEST(Solver3D, ToolShareIsTheToolsKernelSum) {
+  SolverConfig cfg = config3d();
+  cfg.gradient_correction = true;
+  const ElasticPlastic mat;
+  const int n = 9;
+  Solver s(cfg, mat, kDx, -10 * kDx, (n + 10) * kDx, -10 * kDx, (n + 10) * kDx, -10 * kDx, (n + 10) * kDx);
+  Particles& p = s.particles();
+  const double m = mat.rho0 * kDx * kDx * kDx;
+  std::size_t centre = 0;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const bool c = i == n / 2 && j == n / 2 && k == n / 2;
+        const std::size_t q =
+            p.add((i + 0.5) * kDx, (j + 0.5) * kDx, (k + 0.5) * kDx, m, mat.rho0, c ? Body::Workpiece : Body::Tool);
+        if (c) centre = q;
+      }
+  s.initialize();
+  s.step();
+  const double expected = 1.0 - 1.0 / (std::numbers::pi * 1.5 * 1.5 * 1.5);
+  EXPECT_NEAR(s.tool_share(centre), expected, 0.01 * expected) << "tool share " << s.tool_share(centre);
 }
 
 INSTANTIATE_TEST_SUITE_P(Solver3D, Solver3DList, ::testing::Values(PairList::Cluster, PairList::Full),
