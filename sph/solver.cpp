@@ -80,8 +80,7 @@ void Solver::initialize() {
   if (three_d_) {
     if (p_.z.size() != n) throw std::invalid_argument("solver: a 3D solver needs every particle added with z");
     const char* refused = cfg_.pair_list == PairList::Half       ? "the half pair list"
-                          : heat_                                ? "a thermal mode or the Johnson-Cook material"
-                          : cfg_.material != MaterialModel::ElasticPerfectlyPlastic ? "a material other than EPP"
+                          : conduct_                             ? "heat conduction (--thermal conduction)"
                                                                  : nullptr;
     if (refused != nullptr)
       throw std::invalid_argument(std::string("solver: 3D does not support ") + refused + " yet (issue 33)");

@@ -266,6 +266,8 @@ class Solver {
   bool prepare_pass_3d(long i0, long i1);
   void artificial_stress_pass_3d(long i0, long i1);
   void corrector_3d();
+  template <class Return>
+  void corrector_3d_impl(Return&& ret);
   void check_config();  // the constructors' checks of cfg_ and the thermal set-up
   // Rebuilds the grid and the Verlet list at the current positions if `moved` (predict_and_prepare()'s
   // finding: some particle moved more than skin/2 since the last build; true forces it) or the check

@@ -412,6 +412,7 @@ bool Solver::prepare_pass_3d(long i0, long i1) {
   const double lim = 0.5 * cfg_.neighbour_skin * h_;
   const double lim2 = check ? lim * lim : std::numeric_limits<double>::infinity();
   const double K = mat_.K(), rho0 = mat_.rho0;
+  const bool dmg = p_.has_damage();
   int moved = 0;
   for (long i = i0; i < i1; ++i) {
     if (check) {
@@ -419,10 +420,11 @@ bool Solver::prepare_pass_3d(long i0, long i1) {
       moved |= !(ddx * ddx + ddy * ddy + ddz * ddz <= lim2) ? 1 : 0;
     }
     const double rho = p_.rho[i];
-    const bool tool = p_.body[i] == kTool;
+    // tool particles (rule A1, docs/numerics.md §5.2) and failed JC material (D >= 1): no tension, no deviator
+    const bool no_dev = p_.body[i] == kTool || (dmg && p_.damage[i] >= 1.0);
     const double pl = pressure_linear(K, rho0, rho);  // linear EOS, docs/numerics.md §2.4
-    const double pr = tool ? std::max(0.0, pl) : pl;   // tool particles: rule A1 (docs/numerics.md §5.2)
-    if (tool) p_.sxx[i] = p_.syy[i] = p_.sxy[i] = p_.szz[i] = p_.sxz[i] = p_.syz[i] = 0.0;
+    const double pr = no_dev ? std::max(0.0, pl) : pl;
+    if (no_dev) p_.sxx[i] = p_.syy[i] = p_.sxy[i] = p_.szz[i] = p_.sxz[i] = p_.syz[i] = 0.0;
     p_.p[i] = pr;
     c_[i] = std::sqrt(K / rho);
     vol_[i] = p_.m[i] / rho;
@@ -466,11 +468,13 @@ void Solver::artificial_stress_pass_3d(long i0, long i1) {
   }
 }
 
-// 3D: y^{n+1} = y^n + dt f^{n+1/2} for every component, the von Mises return on all six components of S
-// (radial_return_perfect<3>), then the budget sums of each block (in block order: deterministic).
-void Solver::corrector_3d() {
+// 3D: y^{n+1} = y^n + dt f^{n+1/2} for every component, then the material's return on all six components of
+// S (ret(i, active, S), active = not a tool particle), then the budget sums of each block (in block order:
+// deterministic).
+template <class Return>
+void Solver::corrector_3d_impl(Return&& ret) {
   const long n = static_cast<long>(p_.size());
-  const double dt = dt_, half = 0.5 * dt_, G = mat_.G(), sy = mat_.sigma_y;
+  const double dt = dt_, half = 0.5 * dt_;
   const long nb = (n + kBudgetBlock - 1) / kBudgetBlock;
   budget_blocks_.resize(static_cast<std::size_t>(kBudgetValues * nb));
   size_budget_chunks(nb);
@@ -497,7 +501,7 @@ void Solver::corrector_3d() {
         p_.vy[i] = vy;
         p_.vz[i] = vz;
         p_.e[i] = wp ? e0_[i] + dt * p_.de[i] : p_.e[i];
-        if (!tool) p_.eps_p[i] += radial_return_perfect<3>(G, sy, S);  // von Mises, docs/numerics.md §2.6
+        ret(static_cast<std::size_t>(i), !tool, S);
         p_.sxx[i] = S.xx;
         p_.syy[i] = S.yy;
         p_.szz[i] = S.zz;
@@ -509,6 +513,58 @@ void Solver::corrector_3d() {
     }
   }
   add_budget_blocks(true);
+}
+
+// 3D: the returns of corrector() on all six components (radial_return_perfect<3>, radial_return_jc<3>), with
+// the same heating and damage rules; heat conduction is not built in 3D (initialize() refuses it).
+void Solver::corrector_3d() {
+  const double G = mat_.G(), sy = mat_.sigma_y;
+  if (cfg_.material == MaterialModel::ElasticPerfectlyPlastic && !heat_) {
+    corrector_3d_impl([&](std::size_t i, bool active, Deviator<3>& S) {
+      if (active) p_.eps_p[i] += radial_return_perfect<3>(G, sy, S);  // von Mises, docs/numerics.md §2.6
+    });
+    return;
+  }
+  if (cfg_.material == MaterialModel::ElasticPerfectlyPlastic) {  // and adiabatic heating (sph/thermal.hpp)
+    const double chi = cfg_.heat.chi, c = cfg_.heat.c_wp;
+    corrector_3d_impl([&](std::size_t i, bool active, Deviator<3>& S) {
+      dq_plastic_[i] = 0.0;
+      if (!active) return;
+      const double d = radial_return_perfect<3>(G, sy, S);
+      p_.eps_p[i] += d;
+      const double dT = plastic_heating(chi, sy, d, p_.rho[i], c);
+      p_.T[i] += dT;
+      dq_plastic_[i] = dT / inv_mc_[i];
+    });
+    return;
+  }
+  // Johnson-Cook (docs/numerics.md §2.7): as corrector()'s, on the 3D deviator
+  const JohnsonCookParams& jc = cfg_.jc;
+  const JcDamageParams& jd = cfg_.jc_damage;
+  const bool dmg = p_.has_damage();
+  const double dt = dt_, inv_dt = 1.0 / dt_, K = mat_.K(), rho0 = mat_.rho0;
+  corrector_3d_impl([&](std::size_t i, bool active, Deviator<3>& S) {
+    dq_plastic_[i] = 0.0;
+    if (!active) return;
+    if (dmg && p_.damage[i] >= 1.0) {  // failed: no deviatoric stress, no further plastic flow
+      S = Deviator<3>{0, 0, 0, 0, 0, 0};
+      p_.epsdot_p[i] = 0.0;
+      return;
+    }
+    const double T = p_.T[i];
+    const JcReturn r = radial_return_jc<3>(jc, G, dt, p_.eps_p[i], T, S);
+    p_.epsdot_p[i] = r.d_eps * inv_dt;
+    if (r.d_eps <= 0.0) return;
+    p_.eps_p[i] += r.d_eps;
+    const double dT = adiabatic_temperature_rise(jc, r.sigma_y, r.d_eps, p_.rho[i]);
+    p_.T[i] = T + dT;
+    dq_plastic_[i] = dT / inv_mc_[i];
+    if (dmg) {
+      const double pr = pressure_linear(K, rho0, p_.rho[i]);
+      p_.damage[i] += jc_damage_increment(jd, jc, r.d_eps, p_.epsdot_p[i], pr, r.sigma_y, T);
+      if (p_.damage[i] >= 1.0) S = Deviator<3>{0, 0, 0, 0, 0, 0};
+    }
+  });
 }
 
 }  // namespace cc::sph

@@ -177,7 +177,8 @@ TEST(EndToEndSafety, ExistingOutputIsRefusedAndKept) {
 }  // namespace
 
 // --dimension 3 (issue 33, docs/numerics.md §11): the orthogonal slab (width = feed, free sides) with each tool
-// model (SPH.NO.F also with the gradient correction and its tool-share guard) and the rotational 0.1 mm cut complete; the file is 3D (dimension 3, x_m N x 3, nz = round(b/dx) layers,
+// model (SPH.NO.F also with the gradient correction and its tool-share guard and with adiabatic heating, the FE
+// tool with the JC material and damage) and the rotational 0.1 mm cut complete; the file is 3D (dimension 3, x_m N x 3, nz = round(b/dx) layers,
 // every workpiece particle starting inside |z| < b/2, the SPH tool's particles within the tool's half width);
 // the mean cutting force after engagement is positive, and the out-of-plane force vanishes by the slab's mirror
 // symmetry about z = 0 (lattice and tool are symmetric; only the sums' order differs between z and -z, so
@@ -235,6 +236,8 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(Case3d{"orthogonal", "sph", "--t-end-ms 0.03", 0.01e-3},
                       Case3d{"orthogonal", "fem", "--cf 0.17 --t-end-ms 0.03", 0.01e-3},
                       Case3d{"orthogonal", "sph", "--gradient-correction --t-end-ms 0.03", 0.01e-3},
+                      Case3d{"orthogonal", "sph", "--thermal adiabatic --t-end-ms 0.03", 0.01e-3},
+                      Case3d{"orthogonal", "fem", "--cf 0.17 --material jc --damage jc --t-end-ms 0.03", 0.01e-3},
                       Case3d{"rotational", "sph", "--t-end-ms 0.03", 0.015e-3},
                       Case3d{"rotational", "fem", "--cf 0 --t-end-ms 0.03", 0.015e-3}),
     [](const auto& info) { return info.param.scene + "_" + info.param.tool + "_" + std::to_string(info.index); });

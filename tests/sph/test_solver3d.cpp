@@ -273,6 +273,15 @@ TEST(Solver3D, RefusesWhatItDoesNotSupport) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("half pair list"), std::string::npos) << e.what();
   }
+  cfg = config3d();
+  cfg.thermal = ThermalMode::Conduction;
+  auto b_ptr = block_solver(cfg, 3, 3, 3);
+  try {
+    b_ptr->initialize();
+    FAIL() << "heat conduction in 3D must be refused";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("conduction"), std::string::npos) << e.what();
+  }
   const ElasticPlastic mat;
   Solver c(config3d(), mat, kDx, 0, 1e-3, 0, 1e-3);
   c.particles().add(1e-4, 1e-4, 1e-4, 1e-8, mat.rho0, Body::Workpiece);
@@ -382,6 +391,79 @@ TEST(Solver3D, ToolShareIsTheToolsKernelSum) {
   s.step();
   const double expected = 1.0 - 1.0 / (std::numbers::pi * 1.5 * 1.5 * 1.5);
   EXPECT_NEAR(s.tool_share(centre), expected, 0.01 * expected) << "tool share " << s.tool_share(centre);
+}
+
+// Adiabatic heating in 3D (--thermal adiabatic, docs/numerics.md §2.7): a jittered 8^3 block with random
+// velocities of +-60 m/s (one face fixed) flows plastically within 60 steps. For EPP each increment heats a
+// particle by dT = chi sigma_y d_eps / (rho^{n+1} c), so T - T0 = chi sigma_y eps_p / (rho c) with rho the
+// particle's density over its history: within the density's range over the run (each particle's
+// |rho/rho0 - 1| here < 3 %; the tolerance 5 %). The heat budget's plastic heat is the change of the heat
+// content sum m c T to round-off (1e-9 relative). JC (with damage, its failure strain lowered to about 0.35 %
+// so that particles fail within the run) the same budget identity, T never below T_room, and every failed
+// particle (D >= 1) carries no deviator (docs/numerics.md §5.2). Checked: without the 3D corrector's dq_plastic the budget identity fails (plastic heat 0).
+TEST(Solver3D, AdiabaticHeatingAndJohnsonCook) {
+  for (const bool jc : {false, true}) {
+    SolverConfig cfg = config3d();
+    cfg.thermal = ThermalMode::Adiabatic;
+    if (jc) {
+      cfg.material = MaterialModel::JohnsonCook;
+      cfg.damage = DamageModel::JohnsonCook;
+      cfg.jc_damage.D1 = 0.003;  // a failure strain of about 0.35 %, so that particles fail within the run
+      cfg.jc_damage.D2 = 0.0;
+    }
+    const ElasticPlastic mat;
+    const int n = 8;
+    Solver s(cfg, mat, kDx, -10 * kDx, (n + 10) * kDx, -10 * kDx, (n + 10) * kDx, -10 * kDx, (n + 10) * kDx);
+    Particles& p = s.particles();
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int k = 0; k < n; ++k)
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+          const std::size_t q = p.add((i + 0.5 + 0.2 * u(rng)) * kDx, (j + 0.5 + 0.2 * u(rng)) * kDx,
+                                      (k + 0.5 + 0.2 * u(rng)) * kDx, mat.rho0 * kDx * kDx * kDx, mat.rho0,
+                                      i == 0 ? Body::Fixed : Body::Workpiece);
+          if (i > 0) {
+            p.vx[q] = 60.0 * u(rng);
+            p.vy[q] = 60.0 * u(rng);
+            p.vz[q] = 60.0 * u(rng);
+          }
+        }
+    s.initialize();
+    for (int k = 0; k < 60; ++k) s.step();
+    s.update_budgets();
+    const Budgets& b = s.budgets();
+    ASSERT_GT(b.heat_plastic, 0.0) << (jc ? "JC" : "EPP");
+    EXPECT_NEAR(b.heat_content - b.heat_content0, b.heat_plastic, 1e-9 * b.heat_plastic) << (jc ? "JC" : "EPP");
+    const double T0 = jc ? cfg.jc.T_room : cfg.heat.T0;
+    int plastic = 0, failed = 0;
+    double worst = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      ASSERT_GE(p.T[i], T0) << i;
+      if (jc) {
+        if (p.damage[i] >= 1.0) {
+          ++failed;
+          for (const double c : {p.sxx[i], p.syy[i], p.szz[i], p.sxy[i], p.sxz[i], p.syz[i]}) EXPECT_EQ(c, 0.0) << i;
+        }
+        continue;
+      }
+      if (p.eps_p[i] < 1e-3) continue;
+      ++plastic;
+      const double want = cfg.heat.chi * mat.sigma_y * p.eps_p[i] / (mat.rho0 * cfg.heat.c_wp);
+      worst = std::max(worst, std::abs((p.T[i] - T0) - want) / want);
+    }
+    if (!jc) {
+      EXPECT_GT(plastic, 50) << "the test needs plastic flow";
+      EXPECT_LT(worst, 0.05);
+      std::printf("3D EPP adiabatic: %d plastic particles, |T - T0 - chi sy eps_p / (rho0 c)| up to %.3g of it\n",
+                  plastic, worst);
+    } else {
+      EXPECT_GT(failed, 10) << "the test needs failed particles";
+      double dmax = 0, emax = 0;
+      for (std::size_t i = 0; i < p.size(); ++i) dmax = std::max(dmax, p.damage[i]), emax = std::max(emax, p.eps_p[i]);
+      std::printf("3D JC: %d failed particles, max damage %.3g, max eps_p %.3g\n", failed, dmax, emax);
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Solver3D, Solver3DList, ::testing::Values(PairList::Cluster, PairList::Full),
