@@ -503,7 +503,9 @@ void Simulation::record_sample(double t) {
   const double n = static_cast<double>(acc.n);
   // heat (thermal runs): the values of the sample's step (not interval means), q_tool for the full width b
   const cc::sph::Tool& tool = *tb_.tool;
-  const RunWriter::ThermalSample heat{tool.heat_into_tool() * scene_.width_m, tool.interface_temperature(),
+  // (2D: the tool's heat flow is per unit width, times b; 3D: the total already)
+  const double b = scene_.dimension == 3 ? 1.0 : scene_.width_m;
+  const RunWriter::ThermalSample heat{tool.heat_into_tool() * b, tool.interface_temperature(),
                                       tool.tool_temperature()};
   out_->append_force(t, acc.fc / n, acc.ff / n, acc.fx / n, acc.fy / n, acc.mz / n, heat, acc.fz / n);
   if (scene_.dimension == 3) f.Fz_N.push_back(acc.fz / n);
@@ -621,7 +623,7 @@ void Simulation::write_heat_results(RunWriter& out, ComparisonRow& row) const {
     if (p.body[i] == static_cast<std::uint8_t>(cc::sph::Body::Workpiece)) tw = std::isnan(tw) ? p.T[i] : std::max(tw, p.T[i]);
   set_if_finite(out, "T_workpiece_max_K", tw);
   const cc::sph::Budgets& b = solver_->budgets();
-  const double w = scene_.width_m;
+  const double w = scene_.dimension == 3 ? 1.0 : scene_.width_m;  // 2D: per unit width, times b; 3D: totals
   set_attributes(out, {{"heat_plastic_J", b.heat_plastic * w}, {"heat_friction_J", b.heat_friction * w},
                        {"heat_into_tool_J", b.heat_into_tools * w},
                        {"heat_content_change_J", (b.heat_content - b.heat_content0) * w},

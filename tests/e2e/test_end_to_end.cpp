@@ -9,6 +9,7 @@
 #include <string>
 
 #include "drivers/output_h5.hpp"
+#include "sph/material.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -241,6 +242,29 @@ INSTANTIATE_TEST_SUITE_P(
                       Case3d{"rotational", "sph", "--t-end-ms 0.03", 0.015e-3},
                       Case3d{"rotational", "fem", "--cf 0 --t-end-ms 0.03", 0.015e-3}),
     [](const auto& info) { return info.param.scene + "_" + info.param.tool + "_" + std::to_string(info.index); });
+
+// Heat in 3D (--thermal adiabatic): the budget attributes are the slab's totals [J], as the forces are [N]
+// (2D multiplies its per-unit-width values by b). heat_plastic_J equals sum m c (T - T0) over the
+// particles of the last frame (m = rho0 dx^3; the tool particles stay at T0 without conduction) to 1e-9:
+// the plastic heat is the heat content's change. Checked: with the 2D scaling by b the attribute is 4e-4 of
+// the sum (b = 0.4 mm) and the test fails.
+TEST(EndToEnd3dHeat, BudgetsAreTheSlabsTotals) {
+  const fs::path dir = fresh_dir("3d_heat_totals");
+  const std::string out = (dir / "run.h5").string();
+  ASSERT_EQ(run("--dimension 3 --tool sph --thermal adiabatic --t-end-ms 0.02 --resolution 4 --frames 1 --out " + out), 0);
+  cc::drivers::RunReader r(out);
+  const auto frames = r.frame_groups();
+  ASSERT_FALSE(frames.empty());
+  const std::string g = "/frames/" + frames.back() + "/";
+  const auto T = r.read_doubles(g + "T_K");
+  const double dx = r.attribute_double("dx_m"), c = r.attribute_double("c_p_J_per_kg_K"), T0 = r.attribute_double("T0_K");
+  const double m = cc::sph::ElasticPlastic{}.rho0 * dx * dx * dx;
+  double sum = 0;
+  for (const double t : T) sum += m * c * (t - T0);
+  ASSERT_GT(sum, 0.0);
+  EXPECT_NEAR(r.attribute_double("heat_plastic_J"), sum, 1e-9 * sum);
+  EXPECT_NEAR(r.attribute_double("heat_content_change_J"), sum, 1e-9 * sum);
+}
 
 // Chip metrics of the edge slices (issue 33: "chip metrics per z-slice, middle and edges"; docs/output.md): the
 // outer layer on each side, |z| >= b/2 - dx, as *_edge_m. With periodic sides the cut is the same in every layer
