@@ -205,8 +205,8 @@ void dimension_rows(TableBuilder& t) {
   t.named<int>("dimension", {{"2", 2}, {"3", 3}},
                "2 = plane strain (the 2D solver; forces x --width-mm); 3 = the workpiece is a slab of width "
                "--width-mm, the tool the profile extruded over it and beyond (free sides: max(4 h, feed) further "
-               "on each side), every force a total [N], also per unit width [N/mm]. 3D runs without heat "
-               "conduction (--thermal off or adiabatic), on the cluster or full list",
+               "on each side), every force and heat a total [N], [W], [J], forces also per unit width [N/mm]. 3D runs "
+               "on the cluster or full list",
                "2", &Options::dimension);
   t.named<Sides>("sides", {{"free", Sides::Free}, {"periodic", Sides::Periodic}},
                  "3D: the slab's faces at z = +-b/2: free (material may flow out sideways: side flow, burr) or "

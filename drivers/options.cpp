@@ -592,8 +592,6 @@ void resolve_dimension(const std::map<std::string, Given>& given, Options& o) {
     const auto it = given.find(what);
     fail((it != given.end() ? it->second.where : "--" + what) + " cannot be combined with --dimension 3 (" + why + ")");
   };
-  const std::string not_yet = "not built in 3D yet, docs/numerics.md §11";
-  if (o.thermal == cc::sph::ThermalMode::Conduction) refuse("thermal", "heat conduction is " + not_yet + "; off or adiabatic");
   if (o.pair_list == cc::sph::PairList::Half) refuse("pair-list", "the half list is not built in 3D; cluster or full");
   if (o.sides == Sides::Periodic && o.scene != "orthogonal")
     refuse("sides", "periodic sides are the orthogonal scene's plane-strain check; the rotational cut has free sides");

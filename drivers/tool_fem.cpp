@@ -27,7 +27,10 @@ ToolBuild build_fe_tool(const ToolContext& c) {
     fp.heat = true;
     fp.conductance = o.interface_conductance;
     fp.friction_to_tool = o.friction_heat_to_tool;
-    fp.tool_heat_capacity = o.tool_density_kg_m3 * o.tool_cp_j_kg_k * c.profile.polygon().area();
+    // 2D per unit width [J/(m K)]; 3D the whole tool [J/K]: times its width (periodic sides: the period b,
+    // the plane-strain tool's share; free sides: the extruded tool, 2 x its half width)
+    const double length = s.dimension != 3 ? 1.0 : s.periodic_z ? s.width_m : 2.0 * s.tool_half_width_m;
+    fp.tool_heat_capacity = o.tool_density_kg_m3 * o.tool_cp_j_kg_k * c.profile.polygon().area() * length;
   }
   const contact::Pose2 ref = contact::Pose2::make(s.tool_angle0_rad, contact::Vec2{s.tool_x0_m, s.tool_y0_m});
   ToolBuild tb;

@@ -41,7 +41,7 @@ void validate(const FeToolParams& p) {
   if (!(p.friction_to_tool >= 0.0 && p.friction_to_tool <= 1.0))
     bad("friction_to_tool", p.friction_to_tool, "[0, 1]");
   if (!(p.tool_heat_capacity > 0.0) || !std::isfinite(p.tool_heat_capacity))
-    bad("tool_heat_capacity", p.tool_heat_capacity, "(0, inf) J/(m K)");
+    bad("tool_heat_capacity", p.tool_heat_capacity, "(0, inf) J/(m K) (3D: J/K)");
   if (!(p.tool_T0 > 0.0) || !std::isfinite(p.tool_T0)) bad("tool_T0", p.tool_T0, "(0, inf) K");
   if (!(p.half_width_m >= 0.0) || !std::isfinite(p.half_width_m)) bad("half_width_m", p.half_width_m, "[0, inf) m");
 }
@@ -327,7 +327,9 @@ void FeTool::contact_of_query(sph::Particles& p, std::size_t k, double t, double
   if (params_.heat && p.has_heat_flow()) {
     // interface conductance h A_i (T_tool - T_i) into the particle, and the friction heat of a slipping
     // contact -f_T . v_t >= 0 split beta : 1 - beta between tool and particle (docs/numerics.md §6.6)
-    const double area = std::sqrt(m / p.rho[i]);
+    // the particle's contact area A_i: 2D sqrt(V_i) (a length: the flow per unit width), 3D V_i^(2/3) [m^2]
+    const double vol = m / p.rho[i];
+    const double area = three_d_ ? std::pow(vol, 2.0 / 3.0) : std::sqrt(vol);
     const double q_cond = params_.conductance * area * (T_tool_ - p.T[i]);
     const double q_fric = fr.slip ? -dot(fr.force, contact::tangential_part(v_rel, nw)) : 0.0;
     const double beta = params_.friction_to_tool;

@@ -56,12 +56,12 @@ struct FeToolParams {
   double cache_horizon = 0.0;  // exact distances are kept within r_c + search_margin + this [m], >= 0
   // Heat (--thermal conduction; docs/numerics.md §6.6). A lumped tool body at one temperature T_tool takes
   // from each contact particle i the conductance flow h A_i (T_i - T_tool), A_i = sqrt(m_i / rho_i) its contact
-  // length per unit thickness, and the share beta of the friction heat |f_T . v_t| of slipping contacts; the
+  // length per unit thickness (2D; 3D: (m_i / rho_i)^(2/3), its contact area), and the share beta of the friction heat |f_T . v_t| of slipping contacts; the
   // particle gets -h A_i (T_i - T_tool) + (1 - beta) |f_T . v_t|. C dT_tool/dt = sum of what the tool takes.
   bool heat = false;                // on: needs the particles' qdot (the solver's conduction mode)
   double conductance = 1e7;         // interface conductance h [W/(m^2 K)], [0, 1e12] (assumed, materials.csv)
   double friction_to_tool = 0.1;    // beta [-], [0, 1] (Roethlin et al. 2019 code: 0.9 to the workpiece)
-  double tool_heat_capacity = 1.0;  // C = rho c A_profile of the lumped tool [J/(m K)], > 0
+  double tool_heat_capacity = 1.0;  // C = rho c A_profile of the lumped tool [J/(m K)] (3D: times its width, [J/K]), > 0
   double tool_T0 = 298.15;          // initial tool temperature [K], > 0
   // 3D (particles with z, issue 33): the tool is the profile extruded over z in [-half_width_m, half_width_m]
   // [m], > 0 (0: a 2D tool). Contact acts on the prism's side faces: penalty along their normal (which has no

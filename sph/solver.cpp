@@ -80,7 +80,6 @@ void Solver::initialize() {
   if (three_d_) {
     if (p_.z.size() != n) throw std::invalid_argument("solver: a 3D solver needs every particle added with z");
     const char* refused = cfg_.pair_list == PairList::Half       ? "the half pair list"
-                          : conduct_                             ? "heat conduction (--thermal conduction)"
                                                                  : nullptr;
     if (refused != nullptr)
       throw std::invalid_argument(std::string("solver: 3D does not support ") + refused + " yet (issue 33)");

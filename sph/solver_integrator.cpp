@@ -87,12 +87,12 @@ bool Solver::prepare_pass_impl(long i0, long i1) {
 }
 
 void Solver::corrector() {
+  if (conduct_) conduct_full_step();  // T^{n+1} = T^n + dt qdot^{n+1/2} / (m c), before the plastic heat
   if (three_d_) {
     corrector_3d();
     return;
   }
   const double G = mat_.G();
-  if (conduct_) conduct_full_step();  // T^{n+1} = T^n + dt qdot^{n+1/2} / (m c), before the plastic heat
   if (cfg_.material == MaterialModel::ElasticPerfectlyPlastic && heat_) {
     // EPP with a thermal mode: the same return, and its plastic work heats the particle (sph/thermal.hpp)
     const double sy = mat_.sigma_y, chi = cfg_.heat.chi, c = cfg_.heat.c_wp;
@@ -516,7 +516,7 @@ void Solver::corrector_3d_impl(Return&& ret) {
 }
 
 // 3D: the returns of corrector() on all six components (radial_return_perfect<3>, radial_return_jc<3>), with
-// the same heating and damage rules; heat conduction is not built in 3D (initialize() refuses it).
+// the same heating and damage rules (after the conduction step of corrector()).
 void Solver::corrector_3d() {
   const double G = mat_.G(), sy = mat_.sigma_y;
   if (cfg_.material == MaterialModel::ElasticPerfectlyPlastic && !heat_) {

@@ -275,7 +275,7 @@ inline Tensor3T<double> tensor_at(const double* p, std::integral_constant<int, 3
   return {p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8]};
 }
 
-// Heat flow from j into i [W/m] (sph/thermal.hpp): the pair conductivity by the bodies of i and j. Always
+// Heat flow from j into i [W/m in 2D, W in 3D] (sph/thermal.hpp): the pair conductivity by the bodies of i and j. Always
 // double: with R = float it is formed from the float kernel factor, r^2 and V_j.
 template <class R, int Dim, class View>
 [[gnu::always_inline]] inline double pair_heat(const View& v, const PairI<R, Dim>& pi, double vol_i, double T_i,
@@ -763,13 +763,16 @@ void Solver::dispatch_pair_loop() {
   };
   // the kernel in the pair terms' scalar type: double, or float for --precision mixed (docs/numerics.md §10)
   const bool mixed = cfg_.precision == Precision::Mixed;
-  if (three_d_) {  // no heat (initialize() refuses it)
+  if (three_d_) {
+    auto run3h = [&]<bool Heat, class Kern>(const Kern& kern) {
+      if (n4 && !corr) loop.template operator()<Kern, true, false, Heat>(kern);
+      else if (n4 && corr) loop.template operator()<Kern, true, true, Heat>(kern);
+      else if (!n4 && !corr) loop.template operator()<Kern, false, false, Heat>(kern);
+      else loop.template operator()<Kern, false, true, Heat>(kern);
+    };
     auto run3 = [&](const auto& kern) {
-      using Kern = std::decay_t<decltype(kern)>;
-      if (n4 && !corr) loop.template operator()<Kern, true, false, false>(kern);
-      else if (n4 && corr) loop.template operator()<Kern, true, true, false>(kern);
-      else if (!n4 && !corr) loop.template operator()<Kern, false, false, false>(kern);
-      else loop.template operator()<Kern, false, true, false>(kern);
+      if (conduct_) run3h.template operator()<true>(kern);
+      else run3h.template operator()<false>(kern);
     };
     if (cfg_.kernel == KernelType::CubicSpline) {
       if (mixed) run3(CubicSplineT<float, 3>(h_));

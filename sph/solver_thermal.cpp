@@ -28,16 +28,24 @@ void Solver::build_tool_heat_pairs() {
   if (!conduct_) return;
   const std::uint8_t* B = p_.body.data();
   NeighbourList pairs;
-  pairs.build(grid_, p_.x.data(), p_.y.data(), p_.size(), 2.0 * h_,
-              [B](std::size_t i, std::size_t j) { return !(B[i] == kTool && B[j] == kTool && j > i); });
-  const double eta2 = cfg_.heat.eta * cfg_.heat.eta * h_ * h_, k2 = 2.0 * cfg_.heat.k_tool;
+  const auto skip = [B](std::size_t i, std::size_t j) { return !(B[i] == kTool && B[j] == kTool && j > i); };
+  if (three_d_) pairs.build(grid_, p_.x.data(), p_.y.data(), p_.z.data(), p_.size(), 2.0 * h_, skip);
+  else pairs.build(grid_, p_.x.data(), p_.y.data(), p_.size(), 2.0 * h_, skip);
+  const double eta2 = cfg_.heat.eta * cfg_.heat.eta * h_ * h_, k2 = 2.0 * cfg_.heat.k_tool, lz = grid_.period_z();
+  const int dim = three_d_ ? 3 : 2;  // the kernel's normalisation
   for (std::size_t i = 0; i < p_.size(); ++i)
     for (std::uint32_t k = 0; k < pairs.count(i); ++k) {
       const std::uint32_t j = pairs.list(i)[k];
-      const double dx = p_.x[i] - p_.x[j], dy = p_.y[i] - p_.y[j], r2 = dx * dx + dy * dy;
+      const double dx = p_.x[i] - p_.x[j], dy = p_.y[i] - p_.y[j];
+      double r2 = dx * dx + dy * dy;
+      if (three_d_) {  // the minimum image in a periodic z
+        double dz = p_.z[i] - p_.z[j];
+        if (lz > 0.0) dz -= lz * std::rint(dz / lz);
+        r2 += dz * dz;
+      }
       if (r2 <= 1e-24 * 4.0 * h_ * h_) continue;  // coincident: no direction (as the pair loops' mask)
       const double r = std::sqrt(r2);
-      const double F = kernel_dWdr(cfg_.kernel, h_, r) / r;
+      const double F = kernel_dWdr(cfg_.kernel, h_, r, dim) / r;
       const double vi = p_.m[i] / mat_.rho0, vj = p_.m[j] / mat_.rho0;  // the tool's fixed volumes
       thi_.push_back(static_cast<std::uint32_t>(i));
       thj_.push_back(j);

@@ -719,7 +719,7 @@ TEST_F(OptionsTest, ThreeDDefaultsAndRefusals) {
   const ParseResult per = parse({"--dimension", "3", "--sides", "periodic"});
   ASSERT_EQ(per.action, Action::Run) << per.message;
   EXPECT_NEAR(per.options.width_mm, 10 * per.options.dx_mm(), 1e-12);
-  // the gradient correction, adiabatic heating and the JC material with damage run in 3D
+  // the gradient correction, adiabatic heating, conduction and the JC material with damage run in 3D
   const ParseResult gc = parse({"--dimension", "3", "--gradient-correction"});
   EXPECT_EQ(gc.action, Action::Run) << gc.message;
   EXPECT_TRUE(gc.options.gradient_correction);
@@ -727,12 +727,12 @@ TEST_F(OptionsTest, ThreeDDefaultsAndRefusals) {
   EXPECT_EQ(jc.action, Action::Run) << jc.message;
   EXPECT_EQ(jc.options.thermal, cc::sph::ThermalMode::Adiabatic);
   EXPECT_EQ(parse({"--dimension", "3", "--thermal", "adiabatic"}).action, Action::Run);
+  EXPECT_EQ(parse({"--dimension", "3", "--thermal", "conduction"}).action, Action::Run);
   struct Refused {
     std::vector<std::string> args;
     std::string names;
   };
-  for (const Refused& c : {Refused{{"--dimension", "3", "--thermal", "conduction"}, "--thermal"},
-                           Refused{{"--dimension", "3", "--pair-list", "half"}, "--pair-list"},
+  for (const Refused& c : {Refused{{"--dimension", "3", "--pair-list", "half"}, "--pair-list"},
                            Refused{{"--dimension", "3", "--scene", "rotational", "--sides", "periodic"}, "--sides"},
                            Refused{{"--sides", "free"}, "--sides"},
                            Refused{{"--dimension", "3", "--sides", "periodic", "--width-mm", "0.4"}, "--width-mm"},

@@ -178,8 +178,8 @@ TEST(EndToEndSafety, ExistingOutputIsRefusedAndKept) {
 }  // namespace
 
 // --dimension 3 (issue 33, docs/numerics.md §11): the orthogonal slab (width = feed, free sides) with each tool
-// model (SPH.NO.F also with the gradient correction and its tool-share guard and with adiabatic heating, the FE
-// tool with the JC material and damage) and the rotational 0.1 mm cut complete; the file is 3D (dimension 3, x_m N x 3, nz = round(b/dx) layers,
+// model (SPH.NO.F also with the gradient correction and its tool-share guard, with adiabatic heating and with
+// heat conduction, the FE tool with the JC material and damage) and the rotational 0.1 mm cut complete; the file is 3D (dimension 3, x_m N x 3, nz = round(b/dx) layers,
 // every workpiece particle starting inside |z| < b/2, the SPH tool's particles within the tool's half width);
 // the mean cutting force after engagement is positive, and the out-of-plane force vanishes by the slab's mirror
 // symmetry about z = 0 (lattice and tool are symmetric; only the sums' order differs between z and -z, so
@@ -239,6 +239,7 @@ INSTANTIATE_TEST_SUITE_P(
                       Case3d{"orthogonal", "sph", "--gradient-correction --t-end-ms 0.03", 0.01e-3},
                       Case3d{"orthogonal", "sph", "--thermal adiabatic --t-end-ms 0.03", 0.01e-3},
                       Case3d{"orthogonal", "fem", "--cf 0.17 --material jc --damage jc --t-end-ms 0.03", 0.01e-3},
+                      Case3d{"orthogonal", "sph", "--thermal conduction --t-end-ms 0.03", 0.01e-3},
                       Case3d{"rotational", "sph", "--t-end-ms 0.03", 0.015e-3},
                       Case3d{"rotational", "fem", "--cf 0 --t-end-ms 0.03", 0.015e-3}),
     [](const auto& info) { return info.param.scene + "_" + info.param.tool + "_" + std::to_string(info.index); });
@@ -264,6 +265,40 @@ TEST(EndToEnd3dHeat, BudgetsAreTheSlabsTotals) {
   ASSERT_GT(sum, 0.0);
   EXPECT_NEAR(r.attribute_double("heat_plastic_J"), sum, 1e-9 * sum);
   EXPECT_NEAR(r.attribute_double("heat_content_change_J"), sum, 1e-9 * sum);
+}
+
+// Heat conduction in 3D with the FE tool (--thermal conduction; docs/numerics.md §6.6, §11): the lumped tool
+// body's heat capacity is rho c A_profile times the tool's width 2 W (the extruded prism), so what it took,
+// heat_into_tool_J, equals C (T_tool - T0) at the end (A_profile by the shoelace formula of the frame's
+// tool_outline_m): to 1e-6 (a 0.25 K rise on 298 K: round-off 1e-12, measured 6e-12). The heat budget closes
+// (heat_budget_error < 1e-9: its terms are exact transfers). With the 2D capacity (no factor 2 W = 1.6 mm)
+// the tool's rise would be 625 x larger and the first check fails; with the 3D corrector skipping the
+// conduction step (checked) the budget error was 6e-3 (a 0.03 ms run).
+TEST(EndToEnd3dHeat, LumpedFeToolTakesTheHeatWithItsWholeWidth) {
+  const fs::path dir = fresh_dir("3d_heat_fe_tool");
+  const std::string out = (dir / "run.h5").string();
+  ASSERT_EQ(run("--dimension 3 --tool fem --cf 0.17 --thermal conduction --t-end-ms 0.02 --resolution 4 --frames 1 --out " +
+                out),
+            0);
+  cc::drivers::RunReader r(out);
+  const auto frames = r.frame_groups();
+  ASSERT_FALSE(frames.empty());
+  const auto o = r.read_doubles("/frames/" + frames.back() + "/tool_outline_m");
+  const std::size_t k = o.size() / 2;
+  ASSERT_GE(k, 3u);
+  double a2 = 0;
+  for (std::size_t i = 0; i < k; ++i) {
+    const std::size_t j = (i + 1) % k;
+    a2 += o[2 * i] * o[2 * j + 1] - o[2 * j] * o[2 * i + 1];
+  }
+  const double C = r.attribute_double("tool_density_kg_m3") * r.attribute_double("tool_c_p_J_per_kg_K") * 0.5 *
+                   std::abs(a2) * 2.0 * r.attribute_double("tool_half_width_m");
+  const auto Tt = r.read_doubles("/force/T_tool_K");
+  ASSERT_FALSE(Tt.empty());
+  const double gain = C * (Tt.back() - r.attribute_double("T0_K")), into = r.attribute_double("heat_into_tool_J");
+  ASSERT_GT(into, 0.0);
+  EXPECT_NEAR(gain, into, 1e-6 * into);
+  EXPECT_LT(r.attribute_double("heat_budget_error"), 1e-9);
 }
 
 // Chip metrics of the edge slices (issue 33: "chip metrics per z-slice, middle and edges"; docs/output.md): the

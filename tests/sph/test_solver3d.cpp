@@ -273,15 +273,6 @@ TEST(Solver3D, RefusesWhatItDoesNotSupport) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("half pair list"), std::string::npos) << e.what();
   }
-  cfg = config3d();
-  cfg.thermal = ThermalMode::Conduction;
-  auto b_ptr = block_solver(cfg, 3, 3, 3);
-  try {
-    b_ptr->initialize();
-    FAIL() << "heat conduction in 3D must be refused";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("conduction"), std::string::npos) << e.what();
-  }
   const ElasticPlastic mat;
   Solver c(config3d(), mat, kDx, 0, 1e-3, 0, 1e-3);
   c.particles().add(1e-4, 1e-4, 1e-4, 1e-8, mat.rho0, Body::Workpiece);
