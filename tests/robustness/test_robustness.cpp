@@ -194,7 +194,11 @@ INSTANTIATE_TEST_SUITE_P(
                       // 0.05 ms: 6-8 s here (2026-12-25); at 0.02 ms the FE run was 1.9 s long on the CI
                       // machine and its restarted leg ended before the signal.
                       Case{"orthogonal3d_fem_cf017", "--dimension 3 --tool fem --cf 0.17 --t-end-ms 0.05", false, 1.0},
-                      Case{"orthogonal3d_sph", "--dimension 3 --tool sph --t-end-ms 0.05", false, 1.0}),
+                      Case{"orthogonal3d_sph", "--dimension 3 --tool sph --t-end-ms 0.05", false, 1.0},
+                      // 3D with heat conduction and JC: temperatures, damage and the lumped FE tool's temperature
+                      Case{"orthogonal3d_fem_cf017_jc_conduction",
+                           "--dimension 3 --tool fem --cf 0.17 --material jc --damage jc --thermal conduction --t-end-ms 0.05",
+                           false, 1.0}),
     [](const auto& info) { return info.param.name; });
 
 // kill -9: the HDF5 file opens, status "running", the force series up to the last flush (every 2 s
