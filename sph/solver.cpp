@@ -282,13 +282,7 @@ void Solver::update_tool_share() {
     for (std::uint32_t k = 0, nc = rows.count(i); k < nc; ++k) {
       const std::uint32_t j = nb[k];
       if (p_.body[j] == kTool) continue;
-      const double dx = p_.x[i] - p_.x[j], dy = p_.y[i] - p_.y[j];
-      double r2 = dx * dx + dy * dy;
-      if (three_d_) {  // the minimum image in a periodic z
-        double dz = p_.z[i] - p_.z[j];
-        if (lz > 0.0) dz -= lz * std::rint(dz / lz);
-        r2 += dz * dz;
-      }
+      const double r2 = pair_distance2(p_, i, j, three_d_, lz);
       if (r2 < supp2) tool_share_[j] += vol_[i] * kernel_W(cfg_.kernel, h_, std::sqrt(r2), dim);
     }
   }

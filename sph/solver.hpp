@@ -268,6 +268,8 @@ class Solver {
   void corrector_3d();
   template <class Return>
   void corrector_3d_impl(Return&& ret);
+  template <int Dim>
+  void jc_return(std::size_t i, bool active, bool dmg, Deviator<Dim>& S);
   void check_config();  // the constructors' checks of cfg_ and the thermal set-up
   // Rebuilds the grid and the Verlet list at the current positions if `moved` (predict_and_prepare()'s
   // finding: some particle moved more than skin/2 since the last build; true forces it) or the check

@@ -125,35 +125,48 @@ void Solver::corrector() {
   // Johnson-Cook: safeguarded Newton return (T of the start of the step), adiabatic heating
   // (docs/numerics.md §2.7), optional JC damage with the triaxiality -p/sigma_eq of the returned state,
   // p from the EOS at rho^{n+1}.
-  const JohnsonCookParams& jc = cfg_.jc;
-  const JcDamageParams& jd = cfg_.jc_damage;
   const bool dmg = p_.has_damage();
-  const double dt = dt_, inv_dt = 1.0 / dt_, K = mat_.K(), rho0 = mat_.rho0;
   corrector_impl([&](std::size_t i, bool active, double& sxx, double& syy, double& sxy, double& szz) {
-    dq_plastic_[i] = 0.0;
-    if (!active) return;  // tool particle: no constitutive update
-    if (dmg && p_.damage[i] >= 1.0) {  // failed: no deviatoric stress, no further plastic flow
-      sxx = syy = sxy = szz = 0.0;
-      p_.epsdot_p[i] = 0.0;
-      return;
-    }
-    // At T >= T_melt the JC flow stress is 0 (T* = 1): the return removes the whole deviator, the material
-    // carries pressure only and does no plastic work, so it stops heating itself (no latent heat is modelled;
-    // docs/numerics.md §2.8). Conduction may still heat or cool it.
-    const double T = p_.T[i];
-    const JcReturn r = radial_return_jc(jc, G, dt, p_.eps_p[i], T, sxx, syy, sxy, szz);
-    p_.epsdot_p[i] = r.d_eps * inv_dt;
-    if (r.d_eps <= 0.0) return;
-    p_.eps_p[i] += r.d_eps;
-    const double dT = adiabatic_temperature_rise(jc, r.sigma_y, r.d_eps, p_.rho[i]);
-    p_.T[i] = T + dT;
-    dq_plastic_[i] = dT / inv_mc_[i];
-    if (dmg) {
-      const double pr = pressure_linear(K, rho0, p_.rho[i]);
-      p_.damage[i] += jc_damage_increment(jd, jc, r.d_eps, p_.epsdot_p[i], pr, r.sigma_y, T);
-      if (p_.damage[i] >= 1.0) sxx = syy = sxy = szz = 0.0;
-    }
+    Deviator<2> S{sxx, syy, sxy, szz};
+    jc_return<2>(i, active, dmg, S);
+    sxx = S.xx;
+    syy = S.yy;
+    sxy = S.xy;
+    szz = S.zz;
   });
+}
+
+// The Johnson-Cook update of particle i on its trial deviator S (2D: xx, yy, xy, zz; 3D: all six), the same
+// rules in both dimensions: the safeguarded Newton return at the start-of-step T (sph/material_jc.hpp), the
+// plastic strain and rate, adiabatic heating, and with damage (dmg) the JC damage increment at the
+// triaxiality -p/sigma_eq of the returned state (p from the EOS at rho^{n+1}); failed material (D >= 1)
+// carries no deviator and no longer flows. active: not a tool particle (no constitutive update).
+template <int Dim>
+void Solver::jc_return(std::size_t i, bool active, bool dmg, Deviator<Dim>& S) {
+  dq_plastic_[i] = 0.0;
+  if (!active) return;
+  if (dmg && p_.damage[i] >= 1.0) {  // failed: no deviatoric stress, no further plastic flow
+    S = Deviator<Dim>{};
+    p_.epsdot_p[i] = 0.0;
+    return;
+  }
+  // At T >= T_melt the JC flow stress is 0 (T* = 1): the return removes the whole deviator, the material
+  // carries pressure only and does no plastic work, so it stops heating itself (no latent heat is modelled;
+  // docs/numerics.md §2.8). Conduction may still heat or cool it.
+  const JohnsonCookParams& jc = cfg_.jc;
+  const double T = p_.T[i];
+  const JcReturn r = radial_return_jc<Dim>(jc, mat_.G(), dt_, p_.eps_p[i], T, S);
+  p_.epsdot_p[i] = r.d_eps * (1.0 / dt_);
+  if (r.d_eps <= 0.0) return;
+  p_.eps_p[i] += r.d_eps;
+  const double dT = adiabatic_temperature_rise(jc, r.sigma_y, r.d_eps, p_.rho[i]);
+  p_.T[i] = T + dT;
+  dq_plastic_[i] = dT / inv_mc_[i];
+  if (dmg) {
+    const double pr = pressure_linear(mat_.K(), mat_.rho0, p_.rho[i]);
+    p_.damage[i] += jc_damage_increment(cfg_.jc_damage, jc, r.d_eps, p_.epsdot_p[i], pr, r.sigma_y, T);
+    if (p_.damage[i] >= 1.0) S = Deviator<Dim>{};
+  }
 }
 
 // y^{n+1} = y^n + dt f^{n+1/2}, then the material's return on the trial deviator. One fused pass over
@@ -538,33 +551,9 @@ void Solver::corrector_3d() {
     });
     return;
   }
-  // Johnson-Cook (docs/numerics.md §2.7): as corrector()'s, on the 3D deviator
-  const JohnsonCookParams& jc = cfg_.jc;
-  const JcDamageParams& jd = cfg_.jc_damage;
+  // Johnson-Cook (docs/numerics.md §2.7): jc_return on the 3D deviator
   const bool dmg = p_.has_damage();
-  const double dt = dt_, inv_dt = 1.0 / dt_, K = mat_.K(), rho0 = mat_.rho0;
-  corrector_3d_impl([&](std::size_t i, bool active, Deviator<3>& S) {
-    dq_plastic_[i] = 0.0;
-    if (!active) return;
-    if (dmg && p_.damage[i] >= 1.0) {  // failed: no deviatoric stress, no further plastic flow
-      S = Deviator<3>{0, 0, 0, 0, 0, 0};
-      p_.epsdot_p[i] = 0.0;
-      return;
-    }
-    const double T = p_.T[i];
-    const JcReturn r = radial_return_jc<3>(jc, G, dt, p_.eps_p[i], T, S);
-    p_.epsdot_p[i] = r.d_eps * inv_dt;
-    if (r.d_eps <= 0.0) return;
-    p_.eps_p[i] += r.d_eps;
-    const double dT = adiabatic_temperature_rise(jc, r.sigma_y, r.d_eps, p_.rho[i]);
-    p_.T[i] = T + dT;
-    dq_plastic_[i] = dT / inv_mc_[i];
-    if (dmg) {
-      const double pr = pressure_linear(K, rho0, p_.rho[i]);
-      p_.damage[i] += jc_damage_increment(jd, jc, r.d_eps, p_.epsdot_p[i], pr, r.sigma_y, T);
-      if (p_.damage[i] >= 1.0) S = Deviator<3>{0, 0, 0, 0, 0, 0};
-    }
-  });
+  corrector_3d_impl([&](std::size_t i, bool active, Deviator<3>& S) { jc_return<3>(i, active, dmg, S); });
 }
 
 }  // namespace cc::sph

@@ -26,6 +26,19 @@ constexpr long kBudgetChunk = 16;  // budget blocks per chunk: blocks are added 
 constexpr long kBudgetValues = 6;    // per block: kinetic, internal, px, py, heat content, plastic heat
 
 inline bool finite(double v) { return std::isfinite(v); }
+
+// |x_i - x_j|^2 of a listed pair (the serial passes over the lists: tool share, tool conduction pairs): in
+// 3D with dz's minimum image where z is periodic (lz > 0, the image the list found); 2D: dx^2 + dy^2.
+inline double pair_distance2(const Particles& p, std::size_t i, std::size_t j, bool three_d, double lz) {
+  const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j];
+  double r2 = dx * dx + dy * dy;
+  if (three_d) {
+    double dz = p.z[i] - p.z[j];
+    if (lz > 0.0) dz -= lz * std::rint(dz / lz);
+    r2 += dz * dz;
+  }
+  return r2;
+}
 // The lists' body rules: tool particles are rigid, so tool-tool pairs are never listed; tool rows are the
 // rows a wall-state rule reads.
 struct ToolToolPair {

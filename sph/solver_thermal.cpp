@@ -36,13 +36,7 @@ void Solver::build_tool_heat_pairs() {
   for (std::size_t i = 0; i < p_.size(); ++i)
     for (std::uint32_t k = 0; k < pairs.count(i); ++k) {
       const std::uint32_t j = pairs.list(i)[k];
-      const double dx = p_.x[i] - p_.x[j], dy = p_.y[i] - p_.y[j];
-      double r2 = dx * dx + dy * dy;
-      if (three_d_) {  // the minimum image in a periodic z
-        double dz = p_.z[i] - p_.z[j];
-        if (lz > 0.0) dz -= lz * std::rint(dz / lz);
-        r2 += dz * dz;
-      }
+      const double r2 = pair_distance2(p_, i, j, three_d_, lz);
       if (r2 <= 1e-24 * 4.0 * h_ * h_) continue;  // coincident: no direction (as the pair loops' mask)
       const double r = std::sqrt(r2);
       const double F = kernel_dWdr(cfg_.kernel, h_, r, dim) / r;

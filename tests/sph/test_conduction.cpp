@@ -94,32 +94,44 @@ namespace {
 // ghosts at Ts instead puts the effective surface about dx/2 inside the block: measured 6.5 % and 3.3 % of
 // Ts - T0 at the two resolutions, a first-order error of the test's boundary, not of the Laplacian.)
 // Returns the largest |T_sph - T_exact| / (Ts - T0) at the columns nearest to 3 depths, averaged over the
-// 4 central rows.
-double erfc_error(double dx) {
+// 4 central rows (and in 3D over the layers). dim 3: the same block as a slab periodic in z (10 layers).
+double erfc_error(double dx, int dim = 2) {
   OneThread one;
   const ElasticPlastic mat;
-  SolverConfig cfg = conduction_config();
+  SolverConfig cfg = conduction_config(dim == 3 ? PairList::Cluster : PairList::Half);
+  cfg.periodic_z = dim == 3;  // 3D: a slab periodic in z, 10 layers (the field stays z-uniform, the problem 1D)
   const double k = cfg.heat.k_wp, c = cfg.heat.c_wp, alpha = k / (mat.rho0 * c);
   const double t_end = 0.0625e-6 / alpha;  // 2 sqrt(alpha t) = 0.5 mm
   const double h = cfg.h_over_dx * dx;
   const int steps = static_cast<int>(std::ceil(t_end / conduction_dt_limit(mat.rho0, c, k, h)));
   cfg.dt_override = t_end / steps;
   const int nx = static_cast<int>(std::lround(1.6e-3 / dx)), ny = static_cast<int>(std::lround(2.4e-3 / dx));
-  Solver s(cfg, mat, dx, -8 * dx, (nx + 4) * dx, -4 * dx, (ny + 4) * dx);
+  const int nz = dim == 3 ? 10 : 1;
+  const auto solver = [&] {
+    if (dim == 2) return std::make_unique<Solver>(cfg, mat, dx, -8 * dx, (nx + 4) * dx, -4 * dx, (ny + 4) * dx);
+    return std::make_unique<Solver>(cfg, mat, dx, -8 * dx, (nx + 4) * dx, -4 * dx, (ny + 4) * dx, 0.0, nz * dx);
+  }();
+  Solver& s = *solver;
   Particles& p = s.particles();
-  const double m = mat.rho0 * dx * dx;
-  for (int j = 0; j < ny; ++j)
-    for (int i = -4; i < nx; ++i)
-      p.add((i + 0.5) * dx, (j + 0.5) * dx, m, mat.rho0, i < 0 ? Body::Fixed : Body::Workpiece);
+  const double m = dim == 3 ? mat.rho0 * dx * dx * dx : mat.rho0 * dx * dx;
+  // particle of column i (-4 ... nx - 1; i < 0 the ghosts), row j, layer l
+  const auto index = [&](int i, int j, int l) { return static_cast<std::size_t>((l * ny + j) * (nx + 4) + i + 4); };
+  for (int l = 0; l < nz; ++l)
+    for (int j = 0; j < ny; ++j)
+      for (int i = -4; i < nx; ++i) {
+        const Body b = i < 0 ? Body::Fixed : Body::Workpiece;
+        if (dim == 3) p.add((i + 0.5) * dx, (j + 0.5) * dx, (l + 0.5) * dx, m, mat.rho0, b);
+        else p.add((i + 0.5) * dx, (j + 0.5) * dx, m, mat.rho0, b);
+      }
   const double T0 = 300.0, Ts = 500.0;
   p.T.assign(p.size(), T0);
-  const auto hold = [&] {  // ghost column -1-k mirrors block column k (same row)
-    for (int j = 0; j < ny; ++j)
-      for (int k = 0; k < 4; ++k) {
-        const std::size_t g = static_cast<std::size_t>(j * (nx + 4) + 3 - k), b = static_cast<std::size_t>(j * (nx + 4) + 4 + k);
-        p.T[g] = 2.0 * Ts - p.T[b];
-        p.qdot[g] = 0.0;
-      }
+  const auto hold = [&] {  // ghost column -1-k mirrors block column k (same row and layer)
+    for (int l = 0; l < nz; ++l)
+      for (int j = 0; j < ny; ++j)
+        for (int q = 0; q < 4; ++q) {
+          p.T[index(-1 - q, j, l)] = 2.0 * Ts - p.T[index(q, j, l)];
+          p.qdot[index(-1 - q, j, l)] = 0.0;
+        }
   };
   s.initialize();
   hold();
@@ -132,12 +144,14 @@ double erfc_error(double dx) {
     const int col = static_cast<int>(std::lround(depth / dx - 0.5));
     const double x = (col + 0.5) * dx;
     double sum = 0;
-    for (int j = ny / 2 - 2; j < ny / 2 + 2; ++j) sum += p.T[static_cast<std::size_t>(j * (nx + 4) + col + 4)];
-    const double T_sph = sum / 4.0;
+    int cnt = 0;
+    for (int l = 0; l < nz; ++l)
+      for (int j = ny / 2 - 2; j < ny / 2 + 2; ++j) sum += p.T[index(col, j, l)], ++cnt;
+    const double T_sph = sum / cnt;
     const double T_exact = T0 + (Ts - T0) * std::erfc(x / (2.0 * std::sqrt(alpha * s.time())));
     const double err = std::abs(T_sph - T_exact) / (Ts - T0);
-    std::printf("dx %.3g mm, x = %.4f mm: T_sph %.3f K, erfc %.3f K, error %.3f %% of Ts - T0\n", dx * 1e3, x * 1e3,
-                T_sph, T_exact, 100 * err);
+    std::printf("%dD, dx %.3g mm, x = %.4f mm: T_sph %.3f K, erfc %.3f K, error %.3f %% of Ts - T0\n", dim, dx * 1e3,
+                x * 1e3, T_sph, T_exact, 100 * err);
     worst = std::max(worst, err);
   }
   return worst;
@@ -267,71 +281,13 @@ TEST(Conduction, JohnsonCookAtTheMeltingPointCarriesNoDeviator) {
   }
 }
 
-// Conduction in 3D (docs/numerics.md §11): the erfc problem of SemiInfiniteBlockFollowsErfc (the same block,
-// 1.6 mm deep, 2.4 mm high, dx = 50 um, to 2 sqrt(alpha t) = 0.5 mm, the same probes and mirrored ghost
-// columns) on a slab periodic in z (10 layers, so the field stays z-uniform and the problem 1D), cluster
-// list. Within 2 % of the step, the 2D test's tolerance; the same block in 2D runs alongside as the
-// reference (its error printed). Checked: with the 3D corrector skipping the conduction step (as before
-// this test: T^{n+1} kept the half step's T) the error is 16.9 % of the step and the test fails.
+// Conduction in 3D (docs/numerics.md §11): erfc_error's problem (the block of SemiInfiniteBlockFollowsErfc at
+// dx = 50 um: the same probes, time and mirrored ghost columns) on a slab periodic in z (10 layers, so the
+// field stays z-uniform and the problem 1D), cluster list. Within 2 % of the step, the 2D test's tolerance
+// (measured 0.15 %; the 2D block at this dx 0.29 %). Checked: with the 3D corrector skipping the conduction
+// step (as before this test: T^{n+1} kept the half step's T) the error is 16.9 % of the step and the test fails.
 TEST(Conduction3D, PeriodicSlabFollowsErfc) {
-  OneThread one;
-  const ElasticPlastic mat;
-  const double dx = 5e-5, T0 = 300.0, Ts = 500.0;
-  double errs[2];
-  for (const int dim : {2, 3}) {
-    SolverConfig cfg = conduction_config(PairList::Cluster);
-    cfg.periodic_z = dim == 3;
-    const double k = cfg.heat.k_wp, c = cfg.heat.c_wp, alpha = k / (mat.rho0 * c);
-    const double t_end = 0.0625e-6 / alpha;  // 2 sqrt(alpha t) = 0.5 mm
-    const double h = cfg.h_over_dx * dx;
-    const int steps = static_cast<int>(std::ceil(t_end / conduction_dt_limit(mat.rho0, c, k, h)));
-    cfg.dt_override = t_end / steps;
-    const int nx = 32, ny = 48, nz = dim == 3 ? 10 : 1;
-    const auto solver = [&] {
-      if (dim == 2) return std::make_unique<Solver>(cfg, mat, dx, -8 * dx, (nx + 4) * dx, -4 * dx, (ny + 4) * dx);
-      return std::make_unique<Solver>(cfg, mat, dx, -8 * dx, (nx + 4) * dx, -4 * dx, (ny + 4) * dx, 0.0, nz * dx);
-    }();
-    Solver& s = *solver;
-    Particles& p = s.particles();
-    const double m = dim == 3 ? mat.rho0 * dx * dx * dx : mat.rho0 * dx * dx;
-    const auto index = [&](int i, int j, int l) { return static_cast<std::size_t>((l * ny + j) * (nx + 4) + i + 4); };
-    for (int l = 0; l < nz; ++l)
-      for (int j = 0; j < ny; ++j)
-        for (int i = -4; i < nx; ++i) {
-          const Body b = i < 0 ? Body::Fixed : Body::Workpiece;
-          if (dim == 3) p.add((i + 0.5) * dx, (j + 0.5) * dx, (l + 0.5) * dx, m, mat.rho0, b);
-          else p.add((i + 0.5) * dx, (j + 0.5) * dx, m, mat.rho0, b);
-        }
-    p.T.assign(p.size(), T0);
-    const auto hold = [&] {  // ghost column -1-k mirrors block column k (same row and layer)
-      for (int l = 0; l < nz; ++l)
-        for (int j = 0; j < ny; ++j)
-          for (int q = 0; q < 4; ++q) {
-            p.T[index(-1 - q, j, l)] = 2.0 * Ts - p.T[index(q, j, l)];
-            p.qdot[index(-1 - q, j, l)] = 0.0;
-          }
-    };
-    s.initialize();
-    hold();
-    for (int n = 0; n < steps; ++n) {
-      s.step();
-      hold();
-    }
-    double worst = 0;
-    for (const double depth : {0.1e-3, 0.25e-3, 0.5e-3}) {
-      const int col = static_cast<int>(std::lround(depth / dx - 0.5));
-      const double x = (col + 0.5) * dx;
-      double sum = 0;
-      int cnt = 0;
-      for (int l = 0; l < nz; ++l)
-        for (int j = ny / 2 - 2; j < ny / 2 + 2; ++j) sum += p.T[index(col, j, l)], ++cnt;
-      const double T_sph = sum / cnt;
-      const double T_exact = T0 + (Ts - T0) * std::erfc(x / (2.0 * std::sqrt(alpha * s.time())));
-      worst = std::max(worst, std::abs(T_sph - T_exact) / (Ts - T0));
-      std::printf("%dD, x = %.3f mm: T_sph %.3f K, erfc %.3f K\n", dim, x * 1e3, T_sph, T_exact);
-    }
-    errs[dim - 2] = worst;
-    std::printf("%dD: worst error %.3f %% of Ts - T0 (%d steps, %zu particles)\n", dim, 100 * worst, steps, p.size());
-  }
-  EXPECT_LT(errs[1], 0.02);
+  const double e3 = erfc_error(5e-5, 3);
+  std::printf("erfc at dx 0.05 mm, 3D periodic slab: %.3f %% of the step\n", 100 * e3);
+  EXPECT_LT(e3, 0.02);
 }
