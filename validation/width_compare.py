@@ -15,7 +15,9 @@ without an interval is given as a point value and "no interval".
 Where a periodic slab (--sides periodic, plane strain of the 3D discretisation) of the same model and resolution
 is among the runs, each free slab's Fc is also given against it: that ratio is the side flow alone, without the
 difference between the 3D and the 2D discretisations. Writes a markdown table (--table) and a figure (--figure):
-the Fc ratio against width / feed per model with the +-5 % band, and Ff per unit width. Only /usr/bin/python3 has numpy, h5py and matplotlib (Debian python3-numpy python3-h5py
+the Fc ratio against width / feed per model with the +-5 % band, and Ff per unit width. --history T prints, per
+pair, Fc per unit width of both runs averaged over consecutive bins of T microseconds of their force series
+(`force/t_s`, `force/Fc_N` divided by the width b) and the bins' ratio: when in the run the two part. Only /usr/bin/python3 has numpy, h5py and matplotlib (Debian python3-numpy python3-h5py
 python3-matplotlib).
 """
 import argparse
@@ -114,7 +116,7 @@ def pairs(runs):
                     "rc": rc, "hc": hc, "rf": rf, "hf": hf, "steady3": a.get("steady"), "steady2": ref.get("steady"),
                     "verdict": verdict(rc, hc, steady), "side_flow_mm": num(a, "side_flow_m") * 1e3,
                     "n": int(a["n_particles"]), "steps": int(a["n_steps"]), "wall_s": num(a, "wall_s"),
-                    "wall2_s": num(ref, "wall_s"), "n2": int(ref["n_particles"])})
+                    "wall2_s": num(ref, "wall_s"), "n2": int(ref["n_particles"]), "a3": a, "a2": ref})
     out.sort(key=lambda p: (p["scene"], p["model"], p["periodic"], p["w_over_f"]))
     # against the periodic slab of the same model and resolution (plane strain of the 3D discretisation):
     # separates the side flow from the difference between the 3D and the 2D discretisations
@@ -127,6 +129,41 @@ def pairs(runs):
         p["rp"] = p["Fc3"] / q["Fc3"]
         p["hp"] = abs(p["rp"]) * math.hypot(p["hc3"] / p["Fc3"], q["hc3"] / q["Fc3"])
     return out
+
+
+def force_series(a):
+    """The run's sampled (t [s], Fc per unit width [N/mm]) from its `force` group."""
+    import numpy as np
+    with h5py.File(a["path"], "r") as h:
+        t, fc = np.asarray(h["force/t_s"]), np.asarray(h["force/Fc_N"])
+    return t, fc / num(a, "width_mm")
+
+
+def history(p, bin_s):
+    """Bins (t0 [s], t1 [s], Fc 2D [N/mm], Fc 3D [N/mm], 3D / 2D) of the pair's force series, bin_s wide, over
+    the time both runs cover; each value is the mean of the samples with t0 < t <= t1."""
+    import numpy as np
+    t2, f2 = force_series(p["a2"])
+    t3, f3 = force_series(p["a3"])
+    t_end = min(t2[-1], t3[-1]) if len(t2) and len(t3) else 0.0
+    out = []
+    for k in range(int(math.floor(t_end / bin_s + 1e-9))):
+        t0, t1 = k * bin_s, (k + 1) * bin_s
+        m2, m3 = (t2 > t0) & (t2 <= t1), (t3 > t0) & (t3 <= t1)
+        if not m2.any() or not m3.any():
+            continue
+        v2, v3 = float(np.mean(f2[m2])), float(np.mean(f3[m3]))
+        out.append((t0, t1, v2, v3, v3 / v2 if v2 != 0 else math.nan))
+    return out
+
+
+def history_table(p, bin_s):
+    L = ["%s %s, %s b = %.2f mm against 2D:" % (p["scene"], p["model"], "periodic" if p["periodic"] else "free",
+                                                 p["width_mm"]),
+         "| t [us] | Fc 2D [N/mm] | Fc 3D [N/mm] | 3D / 2D |", "|---|---:|---:|---:|"]
+    for t0, t1, v2, v3, r in history(p, bin_s):
+        L.append("| %.0f-%.0f | %.1f | %.1f | %.3f |" % (t0 * 1e6, t1 * 1e6, v2, v3, r))
+    return "\n".join(L) + "\n"
 
 
 def fmt(v, h=math.nan, d=1):
@@ -197,13 +234,20 @@ def main():
     ap.add_argument("dirs", nargs="+", help="directories holding the runs (searched recursively)")
     ap.add_argument("--table", help="write the markdown table to this file")
     ap.add_argument("--figure", help="write the figure (PNG) to this file")
+    ap.add_argument("--history", type=float, metavar="T_US",
+                    help="also print each pair's Fc per unit width in bins of T_US microseconds (> 0) and their ratio")
     a = ap.parse_args()
+    if a.history is not None and not (a.history > 0):
+        ap.error("--history: the bin width in microseconds must be > 0 (got %g)" % a.history)
     ps = pairs(read_runs(a.dirs))
     if not ps:
         print("width_compare: no 3D run with a 2D partner found", file=sys.stderr)
         return 1
     t = table(ps)
     print(t)
+    if a.history is not None:
+        for p in ps:
+            print(history_table(p, a.history * 1e-6))
     if a.table:
         with open(a.table, "w") as f:
             f.write(t)

@@ -66,5 +66,39 @@ class WidthCompare(unittest.TestCase):
         self.assertGreater(os.path.getsize(fig), 1000)
 
 
+class History(unittest.TestCase):
+    """--history: the binned force series per unit width of a pair and their ratio."""
+
+    def test_bins_are_per_unit_width_means_and_ratios(self):
+        import numpy as np
+        d = tempfile.mkdtemp(prefix="cc_width_hist_")
+        t = np.arange(1, 101) * 1e-6  # samples at 1..100 us
+        f2 = 100.0 + t * 1e6  # per mm: 2D width 4 mm, so Fc_N = 4 f2
+        f3 = np.where(t <= 50e-6, f2, 0.8 * f2)  # the 3D run (0.5 mm) parts from 2D after 50 us
+        for sub, dim, w, f in (("d2", 2, 4.0, 4.0 * f2), ("d3", 3, 0.5, 0.5 * f3)):
+            path = os.path.join(d, sub, "run.h5")
+            write_run(path, dim, 100.0, 1.0, w)
+            with h5py.File(path, "a") as h:
+                h["force/t_s"], h["force/Fc_N"] = t, f
+        (p,) = wc.pairs(wc.read_runs([d]))
+        bins = wc.history(p, 25e-6)
+        self.assertEqual(len(bins), 4)
+        # bin 2 (25, 50] us: samples 26..50, per-mm mean 100 + 38 = 138, identical runs
+        t0, t1, v2, v3, r = bins[1]
+        self.assertAlmostEqual(t0, 25e-6, places=15)
+        self.assertAlmostEqual(v2, 138.0, places=9)
+        self.assertAlmostEqual(r, 1.0, places=12)
+        # bin 3 (50, 75] us: the 3D run at 0.8 of 2D (a wrong width divisor would give 0.1 or 6.4)
+        self.assertAlmostEqual(bins[2][4], 0.8, places=12)
+        out = subprocess.run([sys.executable, os.path.join(HERE, "..", "width_compare.py"), d, "--history", "25"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        self.assertEqual(out.returncode, 0, out.stderr)
+        self.assertIn("| 50-75 |", out.stdout)
+        bad = subprocess.run([sys.executable, os.path.join(HERE, "..", "width_compare.py"), d, "--history", "0"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        self.assertNotEqual(bad.returncode, 0)
+        self.assertIn("--history", bad.stderr)
+
+
 if __name__ == "__main__":
     unittest.main()
