@@ -117,7 +117,7 @@ def pairs(runs):
                     "verdict": verdict(rc, hc, steady), "side_flow_mm": num(a, "side_flow_m") * 1e3,
                     "n": int(a["n_particles"]), "steps": int(a["n_steps"]), "wall_s": num(a, "wall_s"),
                     "wall2_s": num(ref, "wall_s"), "n2": int(ref["n_particles"]), "a3": a, "a2": ref})
-    out.sort(key=lambda p: (p["scene"], p["model"], p["periodic"], p["w_over_f"]))
+    out.sort(key=lambda p: (p["scene"], p["model"], p["resolution"], p["periodic"], p["w_over_f"]))
     # against the periodic slab of the same model and resolution (plane strain of the 3D discretisation):
     # separates the side flow from the difference between the 3D and the 2D discretisations
     per = {(p["scene"], p["model"], p["resolution"]): p for p in out if p["periodic"]}
@@ -173,13 +173,13 @@ def fmt(v, h=math.nan, d=1):
 
 
 def table(ps):
-    L = ["| scene | model | b [mm] | b / feed | Fc 3D [N/mm] | Fc 2D [N/mm] | Fc 3D / 2D | within 5 %? | "
+    L = ["| scene | model | resolution | b [mm] | b / feed | Fc 3D [N/mm] | Fc 2D [N/mm] | Fc 3D / 2D | within 5 %? | "
          "Fc 3D / periodic | Ff 3D [N/mm] | Ff 2D [N/mm] | steady 3D / 2D | side flow [mm] | particles | steps | "
          "wall [s] (1 thread) |",
-         "|---|---|---:|---:|---:|---:|---:|---|---:|---:|---:|---|---:|---:|---:|---:|"]
+         "|---|---|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---|---:|---:|---:|---:|"]
     for p in ps:
-        L.append("| %s | %s | %.2f | %s | %s | %s | %s | %s | %s | %s | %s | %s / %s | %s | %d | %d | %.0f |" % (
-            p["scene"], p["model"], p["width_mm"], "periodic" if p["periodic"] else "%.2g" % p["w_over_f"],
+        L.append("| %s | %s | %d | %.2f | %s | %s | %s | %s | %s | %s | %s | %s | %s / %s | %s | %d | %d | %.0f |" % (
+            p["scene"], p["model"], p["resolution"], p["width_mm"], "periodic" if p["periodic"] else "%.2g" % p["w_over_f"],
             fmt(p["Fc3"], p["hc3"]), fmt(p["Fc2"], p["hc2"]), fmt(p["rc"], p["hc"], 3), p["verdict"],
             fmt(p.get("rp", math.nan), p.get("hp", math.nan), 3), fmt(p["Ff3"]), fmt(p["Ff2"]), p["steady3"],
             p["steady2"], fmt(p["side_flow_mm"], d=3), p["n"], p["steps"], p["wall_s"]))
