@@ -11,7 +11,8 @@ force per unit width):
 Plane strain "holds within 5 %" at a width when the whole interval of the Fc ratio lies in [0.95, 1.05], "does
 not hold" when none of it does, else "not resolved"; a run whose window the driver does not find steady
 (attribute steady = no) is marked and never counts as holding (its mean depends on the window). A ratio
-without an interval is given as a point value and "no interval".
+without an interval is given as a point value and "no interval". Side flow: the largest |z| - b/2 of the workpiece at the end; "beyond
+the faces": the share of the workpiece particles of the last frame more than 2 dx beyond them (|z| > b/2 + 2 dx).
 Where a periodic slab (--sides periodic, plane strain of the 3D discretisation) of the same model and resolution
 is among the runs, each free slab's Fc is also given against it: that ratio is the side flow alone, without the
 difference between the 3D and the 2D discretisations. Writes a markdown table (--table) and a figure (--figure):
@@ -115,6 +116,7 @@ def pairs(runs):
                     "Ff3": num(a, "Ff_mean_N_per_mm"), "Ff2": num(ref, "Ff_mean_N_per_mm"),
                     "rc": rc, "hc": hc, "rf": rf, "hf": hf, "steady3": a.get("steady"), "steady2": ref.get("steady"),
                     "verdict": verdict(rc, hc, steady), "side_flow_mm": num(a, "side_flow_m") * 1e3,
+                    "spread": math.nan if a.get("sides") == "periodic" else spread_share(a),
                     "n": int(a["n_particles"]), "steps": int(a["n_steps"]), "wall_s": num(a, "wall_s"),
                     "wall2_s": num(ref, "wall_s"), "n2": int(ref["n_particles"]), "a3": a, "a2": ref})
     out.sort(key=lambda p: (p["scene"], p["model"], p["resolution"], p["periodic"], p["w_over_f"]))
@@ -129,6 +131,21 @@ def pairs(runs):
         p["rp"] = p["Fc3"] / q["Fc3"]
         p["hp"] = abs(p["rp"]) * math.hypot(p["hc3"] / p["Fc3"], q["hc3"] / q["Fc3"])
     return out
+
+
+def spread_share(a):
+    """The share of the workpiece particles (body 0) of the run's last frame that lie more than 2 dx beyond
+    the slab's faces (|z| > b/2 + 2 dx): how much of the material has flowed out sideways, where side_flow_m
+    (the largest |z| - b/2) gives only the farthest particle. NaN without a frame."""
+    import numpy as np
+    with h5py.File(a["path"], "r") as h:
+        frames = sorted(h["frames"].keys()) if "frames" in h else []
+        if not frames:
+            return math.nan
+        g = h["frames"][frames[-1]]
+        x, body = np.asarray(g["x_m"]), np.asarray(g["body"])
+    z = x[body == 0, 2]
+    return float(np.mean(np.abs(z) > 0.5e-3 * num(a, "width_mm") + 2.0 * num(a, "dx_m"))) if len(z) else math.nan
 
 
 def force_series(a):
@@ -174,15 +191,16 @@ def fmt(v, h=math.nan, d=1):
 
 def table(ps):
     L = ["| scene | model | resolution | b [mm] | b / feed | Fc 3D [N/mm] | Fc 2D [N/mm] | Fc 3D / 2D | within 5 %? | "
-         "Fc 3D / periodic | Ff 3D [N/mm] | Ff 2D [N/mm] | steady 3D / 2D | side flow [mm] | particles | steps | "
+         "Fc 3D / periodic | Ff 3D [N/mm] | Ff 2D [N/mm] | steady 3D / 2D | side flow [mm] | beyond the faces [%] | "
+         "particles | steps | "
          "wall [s] (1 thread) |",
-         "|---|---|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---|---:|---:|---:|---:|"]
+         "|---|---|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---|---:|---:|---:|---:|---:|"]
     for p in ps:
-        L.append("| %s | %s | %d | %.2f | %s | %s | %s | %s | %s | %s | %s | %s | %s / %s | %s | %d | %d | %.0f |" % (
+        L.append("| %s | %s | %d | %.2f | %s | %s | %s | %s | %s | %s | %s | %s | %s / %s | %s | %s | %d | %d | %.0f |" % (
             p["scene"], p["model"], p["resolution"], p["width_mm"], "periodic" if p["periodic"] else "%.2g" % p["w_over_f"],
             fmt(p["Fc3"], p["hc3"]), fmt(p["Fc2"], p["hc2"]), fmt(p["rc"], p["hc"], 3), p["verdict"],
             fmt(p.get("rp", math.nan), p.get("hp", math.nan), 3), fmt(p["Ff3"]), fmt(p["Ff2"]), p["steady3"],
-            p["steady2"], fmt(p["side_flow_mm"], d=3), p["n"], p["steps"], p["wall_s"]))
+            p["steady2"], fmt(p["side_flow_mm"], d=3), fmt(100 * p["spread"]), p["n"], p["steps"], p["wall_s"]))
     return "\n".join(L) + "\n"
 
 

@@ -66,6 +66,32 @@ class WidthCompare(unittest.TestCase):
         self.assertGreater(os.path.getsize(fig), 1000)
 
 
+class Spread(unittest.TestCase):
+    """The share of the workpiece beyond the slab's faces (|z| > b/2 + 2 dx) in the last frame."""
+
+    def test_counts_workpiece_particles_beyond_two_dx(self):
+        import numpy as np
+        d = tempfile.mkdtemp(prefix="cc_width_spread_")
+        path = os.path.join(d, "d3", "run.h5")
+        write_run(path, 3, 100.0, 1.0, 0.4)  # b = 0.4 mm: faces at |z| = 0.2 mm
+        dx = 0.1e-3
+        # workpiece: 2 inside, 1 at 1.5 dx beyond (not counted), 2 at 2.5 dx beyond (one each side); a tool
+        # particle far outside is not workpiece
+        z = np.array([0.0, 0.19e-3, 0.2e-3 + 1.5 * dx, 0.2e-3 + 2.5 * dx, -0.2e-3 - 2.5 * dx, 1e-3])
+        body = np.array([0, 0, 0, 0, 0, 1])
+        with h5py.File(path, "a") as h:
+            h.attrs["dx_m"] = dx
+            g = h.create_group("frames/0000")
+            g["x_m"] = np.stack([np.zeros_like(z), np.zeros_like(z), z], axis=1)
+            g["body"] = body
+        (a,) = [r for r in wc.read_runs([d])]
+        self.assertAlmostEqual(wc.spread_share(a), 2.0 / 5.0, places=12)
+        # a run without frames: no value
+        write_run(os.path.join(d, "bare", "run.h5"), 3, 100.0, 1.0, 0.4)
+        bare = [r for r in wc.read_runs([os.path.join(d, "bare")])][0]
+        self.assertTrue(math.isnan(wc.spread_share(bare)))
+
+
 class History(unittest.TestCase):
     """--history: the binned force series per unit width of a pair and their ratio."""
 
