@@ -16,7 +16,10 @@ the faces": the share of the workpiece particles of the last frame more than 2 d
 Where a periodic slab (--sides periodic, plane strain of the 3D discretisation) of the same model and resolution
 is among the runs, each free slab's Fc is also given against it: that ratio is the side flow alone, without the
 difference between the 3D and the 2D discretisations. Writes a markdown table (--table) and a figure (--figure):
-the Fc ratio against width / feed per model with the +-5 % band, and Ff per unit width. --history T prints, per
+the Fc ratio against width / feed per model with the +-5 % band, and Ff per unit width. Where at least 3 free slabs of one
+model have steady windows with intervals, Fc per unit width is fitted as A + B / b (each free face loses the
+same force to side flow; A the infinite-width limit of the 3D discretisation), giving the width within 5 % of A.
+--history T prints, per
 pair, Fc per unit width of both runs averaged over consecutive bins of T microseconds of their force series
 (`force/t_s`, `force/Fc_N` divided by the width b) and the bins' ratio: when in the run the two part. Only /usr/bin/python3 has numpy, h5py and matplotlib (Debian python3-numpy python3-h5py
 python3-matplotlib).
@@ -183,6 +186,51 @@ def history_table(p, bin_s):
     return "\n".join(L) + "\n"
 
 
+def edge_fit(ps):
+    """Per scene, model and resolution with at least 3 free slabs that carry intervals: the weighted least-
+    squares fit Fc(b) = A + B / b of Fc per unit width against the width b [mm] (two free faces that each lose
+    a fixed force, -B / 2 [N], to side flow; A the infinite-width limit of the 3D discretisation), with 95 %
+    intervals from the fit's covariance (weights 1 / (h / 1.96)^2); chi2 of the residuals; the width at which
+    the slab is within 5 % of A, b5 = -B / (0.05 A) [mm], and A over the 2D Fc per unit width. Free slabs whose
+    window is not steady are left out (their mean depends on the window)."""
+    import numpy as np
+    groups = {}
+    for p in ps:
+        if p["periodic"] or p["steady3"] != "yes" or not math.isfinite(p["hc3"]):
+            continue
+        groups.setdefault((p["scene"], p["model"], p["resolution"]), []).append(p)
+    out = []
+    for (scene, model, res), q in sorted(groups.items()):
+        if len(q) < 3:
+            continue
+        b = np.array([p["width_mm"] for p in q])
+        f = np.array([p["Fc3"] for p in q])
+        w = 1.0 / (np.array([p["hc3"] for p in q]) / 1.96) ** 2
+        X = np.stack([np.ones_like(b), 1.0 / b], axis=1)
+        cov = np.linalg.inv(X.T @ (w[:, None] * X))
+        A, B = cov @ X.T @ (w * f)
+        chi2 = float(np.sum(w * (f - X @ np.array([A, B])) ** 2))
+        hA, hB = 1.96 * math.sqrt(cov[0, 0]), 1.96 * math.sqrt(cov[1, 1])
+        b5 = -B / (0.05 * A)
+        # b5's interval: first order in A and B with their covariance
+        gA, gB = B / (0.05 * A * A), -1.0 / (0.05 * A)
+        hb5 = 1.96 * math.sqrt(gA * gA * cov[0, 0] + 2 * gA * gB * cov[0, 1] + gB * gB * cov[1, 1])
+        out.append({"scene": scene, "model": model, "resolution": res, "n": len(q), "A": float(A), "hA": hA,
+                    "B": float(B), "hB": hB, "chi2": chi2, "b5": float(b5), "hb5": hb5,
+                    "A_over_2d": float(A) / q[0]["Fc2"], "widths": sorted(float(x) for x in b)})
+    return out
+
+
+def edge_fit_table(fits):
+    L = ["| scene | model | resolution | widths [mm] | A = Fc at infinite width [N/mm] | B [N] | chi2 (dof) | "
+         "A / 2D | width within 5 % of A [mm] |", "|---|---|---:|---|---:|---:|---:|---:|---:|"]
+    for f in fits:
+        L.append("| %s | %s | %d | %s | %s | %s | %.2f (%d) | %.3f | %s |" % (
+            f["scene"], f["model"], f["resolution"], ", ".join("%g" % x for x in f["widths"]), fmt(f["A"], f["hA"]),
+            fmt(f["B"], f["hB"], 2), f["chi2"], f["n"] - 2, f["A_over_2d"], fmt(f["b5"], f["hb5"], 2)))
+    return "\n".join(L) + "\n"
+
+
 def fmt(v, h=math.nan, d=1):
     if not math.isfinite(v):
         return "n/a"
@@ -262,6 +310,10 @@ def main():
         print("width_compare: no 3D run with a 2D partner found", file=sys.stderr)
         return 1
     t = table(ps)
+    fits = edge_fit(ps)
+    if fits:
+        t += "\nFit Fc(b) = A + B / b over the free slabs with steady windows (two faces, each losing -B / 2):\n\n"
+        t += edge_fit_table(fits)
     print(t)
     if a.history is not None:
         for p in ps:

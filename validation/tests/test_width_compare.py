@@ -92,6 +92,29 @@ class Spread(unittest.TestCase):
         self.assertTrue(math.isnan(wc.spread_share(bare)))
 
 
+class EdgeFit(unittest.TestCase):
+    """Fc(b) = A + B / b over the free slabs: exact data give A, B and b5 = -B / (0.05 A) back."""
+
+    def test_exact_data_and_what_is_left_out(self):
+        d = tempfile.mkdtemp(prefix="cc_width_fit_")
+        write_run(os.path.join(d, "d2", "run.h5"), 2, 250.0, 2.0, 4.0)
+        for b in (0.4, 0.8, 1.6):
+            write_run(os.path.join(d, "w%g" % b, "run.h5"), 3, 200.0 - 10.0 / b, 1.0 + b, b)
+        # a slab whose window is not steady: left out (its value would pull A off)
+        write_run(os.path.join(d, "w3.2", "run.h5"), 3, 150.0, 1.0, 3.2, steady="no")
+        (f,) = wc.edge_fit(wc.pairs(wc.read_runs([d])))
+        self.assertEqual(f["n"], 3)
+        self.assertAlmostEqual(f["A"], 200.0, places=9)
+        self.assertAlmostEqual(f["B"], -10.0, places=9)
+        self.assertAlmostEqual(f["b5"], 1.0, places=9)  # 10 / (0.05 * 200)
+        self.assertAlmostEqual(f["A_over_2d"], 0.8, places=12)
+        self.assertLess(f["chi2"], 1e-12)
+        self.assertGreater(f["hb5"], 0.0)
+        # two free slabs are not enough for a fit with a residual
+        os.remove(os.path.join(d, "w1.6", "run.h5"))
+        self.assertEqual(wc.edge_fit(wc.pairs(wc.read_runs([d]))), [])
+
+
 class History(unittest.TestCase):
     """--history: the binned force series per unit width of a pair and their ratio."""
 
