@@ -11,18 +11,19 @@ force per unit width):
 Plane strain "holds within 5 %" at a width when the whole interval of the Fc ratio lies in [0.95, 1.05], "does
 not hold" when none of it does, else "not resolved"; a run whose window the driver does not find steady
 (attribute steady = no) is marked and never counts as holding (its mean depends on the window). A ratio
-without an interval is given as a point value and "no interval". Side flow: the largest |z| - b/2 of the workpiece at the end; "beyond
-the faces": the share of the workpiece particles of the last frame more than 2 dx beyond them (|z| > b/2 + 2 dx).
+without an interval is given as a point value and "no interval". Side flow: the largest |z| - b/2 of the
+workpiece at the end; "beyond the faces": the share of the workpiece particles of the last frame more than 2 dx
+beyond them (|z| > b/2 + 2 dx).
 Where a periodic slab (--sides periodic, plane strain of the 3D discretisation) of the same model and resolution
 is among the runs, each free slab's Fc is also given against it: that ratio is the side flow alone, without the
-difference between the 3D and the 2D discretisations. Writes a markdown table (--table) and a figure (--figure):
-the Fc ratio against width / feed per model with the +-5 % band, and Ff per unit width. Where at least 3 free slabs of one
-model have steady windows with intervals, Fc per unit width is fitted as A + B / b (each free face loses the
-same force to side flow; A the infinite-width limit of the 3D discretisation), giving the width within 5 % of A.
---history T prints, per
-pair, Fc per unit width of both runs averaged over consecutive bins of T microseconds of their force series
-(`force/t_s`, `force/Fc_N` divided by the width b) and the bins' ratio: when in the run the two part. Only /usr/bin/python3 has numpy, h5py and matplotlib (Debian python3-numpy python3-h5py
-python3-matplotlib).
+difference between the 3D and the 2D discretisations. Where at least 3 free slabs of one model and resolution
+have steady windows with intervals, Fc per unit width is fitted as A + B / b (each free face loses the same
+force to side flow; A the infinite-width limit of the 3D discretisation), giving the width within 5 % of A.
+Writes a markdown table (--table) and a figure (--figure): the Fc ratio against width / feed per model with the
++-5 % band, and Ff per unit width. --history T prints, per pair, Fc per unit width of both runs averaged over
+consecutive bins of T microseconds of their force series (`force/t_s`, `force/Fc_N` divided by the width b)
+and the bins' ratio: when in the run the two part. Only /usr/bin/python3 has numpy, h5py and matplotlib
+(Debian python3-numpy python3-h5py python3-matplotlib).
 """
 import argparse
 import math
@@ -34,6 +35,7 @@ import cclib  # noqa: E402
 
 cclib.require("numpy", "h5py")
 import h5py  # noqa: E402
+import numpy as np  # noqa: E402
 
 TOL = 0.05  # plane strain holds within 5 % (the issue's question)
 
@@ -140,7 +142,6 @@ def spread_share(a):
     """The share of the workpiece particles (body 0) of the run's last frame that lie more than 2 dx beyond
     the slab's faces (|z| > b/2 + 2 dx): how much of the material has flowed out sideways, where side_flow_m
     (the largest |z| - b/2) gives only the farthest particle. NaN without a frame."""
-    import numpy as np
     with h5py.File(a["path"], "r") as h:
         frames = sorted(h["frames"].keys()) if "frames" in h else []
         if not frames:
@@ -153,7 +154,6 @@ def spread_share(a):
 
 def force_series(a):
     """The run's sampled (t [s], Fc per unit width [N/mm]) from its `force` group."""
-    import numpy as np
     with h5py.File(a["path"], "r") as h:
         t, fc = np.asarray(h["force/t_s"]), np.asarray(h["force/Fc_N"])
     return t, fc / num(a, "width_mm")
@@ -162,7 +162,6 @@ def force_series(a):
 def history(p, bin_s):
     """Bins (t0 [s], t1 [s], Fc 2D [N/mm], Fc 3D [N/mm], 3D / 2D) of the pair's force series, bin_s wide, over
     the time both runs cover; each value is the mean of the samples with t0 < t <= t1."""
-    import numpy as np
     t2, f2 = force_series(p["a2"])
     t3, f3 = force_series(p["a3"])
     t_end = min(t2[-1], t3[-1]) if len(t2) and len(t3) else 0.0
@@ -193,7 +192,6 @@ def edge_fit(ps):
     intervals from the fit's covariance (weights 1 / (h / 1.96)^2); chi2 of the residuals; the width at which
     the slab is within 5 % of A, b5 = -B / (0.05 A) [mm], and A over the 2D Fc per unit width. Free slabs whose
     window is not steady are left out (their mean depends on the window)."""
-    import numpy as np
     groups = {}
     for p in ps:
         if p["periodic"] or p["steady3"] != "yes" or not math.isfinite(p["hc3"]):
